@@ -1,0 +1,226 @@
+#include "aerograsp/vertical_maneuver.hpp"
+
+#include <array>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <boost/numeric/odeint.hpp>
+
+#include "aerograsp/errors.hpp"
+
+namespace aerograsp {
+namespace {
+
+using OdeState = std::array<double, 2>;  // (xi, xi')
+namespace odeint = boost::numeric::odeint;
+
+// Tolerances of the Dormand-Prince error control: the grasp constraint holds exactly by
+// construction, these only decide how well the flat outputs obey eq. (2)-(3).
+constexpr double kAbsTol = 1e-12, kRelTol = 1e-12;
+constexpr double kInitialStep = 1e-3;  // s
+constexpr double kScanStep = 2e-3;     // s: spacing of the constraint checks in the duration search
+
+auto make_stepper() { return odeint::make_controlled(kAbsTol, kRelTol, odeint::runge_kutta_dopri5<OdeState>()); }
+
+// Eq. (13) solved for xi'' and differentiated twice more (for jerk and snap).
+struct Eq13 {
+    double g, rho, sb, cb, beta;
+    Eq13(const VehicleParams& v, const GripperParams& gr)
+        : g(v.gravity), rho(gr.rho), sb(std::sin(gr.beta)), cb(std::cos(gr.beta)), beta(gr.beta) {}
+    double xi_ddot(double xi, double xid) const { return (g * std::sin(xi + beta) - rho * sb * xid * xid) / (rho * cb); }
+    void operator()(const OdeState& x, OdeState& dx, double) const {
+        dx[0] = x[1];
+        dx[1] = xi_ddot(x[0], x[1]);
+    }
+    Eigen::Matrix<double, 5, 1> derivatives(double xi, double d1) const {
+        const double s = std::sin(xi + beta), c = std::cos(xi + beta);
+        const double d2 = xi_ddot(xi, d1);
+        const double d3 = (g * c * d1 - 2.0 * rho * sb * d1 * d2) / (rho * cb);
+        const double d4 = (-g * s * d1 * d1 + g * c * d2 - 2.0 * rho * sb * (d2 * d2 + d1 * d3)) / (rho * cb);
+        Eigen::Matrix<double, 5, 1> d;
+        d << xi, d1, d2, d3, d4;
+        return d;
+    }
+};
+
+// Body rotation axis a_B = R^T e_zeta (constant: the body turns rigidly about the world
+// horizontal e_zeta). It depends only on (alpha, beta), so any zeta may be used.
+Eigen::Vector3d rotation_axis_body(const GripperParams& gr, double zeta, double xi, double yaw_if_free) {
+    const Eigen::Vector3d e_zeta(-std::sin(zeta), std::cos(zeta), 0.0);
+    return grasp_attitude(gr, zeta, xi, yaw_if_free).transpose() * e_zeta;
+}
+
+// Sec. III-B thrust; torque of eq. (3) for omega = a_B xi', omega_dot = a_B xi'' (eq. 14
+// for a general inertia); rotor speeds by A^{-1} (eq. 15).
+ManeuverInputs class_ii_inputs(const VehicleParams& v, const GripperParams& gr, const Eigen::Vector3d& axis,
+                               double xi, double xid, double xidd) {
+    ManeuverInputs in;
+    in.thrust = v.mass * gr.rho * (xid * xid * std::cos(gr.beta) - xidd * std::sin(gr.beta)) -
+                v.mass * v.gravity * std::cos(xi + gr.beta);
+    const Eigen::Vector3d w = axis * xid;
+    in.torque = v.inertia * axis * xidd + w.cross(v.inertia * w);
+    in.rotor_speeds = rotor_speeds_from_wrench(v, in.thrust, in.torque);
+    return in;
+}
+
+// Signed distance to the admissible set: > 0 inside (positive thrust and, optionally,
+// rotor speeds within bounds), normalized by w_max so both criteria share one scale.
+double admissibility_margin(const VehicleParams& v, const ManeuverInputs& in, bool keep_rotor_bounds) {
+    double margin = in.thrust / (v.mass * v.gravity);
+    if (keep_rotor_bounds) {
+        margin = std::min(margin, (in.rotor_speeds.minCoeff() - v.rotor_speed_min) / v.rotor_speed_max);
+        margin = std::min(margin, (v.rotor_speed_max - in.rotor_speeds.maxCoeff()) / v.rotor_speed_max);
+    }
+    return margin;
+}
+
+OdeState advance(const Eq13& ode, OdeState x, double from, double to) {
+    if (to > from) odeint::integrate_adaptive(make_stepper(), ode, x, from, to, std::min(kInitialStep, to - from));
+    return x;
+}
+
+}  // namespace
+
+VerticalCircularManeuver::VerticalCircularManeuver(const VehicleParams& vehicle, const GripperParams& gripper,
+                                                   double zeta_g, double xi_g, double xi_dot_g, double duration,
+                                                   double start_time, const TargetMotion& target)
+    : GraspManeuver(vehicle, gripper, start_time, duration, target),
+      zeta_g_(zeta_g),
+      xi_g_(xi_g),
+      xi_dot_g_(xi_dot_g),
+      yaw_if_free_(zeta_g) {
+    require_finite(zeta_g, "zeta_g");
+    require_finite(xi_g, "xi_g");
+    require_finite(xi_dot_g, "xi_dot_g");
+    if (std::abs(std::cos(gripper.beta)) < 1e-9)
+        throw InvalidParameter("gripper.beta", "Class II needs beta != pi/2: eq. (13) is then not an ODE");
+    const double positive_thrust = max_admissible_duration(vehicle, gripper, xi_g, xi_dot_g, false, duration);
+    if (positive_thrust < duration) {
+        std::ostringstream msg;
+        msg << "the thrust of this vertical maneuver stays positive for " << positive_thrust
+            << " s only, got a duration of " << duration << " s";
+        throw InvalidParameter("duration", msg.str());
+    }
+    const Eq13 ode(vehicle, gripper);
+    OdeState x{xi_g, xi_dot_g};
+    checkpoints_.emplace_back(0.0, xi_g, xi_dot_g);
+    odeint::integrate_adaptive(make_stepper(), ode, x, 0.0, duration, kInitialStep,
+                               [this](const OdeState& s, double t) {
+                                   if (t > checkpoints_.back()[0]) checkpoints_.emplace_back(t, s[0], s[1]);
+                               });
+    rotor_speed_range_ = scan_rotor_speed_range();
+}
+
+// The rotor speeds are smooth in time, so a 1 ms grid marched with the controlled stepper
+// brackets their range to well below the 0.5 % the planner allows.
+Eigen::Vector2d VerticalCircularManeuver::scan_rotor_speed_range() const {
+    const Eq13 ode(vehicle_, gripper_);
+    const Eigen::Vector3d axis = rotation_axis_body(gripper_, zeta_g_, xi_g_, yaw_if_free_);
+    const int n = std::max(100, static_cast<int>(std::ceil(duration_ / 1e-3)));
+    OdeState x{xi_g_, xi_dot_g_};
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int i = 0; i <= n; ++i) {
+        if (i > 0) x = advance(ode, x, duration_ * (i - 1) / n, duration_ * i / n);
+        const Eigen::Vector4d w = class_ii_inputs(vehicle_, gripper_, axis, x[0], x[1], ode.xi_ddot(x[0], x[1])).rotor_speeds;
+        lo = std::min(lo, w.minCoeff());
+        hi = std::max(hi, w.maxCoeff());
+    }
+    return {lo, hi};
+}
+
+double VerticalCircularManeuver::max_admissible_duration(const VehicleParams& vehicle, const GripperParams& gripper,
+                                                         double xi_g, double xi_dot_g, bool keep_rotor_bounds,
+                                                         double horizon) {
+    const Eq13 ode(vehicle, gripper);
+    const Eigen::Vector3d axis = rotation_axis_body(gripper, 0.0, xi_g, 0.0);
+    auto margin_at = [&](const OdeState& x) {
+        const double xidd = ode.xi_ddot(x[0], x[1]);
+        return admissibility_margin(vehicle, class_ii_inputs(vehicle, gripper, axis, x[0], x[1], xidd),
+                                    keep_rotor_bounds);
+    };
+    OdeState x{xi_g, xi_dot_g};
+    if (margin_at(x) < 0.0) return 0.0;
+    double t = 0.0;
+    while (t < horizon) {
+        const double t_next = std::min(t + kScanStep, horizon);
+        const OdeState x_next = advance(ode, x, t, t_next);
+        if (margin_at(x_next) < 0.0) {
+            // Bisect the first crossing inside (t, t_next]; 50 halvings reach ~1e-18 s.
+            double lo = 0.0, hi = t_next - t;
+            for (int i = 0; i < 50 && hi - lo > 1e-13; ++i) {
+                const double mid = 0.5 * (lo + hi);
+                (margin_at(advance(ode, x, t, t + mid)) < 0.0 ? hi : lo) = mid;
+            }
+            return t + lo;
+        }
+        x = x_next;
+        t = t_next;
+    }
+    return horizon;
+}
+
+Eigen::Matrix<double, 5, 1> VerticalCircularManeuver::xi_derivatives(double t) const {
+    const double tau = local_time(t);
+    // Last checkpoint at or before tau, then the controlled stepper up to tau exactly.
+    auto it = std::upper_bound(checkpoints_.begin(), checkpoints_.end(), tau,
+                               [](double value, const Eigen::Vector3d& c) { return value < c[0]; });
+    const Eigen::Vector3d& c = *std::prev(it);
+    const Eq13 ode(vehicle_, gripper_);
+    const OdeState x = advance(ode, OdeState{c[1], c[2]}, c[0], tau);
+    return ode.derivatives(x[0], x[1]);
+}
+
+Eigen::Matrix3d VerticalCircularManeuver::attitude(double t) const {
+    const double xi = xi_derivatives(t)[0];
+    // Rigid rotation about e_zeta by xi - xi_g from the start attitude (also right when
+    // beta is 0 or pi, where the rotation about z_B is otherwise free).
+    const Eigen::Vector3d e_zeta(-std::sin(zeta_g_), std::cos(zeta_g_), 0.0);
+    return Eigen::AngleAxisd(xi - xi_g_, e_zeta).toRotationMatrix() *
+           grasp_attitude(gripper_, zeta_g_, xi_g_, yaw_if_free_);
+}
+
+Eigen::Vector3d VerticalCircularManeuver::body_rates(double t) const {
+    return rotation_axis_body(gripper_, zeta_g_, xi_g_, yaw_if_free_) * xi_derivatives(t)[1];
+}
+
+ManeuverInputs VerticalCircularManeuver::closed_form_inputs(double t) const {
+    const Eigen::Matrix<double, 5, 1> d = xi_derivatives(t);
+    const Eigen::Vector3d axis = rotation_axis_body(gripper_, zeta_g_, xi_g_, yaw_if_free_);
+    return class_ii_inputs(vehicle_, gripper_, axis, d[0], d[1], d[2]);
+}
+
+FlatState VerticalCircularManeuver::flat_state(double t) const {
+    const double tau = local_time(t);
+    const Eigen::Matrix<double, 5, 1> d = xi_derivatives(t);
+    const Eigen::Vector3d e_rho(std::cos(zeta_g_), std::sin(zeta_g_), 0.0);
+    const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
+    // f(xi) = sin xi e_rho + cos xi e3 with f'' = -f; Faa di Bruno up to the 4th derivative.
+    const Eigen::Vector3d f = std::sin(d[0]) * e_rho + std::cos(d[0]) * e3;
+    const Eigen::Vector3d fp = std::cos(d[0]) * e_rho - std::sin(d[0]) * e3;
+    const double rho = gripper_.rho;
+
+    FlatState s;
+    s.position = target_.position + target_.velocity * tau + rho * f;
+    s.velocity = target_.velocity + rho * fp * d[1];
+    s.acceleration = rho * (-f * d[1] * d[1] + fp * d[2]);
+    s.jerk = rho * (-fp * std::pow(d[1], 3) - 3.0 * f * d[1] * d[2] + fp * d[3]);
+    s.snap = rho * (f * std::pow(d[1], 4) - 6.0 * fp * d[1] * d[1] * d[2] -
+                    f * (3.0 * d[2] * d[2] + 4.0 * d[1] * d[3]) + fp * d[4]);
+
+    const Eigen::Vector3d axis = rotation_axis_body(gripper_, zeta_g_, xi_g_, yaw_if_free_);
+    const Eigen::Matrix3d R = attitude(t);
+    const Eigen::Vector3d yaw = yaw_derivatives(R, axis * d[1], axis * d[2]);
+    // Unwrap against the start yaw so the yaw output is continuous over the maneuver.
+    const Eigen::Matrix3d R0 = grasp_attitude(gripper_, zeta_g_, xi_g_, yaw_if_free_);
+    const double yaw0 = std::atan2(R0(1, 0), R0(0, 0));
+    s.yaw = yaw0 + std::remainder(yaw[0] - yaw0, 2.0 * M_PI);
+    s.yaw_rate = yaw[1];
+    s.yaw_acc = yaw[2];
+    return s;
+}
+
+Eigen::Vector2d VerticalCircularManeuver::rotor_speed_range() const { return rotor_speed_range_; }
+
+}  // namespace aerograsp

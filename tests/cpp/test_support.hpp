@@ -1,0 +1,41 @@
+// Helpers shared by the C++ tests: seeded random draws and an analytic smooth flat
+// trajectory whose derivatives are known in closed form (independent of the library).
+#pragma once
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Dense>
+
+#include "aerograsp/flatness.hpp"
+
+namespace aerograsp::test {
+
+inline double uniform(std::mt19937& rng, double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
+/// r(t) = c + A sin(w t + phi) per axis, psi(t) = p0 + pa sin(pw t): every derivative analytic.
+struct SineTrajectory {
+    Eigen::Vector3d center{0.2, -0.1, 2.0}, amplitude{0.6, 0.4, 0.3}, frequency{1.3, 0.9, 1.7}, phase{0.1, 0.7, 1.2};
+    double yaw0 = 0.3, yaw_amplitude = 0.5, yaw_frequency = 1.1;
+
+    FlatState operator()(double t) const {
+        FlatState s;
+        for (int i = 0; i < 3; ++i) {
+            const double w = frequency[i], a = amplitude[i], x = w * t + phase[i];
+            s.position[i] = center[i] + a * std::sin(x);
+            s.velocity[i] = a * w * std::cos(x);
+            s.acceleration[i] = -a * w * w * std::sin(x);
+            s.jerk[i] = -a * w * w * w * std::cos(x);
+            s.snap[i] = a * w * w * w * w * std::sin(x);
+        }
+        const double w = yaw_frequency, x = w * t;
+        s.yaw = yaw0 + yaw_amplitude * std::sin(x);
+        s.yaw_rate = yaw_amplitude * w * std::cos(x);
+        s.yaw_acc = -yaw_amplitude * w * w * std::sin(x);
+        return s;
+    }
+};
+
+}  // namespace aerograsp::test
