@@ -21,8 +21,14 @@ namespace odeint = boost::numeric::odeint;
 constexpr double kAbsTol = 1e-12, kRelTol = 1e-12;
 constexpr double kInitialStep = 1e-3;  // s
 constexpr double kScanStep = 2e-3;     // s: spacing of the constraint checks in the duration search
+// Longest accepted step: the rotor speeds are checked at every accepted step, and on
+// the ~0.2 s time scale sqrt(rho/g) of eq. (13) a 5 ms spacing brackets their extrema to
+// ~1e-4 relative.
+constexpr double kMaxStep = 5e-3;  // s
 
-auto make_stepper() { return odeint::make_controlled(kAbsTol, kRelTol, odeint::runge_kutta_dopri5<OdeState>()); }
+auto make_stepper() {
+    return odeint::make_controlled(kAbsTol, kRelTol, kMaxStep, odeint::runge_kutta_dopri5<OdeState>());
+}
 
 // Eq. (13) solved for xi'' and differentiated twice more (for jerk and snap).
 struct Eq13 {
@@ -96,13 +102,8 @@ VerticalCircularManeuver::VerticalCircularManeuver(const VehicleParams& vehicle,
     require_finite(xi_dot_g, "xi_dot_g");
     if (std::abs(std::cos(gripper.beta)) < 1e-9)
         throw InvalidParameter("gripper.beta", "Class II needs beta != pi/2: eq. (13) is then not an ODE");
-    const double positive_thrust = max_admissible_duration(vehicle, gripper, xi_g, xi_dot_g, false, duration);
-    if (positive_thrust < duration) {
-        std::ostringstream msg;
-        msg << "the thrust of this vertical maneuver stays positive for " << positive_thrust
-            << " s only, got a duration of " << duration << " s";
-        throw InvalidParameter("duration", msg.str());
-    }
+    // One pass of the controlled stepper over [0, T_g]: every accepted step becomes a
+    // checkpoint, and the thrust and rotor speeds are checked there.
     const Eq13 ode(vehicle, gripper);
     OdeState x{xi_g, xi_dot_g};
     checkpoints_.emplace_back(0.0, xi_g, xi_dot_g);
@@ -110,24 +111,22 @@ VerticalCircularManeuver::VerticalCircularManeuver(const VehicleParams& vehicle,
                                [this](const OdeState& s, double t) {
                                    if (t > checkpoints_.back()[0]) checkpoints_.emplace_back(t, s[0], s[1]);
                                });
-    rotor_speed_range_ = scan_rotor_speed_range();
-}
-
-// The rotor speeds are smooth in time, so a 1 ms grid marched with the controlled stepper
-// brackets their range to well below the 0.5 % the planner allows.
-Eigen::Vector2d VerticalCircularManeuver::scan_rotor_speed_range() const {
-    const Eq13 ode(vehicle_, gripper_);
     const Eigen::Vector3d axis = rotation_axis_body(gripper_, zeta_g_, xi_g_, yaw_if_free_);
-    const int n = std::max(100, static_cast<int>(std::ceil(duration_ / 1e-3)));
-    OdeState x{xi_g_, xi_dot_g_};
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (int i = 0; i <= n; ++i) {
-        if (i > 0) x = advance(ode, x, duration_ * (i - 1) / n, duration_ * i / n);
-        const Eigen::Vector4d w = class_ii_inputs(vehicle_, gripper_, axis, x[0], x[1], ode.xi_ddot(x[0], x[1])).rotor_speeds;
-        lo = std::min(lo, w.minCoeff());
-        hi = std::max(hi, w.maxCoeff());
+    double thrust_min = std::numeric_limits<double>::infinity();
+    rotor_speed_range_ << std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& c : checkpoints_) {
+        const ManeuverInputs in = class_ii_inputs(vehicle_, gripper_, axis, c[1], c[2], ode.xi_ddot(c[1], c[2]));
+        thrust_min = std::min(thrust_min, in.thrust);
+        rotor_speed_range_[0] = std::min(rotor_speed_range_[0], in.rotor_speeds.minCoeff());
+        rotor_speed_range_[1] = std::max(rotor_speed_range_[1], in.rotor_speeds.maxCoeff());
     }
-    return {lo, hi};
+    if (!(thrust_min > 0.0)) {
+        std::ostringstream msg;
+        msg << "the thrust of this vertical maneuver stays positive for "
+            << max_admissible_duration(vehicle, gripper, xi_g, xi_dot_g, false, duration)
+            << " s only, got a duration of " << duration << " s";
+        throw InvalidParameter("duration", msg.str());
+    }
 }
 
 double VerticalCircularManeuver::max_admissible_duration(const VehicleParams& vehicle, const GripperParams& gripper,

@@ -15,7 +15,7 @@ class VerticalCircularManeuver final : public GraspManeuver {
 public:
     /// Throws InvalidParameter for a non-finite value, beta = pi/2 (eq. 13 is then not
     /// an ODE: "gripper.beta"), duration < T_g^min ("duration"), or a duration longer
-    /// than the thrust stays positive ("duration", see max_positive_thrust_duration).
+    /// than the thrust stays positive ("duration"; see max_admissible_duration).
     VerticalCircularManeuver(const VehicleParams& vehicle, const GripperParams& gripper,
                              double zeta_g, double xi_g, double xi_dot_g, double duration,
                              double start_time, const TargetMotion& target);
@@ -48,8 +48,7 @@ private:
     // restarts the controlled stepper from the nearest checkpoint, so every sample has
     // the integrator's error control rather than an interpolant's.
     std::vector<Eigen::Vector3d> checkpoints_;
-    Eigen::Vector2d rotor_speed_range_;
-    Eigen::Vector2d scan_rotor_speed_range() const;
+    Eigen::Vector2d rotor_speed_range_;  // over the checkpoints (at most 5 ms apart)
 };
 
 }  // namespace aerograsp

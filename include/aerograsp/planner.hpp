@@ -1,0 +1,122 @@
+// The compound planner of Algorithm 1: for each maneuver case, optimize the maneuver
+// parameters (zeta_g, xi_g, T_g and, for Class II, xi_dot_g) so that T_i + T_g + T_f is
+// minimal, each transfer being a minimum-time Algorithm 2 solve; return the best case.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "aerograsp/gripper.hpp"
+#include "aerograsp/maneuver.hpp"
+#include "aerograsp/plan.hpp"
+#include "aerograsp/transfer.hpp"
+#include "aerograsp/vehicle.hpp"
+
+namespace aerograsp {
+
+/// How the target's motion is tied to time.
+enum class TargetTiming {
+    Free,   ///< rendezvous wherever the UAV meets the state (position, velocity): the paper's Sec. V
+    Fixed,  ///< O_T(t) = position + velocity (t - reference_time), and the grasp lies in the window
+};
+
+/// The target as a scenario describes it.
+struct TargetSpec {
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m: at the grasp start (free) or at reference_time (fixed)
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< m/s, constant during the grasp
+    TargetTiming timing = TargetTiming::Free;
+    double reference_time = 0.0;  ///< s, fixed timing only
+    double window_start = -std::numeric_limits<double>::infinity();  ///< s, fixed timing only
+    double window_end = std::numeric_limits<double>::infinity();     ///< s, fixed timing only
+};
+
+/// Problem 1: from `start` at `start_time` to `goal`, grasping the target on the way.
+struct GraspProblem {
+    VehicleParams vehicle;
+    GripperParams gripper;
+    FlatState start;          ///< r..r''' and psi, psi' are used (snap, psi'' are ignored)
+    double start_time = 0.0;  ///< s
+    FlatState goal;
+    TargetSpec target;
+    GripperAction action = GripperAction::Grasp;
+    /// Throws InvalidParameter naming the field on any non-finite or inconsistent value.
+    void validate() const;
+};
+
+/// Parameters of one gripper-closure maneuver (Sec. III).
+struct ManeuverParameters {
+    double zeta_g = 0.0;          ///< rad, azimuth of O_B around O_T at t_g
+    double xi_g = 0.0;            ///< rad, zenith distance at t_g
+    double xi_dot_g = 0.0;        ///< rad/s, Class II only (0 for Class I)
+    double grasp_duration = 0.0;  ///< s, T_g >= T_g^min
+};
+
+/// Initial guess of the optimization; unset entries take the paper's hovering guess
+/// zeta_g = pi/2, xi_g = pi - beta, xi_dot_g = 0, T_g = T_g^min.
+struct ManeuverGuess {
+    std::optional<double> zeta_g, xi_g, xi_dot_g, grasp_duration;
+    ManeuverParameters resolve(const GripperParams& gripper) const;
+};
+
+/// Progress of a running plan, for progress bars.
+struct PlannerProgress {
+    ManeuverKind kind;       ///< case being optimized
+    int case_index;          ///< 0-based index in PlannerOptions::maneuvers
+    int case_count;
+    int evaluations;         ///< objective evaluations so far in this case
+    int max_evaluations;
+    double best_total_time;  ///< s, +inf while nothing feasible was found
+};
+
+struct PlannerOptions {
+    std::vector<ManeuverKind> maneuvers{ManeuverKind::HorizontalCCW, ManeuverKind::HorizontalCW,
+                                        ManeuverKind::Vertical};
+    ManeuverGuess initial_guess;
+    TransferOptions transfer;        ///< Algorithm 2 settings for both transfers
+    int max_evaluations = 300;       ///< objective evaluations per case (NLopt Subplex)
+    double relative_tolerance = 1e-4;  ///< on the parameters and the total time
+    double max_grasp_duration_factor = 4.0;  ///< T_g is searched in [T_g^min, factor T_g^min]
+    /// Called after every objective evaluation (may be empty). Exceptions propagate.
+    std::function<void(const PlannerProgress&)> progress;
+    void validate() const;
+};
+
+/// Outcome of one maneuver case.
+struct CandidateOutcome {
+    ManeuverKind kind;
+    bool feasible = false;
+    std::string reason;                ///< why no feasible plan was found (empty when feasible)
+    double total_time = 0.0;           ///< s, best T_i + T_g + T_f (0 when infeasible)
+    double initial_guess_total_time = 0.0;  ///< s, the initial guess's (0 when it is infeasible)
+    bool initial_guess_feasible = false;
+    ManeuverParameters parameters;     ///< of the best plan (the initial guess when infeasible)
+    int evaluations = 0;
+};
+
+/// Result of plan_grasp.
+struct PlanResult {
+    bool feasible = false;
+    std::string reason;                 ///< why no case was feasible (empty when feasible)
+    std::optional<GraspPlan> plan;      ///< the best plan, when feasible
+    ManeuverKind kind = ManeuverKind::HorizontalCCW;  ///< its case
+    ManeuverParameters parameters;      ///< its maneuver parameters
+    std::vector<CandidateOutcome> candidates;  ///< one per case tried, in order
+    double solve_time_s = 0.0;          ///< wall-clock time of the whole solve
+};
+
+/// Algorithm 1 over the cases of `options.maneuvers`. Never returns a plan violating the
+/// rotor bounds or the grasp timing as feasible, and never one slower than the initial
+/// guess's plan. Throws InvalidParameter on bad input; infeasibility is a result, not an
+/// exception.
+PlanResult plan_grasp(const GraspProblem& problem, const PlannerOptions& options = {});
+
+/// Evaluates one candidate: the plan of `kind` with `parameters` exactly (no
+/// optimization). Infeasible (with the reason) when a transfer, the maneuver's rotor
+/// bounds or the timing fail.
+PlanResult evaluate_candidate(const GraspProblem& problem, ManeuverKind kind, const ManeuverParameters& parameters,
+                              const TransferOptions& transfer = {});
+
+}  // namespace aerograsp

@@ -1,0 +1,121 @@
+"""The ``aerograsp`` command line.
+
+Exit codes (CONVENTIONS.md): 0 success, 2 bad input (one line ``error: <field>: ...``),
+3 infeasible request (one line ``infeasible: <reason>``), 1 anything else (a bug).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+from . import _core, io, planning
+from .scenario import load_scenario
+
+EXIT_OK, EXIT_BUG, EXIT_BAD_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
+
+
+class _Progress:
+    """A tqdm bar over the objective evaluations of every maneuver case (stderr)."""
+
+    def __init__(self, enabled: bool, cases: int, per_case: int) -> None:
+        self._bar = None
+        self._last = 0
+        if enabled:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=cases * per_case, desc="planning", unit="eval", file=sys.stderr, leave=False)
+
+    def __call__(self, p: _core.PlannerProgress) -> None:
+        if self._bar is None:
+            return
+        done = p.case_index * p.max_evaluations + min(p.evaluations, p.max_evaluations)
+        self._bar.update(max(done - self._last, 0))
+        self._last = max(done, self._last)
+        best = "-" if p.best_total_time == float("inf") else f"{p.best_total_time:.3f} s"
+        self._bar.set_postfix_str(f"{_core.to_string(p.kind)} best {best}", refresh=False)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    if args.sample_rate is not None:
+        if not args.sample_rate > 0:
+            raise _core.InvalidParameterError(f"--sample-rate: must be > 0, got {args.sample_rate}", "--sample-rate")
+        scenario.planner.sample_rate = args.sample_rate
+    outdir = Path(args.output)
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _core.InvalidParameterError(f"--output: cannot create {outdir}: {exc.strerror}", "--output") from None
+    progress = _Progress(not args.quiet and sys.stderr.isatty() or args.progress, len(scenario.planner.maneuvers),
+                         scenario.planner.max_evaluations)
+    try:
+        result = planning.plan(scenario, progress=progress)
+    finally:
+        progress.close()
+    samples = planning.sample(result, scenario) if result.feasible else None
+    io.write_plan_json(outdir / "plan.json", io.plan_summary(scenario, result, samples))
+    if samples is None:
+        print(f"infeasible: {result.reason}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    io.write_trajectory_csv(outdir / "trajectory.csv", samples)
+    if not args.quiet:
+        p = result.plan
+        print(f"{_core.to_string(result.kind)}: total {p.total_time:.3f} s "
+              f"(transfer in {p.transfer_in_duration:.3f} s, grasp {p.grasp_duration:.3f} s, "
+              f"transfer out {p.transfer_out_duration:.3f} s), solved in {result.solve_time_s:.2f} s -> {outdir}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="aerograsp",
+        description="Minimum-time planning for a quadrotor grasping a moving target "
+                    "(Spica et al., IROS 2012). SI units, world frame z up.",
+        epilog="Exit codes: 0 ok, 2 bad input, 3 infeasible request, 1 internal error.")
+    parser.add_argument("--version", action="version", version=f"aerograsp {_core.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    plan = sub.add_parser("plan", help="plan a scenario file and write trajectory.csv and plan.json",
+                          description="Plan a scenario (YAML or JSON, keys of CONVENTIONS.md) with Algorithm 1 "
+                                      "over its maneuver classes and write OUTDIR/trajectory.csv and "
+                                      "OUTDIR/plan.json. An infeasible request exits with code 3 and still "
+                                      "writes plan.json with the reason.")
+    plan.add_argument("scenario", help="scenario file (.yaml, .yml or .json)")
+    plan.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output directory (created if missing)")
+    plan.add_argument("-q", "--quiet", action="store_true", help="no progress bar and no summary line")
+    plan.add_argument("--progress", action="store_true", help="show the progress bar even when stderr is not a terminal")
+    plan.add_argument("--sample-rate", type=float, metavar="HZ",
+                      help="sample rate of trajectory.csv, Hz (default: the scenario's planner.sample_rate, 200)")
+    plan.set_defaults(handler=_cmd_plan)
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Entry point of the ``aerograsp`` console script; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: usage errors exit 2 already, --help/--version 0
+        return int(exc.code or 0)
+    try:
+        return args.handler(args)
+    except (_core.InvalidParameterError, _core.SingularConfigurationError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except _core.InfeasibleError as exc:
+        print(f"infeasible: {exc}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,107 @@
+"""Writing and reading the files of CONVENTIONS.md: ``trajectory.csv`` and ``plan.json``."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+from typing import Any, Dict, List
+
+import numpy as np
+
+from . import _core
+from .scenario import Scenario
+
+#: The trajectory.csv header, in order (CONVENTIONS.md).
+TRAJECTORY_COLUMNS: List[str] = (
+    ["t", "phase"]
+    + ["x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "jx", "jy", "jz", "sx", "sy", "sz"]
+    + ["yaw", "yaw_rate", "yaw_acc"]
+    + ["qw", "qx", "qy", "qz", "p", "q", "r"]
+    + ["thrust", "tau_x", "tau_y", "tau_z", "w1", "w2", "w3", "w4"]
+    + ["gripper_x", "gripper_y", "gripper_z", "target_x", "target_y", "target_z", "gripper_closure"]
+)
+
+PHASE_NAMES = {int(p.value): _core.phase_name(p) for p in _core.Phase.__members__.values()}
+
+
+def _format(x: float) -> str:
+    return repr(float(x))  # shortest string that round-trips exactly
+
+
+def write_trajectory_csv(path: "str | Path", samples: Dict[str, np.ndarray]) -> None:
+    """Write sampled plan columns (from :func:`aerograsp.planning.sample`) as trajectory.csv."""
+    n = len(samples["time"])
+    numeric = np.hstack([
+        samples["flat"], samples["yaw"], samples["quaternion"], samples["body_rates"],
+        samples["thrust"].reshape(n, 1), samples["torque"], samples["rotor_speeds"], samples["gripper"],
+    ])
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(TRAJECTORY_COLUMNS)
+        for i in range(n):
+            target = [_format(v) for v in samples["target"][i]] if samples["target_known"][i] else ["", "", ""]
+            writer.writerow([_format(samples["time"][i]), PHASE_NAMES[int(samples["phase"][i])]]
+                            + [_format(v) for v in numeric[i]] + target + [_format(samples["gripper_closure"][i])])
+
+
+def read_trajectory_csv(path: "str | Path") -> Dict[str, np.ndarray]:
+    """Read trajectory.csv into one array per column (``phase`` as strings, empty cells as NaN)."""
+    with open(path, newline="", encoding="utf-8") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        rows = list(reader)
+    if header != TRAJECTORY_COLUMNS:
+        raise ValueError(f"{path}: unexpected header {header}")
+    columns: Dict[str, np.ndarray] = {}
+    for j, name in enumerate(header):
+        values = [row[j] for row in rows]
+        columns[name] = np.array(values) if name == "phase" else np.array([float(v) if v else math.nan for v in values])
+    return columns
+
+
+def plan_summary(scenario: Scenario, result: _core.PlanResult, samples: "Dict[str, np.ndarray] | None") -> Dict[str, Any]:
+    """The plan.json document of CONVENTIONS.md."""
+    candidates = [{
+        "maneuver": _core.to_string(c.kind),
+        "status": "ok" if c.feasible else "infeasible",
+        "total_time": c.total_time if c.feasible else None,
+        "initial_guess_total_time": c.initial_guess_total_time if c.initial_guess_feasible else None,
+        "evaluations": c.evaluations,
+        **({} if c.feasible else {"reason": c.reason}),
+    } for c in result.candidates]
+    doc: Dict[str, Any] = {"name": scenario.name, "status": "ok" if result.feasible else "infeasible"}
+    if not result.feasible:
+        doc["reason"] = result.reason
+    else:
+        p = result.plan
+        q = result.parameters
+        doc.update({
+            "total_time": p.total_time,
+            "maneuver": _core.to_string(result.kind),
+            "t_start": p.start_time,
+            "t_grasp": p.grasp_start_time,
+            "grasp_duration": p.grasp_duration,
+            "transfer_in_time": p.transfer_in_duration,
+            "transfer_out_time": p.transfer_out_duration,
+            "t_end": p.end_time,
+            "maneuver_parameters": {"zeta": q.zeta_g, "xi": q.xi_g, "xi_dot": q.xi_dot_g},
+        })
+        if samples is not None:
+            w = samples["rotor_speeds"]
+            doc["rotor_speed_range"] = [float(w.min()), float(w.max())]
+    doc["candidates"] = candidates
+    doc["solve_time_s"] = result.solve_time_s
+    doc["vehicle"] = {k: v for k, v in scenario.vehicle.items()}
+    doc["gripper"] = dict(scenario.gripper)
+    doc["target"] = {"position": scenario.target.position, "velocity": scenario.target.velocity,
+                     "timing": scenario.target.timing}
+    if scenario.target.timing == "fixed":
+        doc["target"].update({"time": scenario.target.time,
+                              "window": [w if math.isfinite(w) else None for w in scenario.target.window]})
+    return doc
+
+
+def write_plan_json(path: "str | Path", summary: Dict[str, Any]) -> None:
+    """Write plan.json (strict JSON: no NaN or infinity)."""
+    Path(path).write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")

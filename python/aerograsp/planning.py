@@ -1,0 +1,102 @@
+"""From a validated :class:`~aerograsp.scenario.Scenario` to core objects and a plan."""
+from __future__ import annotations
+
+from typing import Callable, Optional, Tuple
+
+import numpy as np
+
+from . import _core
+from .scenario import FlatBoundary, Scenario, load_scenario
+
+ProgressCallback = Callable[[_core.PlannerProgress], None]
+
+
+def vehicle_from_dict(block: dict) -> _core.VehicleParams:
+    """Core :class:`VehicleParams` from a resolved ``vehicle`` block (validated)."""
+    v = _core.default_vehicle()
+    v.mass = block["mass"]
+    v.inertia = np.asarray(block["inertia"], dtype=float)
+    for key in ("arm_length", "k_f", "k_m", "rotor_speed_min", "rotor_speed_max", "gravity"):
+        setattr(v, key, block[key])
+    v.validate()
+    return v
+
+
+def gripper_from_dict(block: dict) -> _core.GripperParams:
+    """Core :class:`GripperParams` from a resolved ``gripper`` block (validated)."""
+    g = _core.GripperParams()
+    for key in ("alpha", "beta", "rho", "grasp_time_min"):
+        setattr(g, key, block[key])
+    g.validate()
+    return g
+
+
+def flat_state_from_boundary(state: FlatBoundary) -> _core.FlatState:
+    """Core :class:`FlatState` (snap and yaw acceleration zero) from a scenario boundary."""
+    s = _core.FlatState()
+    s.position = np.asarray(state.position, dtype=float)
+    s.velocity = np.asarray(state.velocity, dtype=float)
+    s.acceleration = np.asarray(state.acceleration, dtype=float)
+    s.jerk = np.asarray(state.jerk, dtype=float)
+    s.yaw = state.yaw
+    s.yaw_rate = state.yaw_rate
+    return s
+
+
+def problem_from_scenario(scenario: Scenario) -> Tuple[_core.GraspProblem, _core.PlannerOptions]:
+    """The :class:`GraspProblem` and :class:`PlannerOptions` a scenario describes."""
+    problem = _core.GraspProblem()
+    problem.vehicle = vehicle_from_dict(scenario.vehicle)
+    problem.gripper = gripper_from_dict(scenario.gripper)
+    problem.start = flat_state_from_boundary(scenario.start)
+    problem.start_time = scenario.start_time
+    problem.goal = flat_state_from_boundary(scenario.goal)
+    target = _core.TargetSpec()
+    target.position = np.asarray(scenario.target.position, dtype=float)
+    target.velocity = np.asarray(scenario.target.velocity, dtype=float)
+    target.timing = _core.TargetTiming.fixed if scenario.target.timing == "fixed" else _core.TargetTiming.free
+    target.reference_time = scenario.target.time
+    target.window_start, target.window_end = scenario.target.window
+    problem.target = target
+    problem.validate()
+
+    options = _core.PlannerOptions()
+    options.maneuvers = [_core.maneuver_kind_from_string(name) for name in scenario.planner.maneuvers]
+    options.max_evaluations = scenario.planner.max_evaluations
+    guess = _core.ManeuverGuess()
+    g = scenario.planner.initial_guess
+    guess.zeta_g, guess.xi_g, guess.xi_dot_g, guess.grasp_duration = g.zeta_g, g.xi_g, g.xi_dot_g, g.grasp_duration
+    options.initial_guess = guess
+    options.validate()
+    return problem, options
+
+
+def plan(scenario: "Scenario | str", progress: Optional[ProgressCallback] = None) -> _core.PlanResult:
+    """Plan a scenario (a :class:`Scenario` or a path to a scenario file) with Algorithm 1.
+
+    Returns the core :class:`PlanResult`; an infeasible request is a result with
+    ``feasible == False`` and a ``reason``, bad input raises :class:`InvalidParameterError`.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    problem, options = problem_from_scenario(scenario)
+    if progress is not None:
+        options.progress = progress
+    return _core.plan_grasp(problem, options)
+
+
+def sample(result: _core.PlanResult, scenario: Scenario, rate: Optional[float] = None) -> dict:
+    """Every trajectory.csv column of a feasible plan, as arrays (see :func:`aerograsp.sample_plan`)."""
+    if not result.feasible:
+        raise _core.InfeasibleError(result.reason)
+    problem, _ = problem_from_scenario(scenario)
+    rate = scenario.planner.sample_rate if rate is None else rate
+    samples = _core.sample_plan(result.plan, problem.vehicle, problem.gripper, rate)
+    for name, values in samples.items():
+        if np.issubdtype(np.asarray(values).dtype, np.floating) and not np.all(np.isfinite(values)):
+            raise _core.AerograspError(f"internal error: non-finite values in sampled column {name!r}")
+    return samples
+
+
+__all__ = ["plan", "sample", "problem_from_scenario", "vehicle_from_dict", "gripper_from_dict",
+           "flat_state_from_boundary"]

@@ -1,0 +1,265 @@
+"""Scenario files (YAML or JSON, same keys): load, validate, resolve defaults.
+
+The format is the one of CONVENTIONS.md. Every problem is reported as an
+:class:`aerograsp.InvalidParameterError` whose ``field`` is the dotted key path
+(``"start.position"``, ``"vehicle.mass"``); unknown keys are errors so that a typo
+is never silently ignored. The result is plain Python data (:class:`Scenario`); turning
+it into core objects is :func:`aerograsp.planning.problem_from_scenario`'s job.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import yaml
+
+from . import _core
+
+InvalidParameterError = _core.InvalidParameterError
+
+MANEUVER_NAMES: Tuple[str, ...] = ("horizontal_ccw", "horizontal_cw", "vertical")
+
+#: Built-in vehicle parameter sets. ``default`` is the core's documented default vehicle.
+VEHICLE_PRESETS: Tuple[str, ...] = ("default",)
+
+
+def _fail(path: str, message: str) -> "None":
+    raise InvalidParameterError(f"{path}: {message}", path)
+
+
+def _check_keys(block: Mapping[str, Any], path: str, allowed: Sequence[str], required: Sequence[str] = ()) -> None:
+    if not isinstance(block, Mapping):
+        _fail(path, f"must be a mapping, got {type(block).__name__}")
+    for key in block:
+        if key not in allowed:
+            _fail(f"{path}.{key}" if path else str(key), f"unknown key (allowed: {', '.join(allowed)})")
+    for key in required:
+        if key not in block:
+            _fail(f"{path}.{key}" if path else key, "is required")
+
+
+def _number(value: Any, path: str, *, positive: bool = False, nonnegative: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        _fail(path, f"must be a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        _fail(path, f"must be finite, got {value!r}")
+    if positive and x <= 0.0:
+        _fail(path, f"must be > 0, got {value!r}")
+    if nonnegative and x < 0.0:
+        _fail(path, f"must be >= 0, got {value!r}")
+    return x
+
+
+def _vector(value: Any, path: str, length: int = 3) -> List[float]:
+    if not isinstance(value, (list, tuple)) or len(value) != length:
+        _fail(path, f"must be a list of {length} numbers, got {value!r}")
+    return [_number(x, f"{path}[{i}]") for i, x in enumerate(value)]
+
+
+@dataclass
+class FlatBoundary:
+    """A boundary flat state in W: position up to jerk (m, m/s, m/s^2, m/s^3), yaw (rad) and yaw rate (rad/s)."""
+
+    position: List[float]
+    velocity: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    acceleration: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    jerk: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    yaw: float = 0.0
+    yaw_rate: float = 0.0
+
+
+@dataclass
+class TargetSpec:
+    """Target motion: ``free`` timing (rendezvous wherever the UAV meets this state) or ``fixed``."""
+
+    position: List[float]
+    velocity: List[float]
+    timing: str = "free"
+    time: float = 0.0
+    window: Tuple[float, float] = (-math.inf, math.inf)
+
+
+@dataclass
+class InitialGuess:
+    """Initial guess of Algorithm 1 (the paper's hovering guess by default; ``None`` = that default)."""
+
+    zeta_g: Optional[float] = None
+    xi_g: Optional[float] = None
+    xi_dot_g: Optional[float] = None
+    grasp_duration: Optional[float] = None
+
+
+@dataclass
+class PlannerSettings:
+    """The optional ``planner`` block."""
+
+    maneuvers: List[str] = field(default_factory=lambda: list(MANEUVER_NAMES))
+    sample_rate: float = 200.0
+    initial_guess: InitialGuess = field(default_factory=InitialGuess)
+    max_evaluations: int = 300
+
+
+@dataclass
+class Scenario:
+    """A validated scenario with every default resolved."""
+
+    vehicle: Dict[str, Any]
+    gripper: Dict[str, float]
+    start: FlatBoundary
+    start_time: float
+    goal: FlatBoundary
+    target: TargetSpec
+    planner: PlannerSettings
+    name: str = ""
+
+
+_VEHICLE_KEYS = ("preset", "mass", "inertia", "arm_length", "k_f", "k_m", "rotor_speed_min", "rotor_speed_max", "gravity")
+_GRIPPER_KEYS = ("alpha", "beta", "rho", "grasp_time_min")
+_STATE_KEYS = ("position", "velocity", "acceleration", "jerk", "yaw", "yaw_rate")
+_TARGET_KEYS = ("position", "velocity", "timing", "time", "window")
+_PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations")
+_GUESS_KEYS = ("zeta_g", "xi_g", "xi_dot_g", "grasp_duration")
+_TOP_KEYS = ("name", "vehicle", "gripper", "start", "goal", "target", "planner")
+
+
+def _parse_inertia(value: Any, path: str) -> List[List[float]]:
+    if isinstance(value, (list, tuple)) and len(value) == 3 and all(isinstance(r, (list, tuple)) for r in value):
+        return [_vector(row, f"{path}[{i}]") for i, row in enumerate(value)]
+    diag = _vector(value, path)
+    return [[diag[0], 0.0, 0.0], [0.0, diag[1], 0.0], [0.0, 0.0, diag[2]]]
+
+
+def _parse_vehicle(block: Mapping[str, Any]) -> Dict[str, Any]:
+    _check_keys(block, "vehicle", _VEHICLE_KEYS)
+    preset = block.get("preset", "default")
+    if preset not in VEHICLE_PRESETS:
+        _fail("vehicle.preset", f"unknown preset {preset!r} (available: {', '.join(VEHICLE_PRESETS)})")
+    base = _core.default_vehicle()
+    out: Dict[str, Any] = {"preset": preset}
+    out["inertia"] = _parse_inertia(block["inertia"], "vehicle.inertia") if "inertia" in block else base.inertia.tolist()
+    for key in ("mass", "arm_length", "k_f", "k_m", "rotor_speed_min", "rotor_speed_max", "gravity"):
+        out[key] = _number(block[key], f"vehicle.{key}", positive=True) if key in block else float(getattr(base, key))
+    return out
+
+
+def _parse_gripper(block: Mapping[str, Any]) -> Dict[str, float]:
+    _check_keys(block, "gripper", _GRIPPER_KEYS, required=_GRIPPER_KEYS)
+    out = {key: _number(block[key], f"gripper.{key}") for key in _GRIPPER_KEYS}
+    if not 0.0 <= out["beta"] <= math.pi:
+        _fail("gripper.beta", f"must be in [0, pi], got {out['beta']!r}")
+    if out["rho"] <= 0.0:
+        _fail("gripper.rho", f"must be > 0, got {out['rho']!r}")
+    if out["grasp_time_min"] <= 0.0:
+        _fail("gripper.grasp_time_min", f"must be > 0, got {out['grasp_time_min']!r}")
+    return out
+
+
+def _parse_state(block: Mapping[str, Any], path: str, with_time: bool) -> Tuple[FlatBoundary, float]:
+    allowed = _STATE_KEYS + (("time",) if with_time else ())
+    _check_keys(block, path, allowed, required=("position", "yaw"))
+    state = FlatBoundary(position=_vector(block["position"], f"{path}.position"), yaw=_number(block["yaw"], f"{path}.yaw"))
+    for key in ("velocity", "acceleration", "jerk"):
+        if key in block:
+            setattr(state, key, _vector(block[key], f"{path}.{key}"))
+    if "yaw_rate" in block:
+        state.yaw_rate = _number(block["yaw_rate"], f"{path}.yaw_rate")
+    time = _number(block["time"], f"{path}.time") if "time" in block else 0.0
+    return state, time
+
+
+def _parse_target(block: Mapping[str, Any]) -> TargetSpec:
+    _check_keys(block, "target", _TARGET_KEYS, required=("position", "velocity"))
+    target = TargetSpec(position=_vector(block["position"], "target.position"),
+                        velocity=_vector(block["velocity"], "target.velocity"))
+    target.timing = block.get("timing", "free")
+    if target.timing not in ("free", "fixed"):
+        _fail("target.timing", f"must be 'free' or 'fixed', got {target.timing!r}")
+    if target.timing == "free":
+        for key in ("time", "window"):
+            if key in block:
+                _fail(f"target.{key}", "only allowed with timing: fixed")
+        return target
+    if "time" in block:
+        target.time = _number(block["time"], "target.time")
+    if "window" in block:
+        lo, hi = _vector(block["window"], "target.window", 2)
+        if not lo < hi:
+            _fail("target.window", f"must be [start, end] with start < end, got {block['window']!r}")
+        target.window = (lo, hi)
+    return target
+
+
+def _parse_guess(block: Mapping[str, Any]) -> InitialGuess:
+    _check_keys(block, "planner.initial_guess", _GUESS_KEYS)
+    guess = InitialGuess()
+    for key in _GUESS_KEYS:
+        if key in block:
+            setattr(guess, key, _number(block[key], f"planner.initial_guess.{key}", positive=(key == "grasp_duration")))
+    return guess
+
+
+def _parse_planner(block: Mapping[str, Any]) -> PlannerSettings:
+    _check_keys(block, "planner", _PLANNER_KEYS)
+    settings = PlannerSettings()
+    if "maneuvers" in block:
+        names = block["maneuvers"]
+        if not isinstance(names, (list, tuple)) or not names:
+            _fail("planner.maneuvers", f"must be a non-empty list of {', '.join(MANEUVER_NAMES)}, got {names!r}")
+        for i, name in enumerate(names):
+            if name not in MANEUVER_NAMES:
+                _fail(f"planner.maneuvers[{i}]", f"unknown maneuver {name!r} (expected one of {', '.join(MANEUVER_NAMES)})")
+        if len(set(names)) != len(names):
+            _fail("planner.maneuvers", f"lists a maneuver twice: {names!r}")
+        settings.maneuvers = list(names)
+    if "sample_rate" in block:
+        settings.sample_rate = _number(block["sample_rate"], "planner.sample_rate", positive=True)
+    if "initial_guess" in block:
+        settings.initial_guess = _parse_guess(block["initial_guess"])
+    if "max_evaluations" in block:
+        value = block["max_evaluations"]
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            _fail("planner.max_evaluations", f"must be a positive integer, got {value!r}")
+        settings.max_evaluations = value
+    return settings
+
+
+def parse_scenario(data: Any) -> Scenario:
+    """Validate an already-decoded scenario mapping and resolve its defaults."""
+    _check_keys(data, "", _TOP_KEYS, required=("gripper", "start", "goal", "target"))
+    name = data.get("name", "")
+    if not isinstance(name, str):
+        _fail("name", f"must be a string, got {name!r}")
+    start, start_time = _parse_state(data["start"], "start", with_time=True)
+    goal, _ = _parse_state(data["goal"], "goal", with_time=False)
+    return Scenario(
+        name=name,
+        vehicle=_parse_vehicle(data.get("vehicle", {}) or {}),
+        gripper=_parse_gripper(data["gripper"]),
+        start=start,
+        start_time=start_time,
+        goal=goal,
+        target=_parse_target(data["target"]),
+        planner=_parse_planner(data.get("planner", {}) or {}),
+    )
+
+
+def load_scenario(path: "str | Path") -> Scenario:
+    """Read a scenario file (``.json`` as JSON, anything else as YAML) and validate it."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InvalidParameterError(f"scenario: cannot read {path}: {exc.strerror}", "scenario") from None
+    try:
+        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+    except (json.JSONDecodeError, yaml.YAMLError) as exc:
+        message = str(exc).splitlines()[0]
+        raise InvalidParameterError(f"scenario: {path} is not valid {path.suffix.lstrip('.') or 'YAML'}: {message}",
+                                    "scenario") from None
+    if data is None:
+        _fail("scenario", f"{path} is empty")
+    return parse_scenario(data)

@@ -1,0 +1,150 @@
+#include <catch2/catch.hpp>
+
+#include "aerograsp/errors.hpp"
+#include "aerograsp/planner.hpp"
+#include "aerograsp/sampling.hpp"
+#include "test_support.hpp"
+
+using namespace aerograsp;
+
+namespace {
+
+GraspProblem paper_example_a() {
+    GraspProblem p;
+    p.start.position = {0, 4, 3};
+    p.start.yaw = -3 * M_PI / 4;
+    p.goal.position = {0, -4, 3};
+    p.goal.yaw = -3 * M_PI / 4;
+    p.target.position = {0, 0, 0.478};
+    p.target.velocity = {0, 1, 0};
+    return p;
+}
+
+PlannerOptions quick_options() {
+    PlannerOptions o;
+    o.max_evaluations = 60;
+    return o;
+}
+
+void require_flat_close(const FlatState& a, const FlatState& b, double tol) {
+    REQUIRE((a.position - b.position).norm() <= tol);
+    REQUIRE((a.velocity - b.velocity).norm() <= tol);
+    REQUIRE((a.acceleration - b.acceleration).norm() <= tol);
+    REQUIRE((a.jerk - b.jerk).norm() <= tol);
+    REQUIRE(std::abs(std::remainder(a.yaw - b.yaw, 2 * M_PI)) <= tol);
+    REQUIRE(std::abs(a.yaw_rate - b.yaw_rate) <= tol);
+}
+
+// Every property a plan must have, checked on the plan itself at 1 kHz.
+void require_valid_plan(const GraspProblem& p, const GraspPlan& plan) {
+    require_flat_close(plan.flat_state(plan.start_time()), p.start, 1e-6);
+    require_flat_close(plan.flat_state(plan.end_time()), p.goal, 1e-6);
+    REQUIRE(plan.grasp_duration() >= p.gripper.grasp_time_min - 1e-12);
+    // C^3 across the phase boundaries, and continuous yaw.
+    for (const double tb : {plan.grasp_start_time(), plan.grasp_end_time()})
+        require_flat_close(plan.flat_state(tb - 1e-9), plan.flat_state(tb), 1e-6);
+    const PlanSamples s = sample_plan(plan, p.vehicle, p.gripper, 1000.0);
+    REQUIRE(s.rotor_speeds.maxCoeff() <= p.vehicle.rotor_speed_max * 1.005);
+    REQUIRE(s.rotor_speeds.minCoeff() >= p.vehicle.rotor_speed_min * 0.995);
+    for (Eigen::Index i = 0; i < s.time.size(); ++i) {
+        const double t = s.time[i];
+        if (t < plan.grasp_start_time() || t > plan.grasp_end_time()) continue;
+        const FullState x = flat_to_full_state(plan.flat_state(t), p.vehicle);
+        const Eigen::Vector3d target = *plan.target_position(t);
+        REQUIRE((p.gripper.position_world(x.position, x.attitude) - target).norm() <= 1e-6);
+        REQUIRE((p.gripper.velocity_world(x.velocity, x.attitude, x.omega) - p.target.velocity).norm() <= 1e-6);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("planner: paper example (a) gives a valid plan, never slower than the guess", "[planner]") {
+    const GraspProblem p = paper_example_a();
+    const PlanResult r = plan_grasp(p, quick_options());
+    REQUIRE(r.feasible);
+    REQUIRE(r.candidates.size() == 3);
+    require_valid_plan(p, *r.plan);
+    for (const CandidateOutcome& c : r.candidates) {
+        REQUIRE(c.feasible);
+        REQUIRE(c.initial_guess_feasible);
+        REQUIRE(c.total_time <= c.initial_guess_total_time + 1e-12);
+        REQUIRE(c.total_time >= r.plan->total_time() - 1e-12);
+    }
+    // The guess alone, evaluated without optimization, is the reference it must beat.
+    const PlanResult guess = evaluate_candidate(p, ManeuverKind::Vertical,
+                                                ManeuverGuess{}.resolve(p.gripper));
+    REQUIRE(guess.feasible);
+    REQUIRE(r.plan->total_time() <= guess.plan->total_time() + 1e-12);
+}
+
+TEST_CASE("planner: non-hovering boundary states on both sides", "[planner]") {
+    GraspProblem p = paper_example_a();
+    p.start.velocity = {0.8, -1.0, 0.2};
+    p.start.acceleration = {1.0, 0.5, -0.5};
+    p.start.jerk = {0.3, 0.0, 0.2};
+    p.start.yaw_rate = 0.3;
+    p.goal.velocity = {-0.5, -1.5, 0.0};
+    p.goal.acceleration = {0.0, -1.0, 0.5};
+    p.goal.yaw_rate = -0.2;
+    p.start_time = 1.5;
+    const PlanResult r = plan_grasp(p, quick_options());
+    REQUIRE(r.feasible);
+    REQUIRE(r.plan->start_time() == 1.5);
+    require_valid_plan(p, *r.plan);
+}
+
+TEST_CASE("planner: fixed timing meets the target where and when it is", "[planner]") {
+    GraspProblem p = paper_example_a();
+    p.target.timing = TargetTiming::Fixed;
+    p.target.reference_time = 0.0;
+    p.target.position = {0, -3, 0.478};  // O_T(t) = (0, -3 + t, 0.478)
+    p.target.window_start = 3.5;
+    p.target.window_end = 8.0;
+    const PlanResult r = plan_grasp(p, quick_options());
+    REQUIRE(r.feasible);
+    const GraspPlan& plan = *r.plan;
+    REQUIRE(plan.grasp_start_time() >= 3.5 - 1e-9);
+    REQUIRE(plan.grasp_end_time() <= 8.0 + 1e-9);
+    require_valid_plan(p, plan);
+    for (double t = plan.grasp_start_time(); t <= plan.grasp_end_time(); t += 0.05) {
+        const FullState x = flat_to_full_state(plan.flat_state(t), p.vehicle);
+        const Eigen::Vector3d expected = p.target.position + p.target.velocity * t;
+        REQUIRE((p.gripper.position_world(x.position, x.attitude) - expected).norm() <= 1e-6);
+    }
+}
+
+TEST_CASE("planner: infeasible requests are results with a reason", "[planner]") {
+    GraspProblem p = paper_example_a();
+    PlannerOptions o = quick_options();
+    o.max_evaluations = 5;
+    SECTION("goal needs more thrust than the rotors give") {
+        p.goal.acceleration = {0, 0, 25.0};
+        const PlanResult r = plan_grasp(p, o);
+        REQUIRE_FALSE(r.feasible);
+        REQUIRE_FALSE(r.plan.has_value());
+        REQUIRE(r.reason.find("transfer out") != std::string::npos);
+    }
+    SECTION("the target window closes before the vehicle can get there") {
+        p.target.timing = TargetTiming::Fixed;
+        p.target.window_start = 0.0;
+        p.target.window_end = 0.8;
+        const PlanResult r = plan_grasp(p, o);
+        REQUIRE_FALSE(r.feasible);
+        REQUIRE(r.reason.find("window") != std::string::npos);
+    }
+}
+
+TEST_CASE("planner: bad input is an InvalidParameter naming the field", "[planner]") {
+    GraspProblem p = paper_example_a();
+    p.start.position.x() = std::nan("");
+    try {
+        plan_grasp(p);
+        FAIL("no exception");
+    } catch (const InvalidParameter& e) {
+        REQUIRE(e.field() == "start.position");
+    }
+    p = paper_example_a();
+    PlannerOptions o;
+    o.maneuvers.clear();
+    REQUIRE_THROWS_AS(plan_grasp(p, o), InvalidParameter);
+}
