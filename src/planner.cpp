@@ -388,16 +388,39 @@ void PlannerOptions::validate() const {
     if (max_evaluations < 1) throw InvalidParameter("planner.max_evaluations", "must be >= 1");
     require_finite(relative_tolerance, "planner.relative_tolerance");
     if (!(relative_tolerance > 0.0)) throw InvalidParameter("planner.relative_tolerance", "must be > 0");
+    require_finite(rotor_speed_margin, "planner.rotor_speed_margin");
+    if (!(rotor_speed_margin >= 0.0 && rotor_speed_margin <= 0.45))
+        throw InvalidParameter("planner.rotor_speed_margin", "must be in [0, 0.45]");
     require_finite(max_grasp_duration_factor, "planner.max_grasp_duration_factor");
     if (!(max_grasp_duration_factor >= 1.0))
         throw InvalidParameter("planner.max_grasp_duration_factor", "must be >= 1");
     transfer.validate();
 }
 
-PlanResult plan_grasp(const GraspProblem& problem, const PlannerOptions& options) {
+namespace {
+
+// The problem as the planner sees it: rotor bounds narrowed by the margin.
+GraspProblem with_rotor_margin(const GraspProblem& p, double margin) {
+    GraspProblem narrowed = p;
+    const double span = p.vehicle.rotor_speed_max - p.vehicle.rotor_speed_min;
+    narrowed.vehicle.rotor_speed_min += margin * span;
+    narrowed.vehicle.rotor_speed_max -= margin * span;
+    try {
+        narrowed.vehicle.validate();
+    } catch (const InvalidParameter& e) {
+        throw InvalidParameter("planner.rotor_speed_margin",
+                               std::string("leaves rotor bounds the vehicle cannot hover with (") + e.what() + ")");
+    }
+    return narrowed;
+}
+
+}  // namespace
+
+PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
-    problem.validate();
+    original.validate();
     options.validate();
+    const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
     PlanResult result;
     std::optional<Evaluation> best;
     for (std::size_t i = 0; i < options.maneuvers.size(); ++i) {

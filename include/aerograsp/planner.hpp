@@ -79,6 +79,11 @@ struct PlannerOptions {
     int max_evaluations = 300;       ///< objective evaluations per case (NLopt Subplex)
     double relative_tolerance = 1e-4;  ///< on the parameters and the total time
     double max_grasp_duration_factor = 4.0;  ///< T_g is searched in [T_g^min, factor T_g^min]
+    /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
+    /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's
+    /// problem) gives the fastest plan; a tracking controller facing model errors needs
+    /// some authority left (README, "Simulation"). In [0, 0.45].
+    double rotor_speed_margin = 0.0;
     /// Called after every objective evaluation (may be empty). Exceptions propagate.
     std::function<void(const PlannerProgress&)> progress;
     void validate() const;
