@@ -445,12 +445,13 @@ PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& option
     return result;
 }
 
-PlanResult evaluate_candidate(const GraspProblem& problem, ManeuverKind kind, const ManeuverParameters& parameters,
-                              const TransferOptions& transfer) {
+PlanResult evaluate_candidate(const GraspProblem& original, ManeuverKind kind, const ManeuverParameters& parameters,
+                              const PlannerOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
-    problem.validate();
-    transfer.validate();
-    Evaluation e = CandidateEvaluator(problem, kind, transfer)(parameters);
+    original.validate();
+    options.validate();
+    const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
+    Evaluation e = CandidateEvaluator(problem, kind, options.transfer)(parameters);
     PlanResult result;
     result.kind = kind;
     result.parameters = parameters;

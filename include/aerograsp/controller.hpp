@@ -35,13 +35,13 @@ struct GeometricControllerGains {
 
 /// Output of one controller evaluation.
 struct ControlOutput {
-    double thrust;                 ///< u1, N (before saturation)
-    Eigen::Vector3d torque;        ///< (u2, u3, u4), N m (before saturation)
-    Eigen::Vector4d rotor_speeds;  ///< allocation of (thrust, torque), clamped to [w_min, w_max]
-    bool saturated;                ///< true when the clamp changed a rotor speed
-    Eigen::Matrix3d desired_attitude;  ///< R_d
-    Eigen::Vector3d position_error;    ///< e_x = r - r_d, m
-    Eigen::Vector3d attitude_error;    ///< e_R, rad
+    double thrust = 0.0;                                         ///< u1, N (before saturation)
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();            ///< (u2, u3, u4), N m (before saturation)
+    Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();      ///< allocation, clamped to [w_min, w_max]
+    bool saturated = false;                                      ///< true when the clamp changed a rotor speed
+    Eigen::Matrix3d desired_attitude = Eigen::Matrix3d::Identity();  ///< R_d
+    Eigen::Vector3d position_error = Eigen::Vector3d::Zero();    ///< e_x = r - r_d, m
+    Eigen::Vector3d attitude_error = Eigen::Vector3d::Zero();    ///< e_R, rad
 };
 
 /// The controller. `vehicle` is the model the controller believes in (it may differ from

@@ -23,19 +23,21 @@ struct FlatState {
 
 /// Everything the flat outputs determine: state, its derivatives and the inputs.
 struct FullState {
-    Eigen::Vector3d position, velocity, acceleration;  ///< W, m, m/s, m/s^2
-    Eigen::Matrix3d attitude;      ///< R = W_R_B
-    Eigen::Vector3d omega;         ///< body rates (p, q, r) in B, rad/s
-    Eigen::Vector3d omega_dot;     ///< body angular acceleration in B, rad/s^2
-    double thrust;                 ///< u1, N
-    double thrust_rate;            ///< du1/dt, N/s
-    Eigen::Vector3d torque;        ///< (u2, u3, u4), N m, eq. (3)
-    Eigen::Vector4d rotor_speeds;  ///< w1..w4, rad/s (signed: negative = unproducible)
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();      ///< W, m
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      ///< W, m/s
+    Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  ///< W, m/s^2
+    Eigen::Matrix3d attitude = Eigen::Matrix3d::Identity();  ///< R = W_R_B
+    Eigen::Vector3d omega = Eigen::Vector3d::Zero();         ///< body rates (p, q, r) in B, rad/s
+    Eigen::Vector3d omega_dot = Eigen::Vector3d::Zero();     ///< body angular acceleration in B, rad/s^2
+    double thrust = 0.0;                                     ///< u1, N
+    double thrust_rate = 0.0;                                ///< du1/dt, N/s
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();        ///< (u2, u3, u4), N m, eq. (3)
+    Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();  ///< w1..w4, rad/s (signed: negative = unproducible)
 };
 
 /// Flatness map sigma -> (state, inputs). Throws SingularConfiguration where it is not
-/// defined: thrust m|a + g e3| below `min_thrust_ratio` m g (free fall), or z_B parallel
-/// to the yaw reference y_C so that x_B has no direction.
+/// defined: specific thrust |a + g e3| below 1e-6 m/s^2 (free fall), or z_B within 1e-6
+/// rad of the yaw reference y_C so that x_B has no direction.
 FullState flat_to_full_state(const FlatState& sigma, const VehicleParams& v);
 
 /// Only the rotor speeds of flat_to_full_state (the hot path of feasibility checks).

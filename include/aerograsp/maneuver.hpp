@@ -35,9 +35,9 @@ ManeuverKind maneuver_kind_from_string(const std::string& name);
 
 /// Inputs that the paper gives in closed form for a maneuver.
 struct ManeuverInputs {
-    double thrust;                 ///< u1, N: eq. (9) or Sec. III-B
-    Eigen::Vector3d torque;        ///< (u2, u3, u4), N m: eq. (11) / (14) for a general inertia
-    Eigen::Vector4d rotor_speeds;  ///< rad/s, eq. (12) / (15) (signed as in signed_sqrt)
+    double thrust = 0.0;                                     ///< u1, N: eq. (9) or Sec. III-B
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();        ///< (u2, u3, u4), N m: eq. (11) / (14), general inertia
+    Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();  ///< rad/s, eq. (12) / (15) (signed as in signed_sqrt)
 };
 
 /// A gripper-closure maneuver over [start_time, start_time + duration].

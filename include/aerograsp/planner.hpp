@@ -63,12 +63,12 @@ struct ManeuverGuess {
 
 /// Progress of a running plan, for progress bars.
 struct PlannerProgress {
-    ManeuverKind kind;       ///< case being optimized
-    int case_index;          ///< 0-based index in PlannerOptions::maneuvers
-    int case_count;
-    int evaluations;         ///< objective evaluations so far in this case
-    int max_evaluations;
-    double best_total_time;  ///< s, +inf while nothing feasible was found
+    ManeuverKind kind = ManeuverKind::HorizontalCCW;  ///< case being optimized
+    int case_index = 0;          ///< 0-based index in PlannerOptions::maneuvers
+    int case_count = 0;
+    int evaluations = 0;         ///< objective evaluations so far in this case
+    int max_evaluations = 0;
+    double best_total_time = std::numeric_limits<double>::infinity();  ///< s, +inf while nothing feasible was found
 };
 
 struct PlannerOptions {
@@ -91,7 +91,7 @@ struct PlannerOptions {
 
 /// Outcome of one maneuver case.
 struct CandidateOutcome {
-    ManeuverKind kind;
+    ManeuverKind kind = ManeuverKind::HorizontalCCW;
     bool feasible = false;
     std::string reason;                ///< why no feasible plan was found (empty when feasible)
     double total_time = 0.0;           ///< s, best T_i + T_g + T_f (0 when infeasible)
@@ -119,9 +119,11 @@ struct PlanResult {
 PlanResult plan_grasp(const GraspProblem& problem, const PlannerOptions& options = {});
 
 /// Evaluates one candidate: the plan of `kind` with `parameters` exactly (no
-/// optimization). Infeasible (with the reason) when a transfer, the maneuver's rotor
-/// bounds or the timing fail.
+/// optimization), with the transfer settings and rotor-speed margin of `options`. The
+/// plan is a deterministic function of these, so a plan is rebuilt exactly from its
+/// problem, options, kind and parameters. Infeasible (with the reason) when a transfer,
+/// the maneuver's rotor bounds or the timing fail.
 PlanResult evaluate_candidate(const GraspProblem& problem, ManeuverKind kind, const ManeuverParameters& parameters,
-                              const TransferOptions& transfer = {});
+                              const PlannerOptions& options = {});
 
 }  // namespace aerograsp

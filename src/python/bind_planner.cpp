@@ -123,6 +123,8 @@ void bind_planner_api(py::module_& m) {
         .def_readwrite("relative_tolerance", &PlannerOptions::relative_tolerance)
         .def_readwrite("max_grasp_duration_factor", &PlannerOptions::max_grasp_duration_factor,
                        "T_g is searched in [T_g^min, factor T_g^min]")
+        .def_readwrite("rotor_speed_margin", &PlannerOptions::rotor_speed_margin,
+                       "fraction of [w_min, w_max] kept for feedback, in [0, 0.45]")
         .def_readwrite("progress", &PlannerOptions::progress,
                        "callable(PlannerProgress) called after every evaluation, or None")
         .def("validate", &PlannerOptions::validate);
@@ -153,8 +155,9 @@ void bind_planner_api(py::module_& m) {
           "Algorithm 1 over options.maneuvers: the minimum-time plan, never slower than the initial "
           "guess's and never violating the rotor bounds. Infeasibility is a result (feasible False, reason).");
     m.def("evaluate_candidate", &evaluate_candidate, "problem"_a, "kind"_a, "parameters"_a,
-          "transfer"_a = TransferOptions{}, py::call_guard<py::gil_scoped_release>(),
-          "The plan of one case with the given maneuver parameters, without optimization.");
+          "options"_a = PlannerOptions{}, py::call_guard<py::gil_scoped_release>(),
+          "The plan of one case with the given maneuver parameters, without optimization (transfer "
+          "settings and rotor_speed_margin from options). Deterministic: rebuilds a plan exactly.");
 }
 
 py::dict samples_to_dict(const PlanSamples& s) {
