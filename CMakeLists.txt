@@ -186,3 +186,9 @@ if(AEROGRASP_BUILD_PYTHON)
         "Where to install the extension module _core (relative to the install prefix)")
     install(TARGETS _core LIBRARY DESTINATION "${AEROGRASP_PYTHON_INSTALL_DIR}")
 endif()
+
+# Benchmarks (tools/bench_*.cpp): run on demand, never part of the test suite.
+option(AEROGRASP_BUILD_BENCHMARKS "Build the benchmarks in tools/" OFF)
+if(AEROGRASP_BUILD_BENCHMARKS)
+    add_subdirectory(tools)
+endif()

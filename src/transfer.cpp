@@ -1,0 +1,623 @@
+// Transfer trajectories and their minimum duration (Algorithm 2); see transfer.hpp.
+#include "aerograsp/transfer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include <nlopt.h>
+
+#include "aerograsp/errors.hpp"
+
+namespace aerograsp {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
+    char buffer[256];
+    std::snprintf(buffer, sizeof buffer, fmt, a, b, c);
+    return buffer;
+}
+
+// ------------------------------------------------------------------------------------------
+// Constant matrices of one clamped spline family in normalized time s in [0, 1]: degree p,
+// n control points, `c` derivative orders (0..c-1) imposed at each end.
+struct SplineFamily {
+    int degree, n, c;
+    Eigen::MatrixXd start_inverse;   // c x c: first c points = start_inverse * start jet (in s)
+    Eigen::MatrixXd end_inverse;     // c x c: last c points = end_inverse * end jet (in s)
+    Eigen::MatrixXd free_reference;  // (n - 2c) x 2c: free points from both jets
+    std::vector<Eigen::MatrixXd> span_monomials;  // per span: (p+1) x (p+1), see BSplineBasis
+    Eigen::VectorXd breaks;          // distinct knots in s
+
+    SplineFamily(int degree_, int n_, int c_);
+    int num_free() const { return n - 2 * c; }
+};
+
+// Rows k = 0..c-1 of the boundary system at s = end (0 or 1), restricted to the c columns
+// starting at `first`. On a clamped spline the other columns of these rows are zero.
+Eigen::MatrixXd end_system(const BSplineBasis& basis, double s, int first, int c) {
+    Eigen::MatrixXd m(c, c);
+    for (int k = 0; k < c; ++k) m.row(k) = basis.basis_row(s, k).segment(first, c);
+    return m;
+}
+
+SplineFamily::SplineFamily(int degree_, int n_, int c_) : degree(degree_), n(n_), c(c_) {
+    const BSplineBasis basis(degree, n, 1.0);
+    // Triangular (derivative k involves k+1 points) with non-zero diagonal: invertible.
+    start_inverse = end_system(basis, 0.0, 0, c).inverse();
+    end_inverse = end_system(basis, 1.0, n - c, c).inverse();
+    for (int s = degree; s < n; ++s) span_monomials.push_back(basis.span_monomial_matrix(s));
+    breaks = basis.knots().segment(degree, n - degree + 1);
+
+    if (num_free() == 0) return;
+    // Reference free points: least-squares fit (on a dense grid in s) of the minimal
+    // spline with the same boundary jets, so that zero offsets mean "the minimal
+    // trajectory, as well as this knot vector can represent it".
+    const BSplineBasis minimal(degree, 2 * c, 1.0);
+    Eigen::MatrixXd minimal_system(2 * c, 2 * c);
+    minimal_system.setZero();
+    minimal_system.topLeftCorner(c, c) = end_system(minimal, 0.0, 0, c);
+    minimal_system.bottomRightCorner(c, c) = end_system(minimal, 1.0, c, c);
+    const Eigen::MatrixXd minimal_inverse = minimal_system.inverse();  // points = inv * jets
+
+    const int samples = 40 * n + 1;
+    Eigen::MatrixXd a_free(samples, num_free()), a_fixed(samples, 2 * c), target(samples, 2 * c);
+    Eigen::MatrixXd fixed_map = Eigen::MatrixXd::Zero(2 * c, 2 * c);  // jets -> fixed points
+    fixed_map.topLeftCorner(c, c) = start_inverse;
+    fixed_map.bottomRightCorner(c, c) = end_inverse;
+    for (int k = 0; k < samples; ++k) {
+        const double s = static_cast<double>(k) / (samples - 1);
+        const Eigen::RowVectorXd row = basis.basis_row(s, 0);
+        a_fixed.row(k) << row.head(c), row.tail(c);
+        a_free.row(k) = row.segment(c, num_free());
+        target.row(k) = minimal.basis_row(s, 0) * minimal_inverse;
+    }
+    free_reference = a_free.colPivHouseholderQr().solve(target - a_fixed * fixed_map);
+}
+
+// The families live as long as the thread: std::map never moves its elements, so the
+// references handed out stay valid. Built once per (degree, n): the "factorization".
+const SplineFamily& spline_family(int degree, int n, int c) {
+    thread_local std::map<std::tuple<int, int, int>, SplineFamily> cache;
+    const auto key = std::make_tuple(degree, n, c);
+    auto it = cache.find(key);
+    if (it == cache.end()) it = cache.emplace(key, SplineFamily(degree, n, c)).first;
+    return it->second;
+}
+
+// Boundary jets in normalized time: row k = T^k d^k y / dt^k (start rows, then end rows).
+void fill_jets(int c, double T, const Eigen::MatrixXd& start_jet, const Eigen::MatrixXd& end_jet,
+               Eigen::MatrixXd& jets) {
+    double scale = 1.0;
+    for (int k = 0; k < c; ++k) {
+        jets.row(k) = scale * start_jet.row(k);
+        jets.row(c + k) = scale * end_jet.row(k);
+        scale *= T;
+    }
+}
+
+// Control points (n x dim) from the jets and the offsets (dim x free) of the free points.
+void fill_control_points(const SplineFamily& f, const Eigen::MatrixXd& jets, const Eigen::MatrixXd& offsets,
+                         Eigen::MatrixXd& points) {
+    const int c = f.c;
+    points.topRows(c).noalias() = f.start_inverse * jets.topRows(c);
+    points.bottomRows(c).noalias() = f.end_inverse * jets.bottomRows(c);
+    if (f.num_free() > 0) {
+        points.middleRows(c, f.num_free()).noalias() = f.free_reference * jets;
+        if (offsets.size() > 0) points.middleRows(c, f.num_free()) += offsets.transpose();
+    }
+}
+
+// Monomial coefficients in t of every span, written into a preallocated polynomial.
+void fill_piecewise(const SplineFamily& f, double T, const Eigen::MatrixXd& points, PiecewisePolynomial& pp) {
+    const int p = f.degree;
+    pp.mutable_breaks() = T * f.breaks;
+    for (size_t j = 0; j < f.span_monomials.size(); ++j) {
+        auto block = pp.piece_coefficients(static_cast<int>(j));  // dim x (p+1)
+        block.noalias() = (f.span_monomials[j] * points.middleRows(static_cast<int>(j), p + 1)).transpose();
+        double inv = 1.0;
+        for (int k = 0; k <= p; ++k) {  // d/dt = (1/T) d/ds: the tau^k coefficient gets T^-k
+            block.col(k) *= inv;
+            inv /= T;
+        }
+    }
+}
+
+Eigen::MatrixXd position_jet(const FlatState& s) {
+    Eigen::MatrixXd jet(4, 3);
+    jet << s.position.transpose(), s.velocity.transpose(), s.acceleration.transpose(), s.jerk.transpose();
+    return jet;
+}
+
+Eigen::MatrixXd yaw_jet(const FlatState& s) {
+    Eigen::MatrixXd jet(2, 1);
+    jet << s.yaw, s.yaw_rate;
+    return jet;
+}
+
+void require_finite_state(const FlatState& s, const std::string& name) {
+    const auto check = [&](const Eigen::Vector3d& x, const char* field) {
+        for (int i = 0; i < 3; ++i) require_finite(x(i), name + "." + field);
+    };
+    check(s.position, "position");
+    check(s.velocity, "velocity");
+    check(s.acceleration, "acceleration");
+    check(s.jerk, "jerk");
+    require_finite(s.yaw, name + ".yaw");
+    require_finite(s.yaw_rate, name + ".yaw_rate");
+}
+
+const SplineFamily& position_family(int n) { return spline_family(kTransferPositionDegree, n, 4); }
+const SplineFamily& yaw_family(int n) { return spline_family(kTransferYawDegree, n, 2); }
+
+// ------------------------------------------------------------------------------------------
+// Trajectories of one shape for any T, refilled in place (the search's hot loop).
+class TransferEvaluator {
+public:
+    TransferEvaluator(const FlatState& start, const FlatState& goal, const TransferShape& shape)
+        : pos_(position_family(shape.position_control_points)), yaw_(yaw_family(shape.yaw_control_points)),
+          pos_start_(position_jet(start)), pos_end_(position_jet(goal)),
+          yaw_start_(yaw_jet(start)), yaw_end_(yaw_jet(goal)),
+          pos_offsets_(shape.position_offsets), yaw_offsets_(shape.yaw_offsets.transpose()),
+          pos_jets_(8, 3), yaw_jets_(4, 1), pos_points_(pos_.n, 3), yaw_points_(yaw_.n, 1),
+          pos_pp_(pos_.breaks, Eigen::MatrixXd::Zero(3, (pos_.n - pos_.degree) * (pos_.degree + 1)), pos_.degree),
+          yaw_pp_(yaw_.breaks, Eigen::MatrixXd::Zero(1, (yaw_.n - yaw_.degree) * (yaw_.degree + 1)), yaw_.degree) {}
+
+    void set_duration(double T) {
+        fill_jets(4, T, pos_start_, pos_end_, pos_jets_);
+        fill_jets(2, T, yaw_start_, yaw_end_, yaw_jets_);
+        fill_control_points(pos_, pos_jets_, pos_offsets_, pos_points_);
+        fill_control_points(yaw_, yaw_jets_, yaw_offsets_, yaw_points_);
+        fill_piecewise(pos_, T, pos_points_, pos_pp_);
+        fill_piecewise(yaw_, T, yaw_points_, yaw_pp_);
+    }
+    void set_offsets(const double* x) {  // 3 * free position values, then free yaw values
+        for (int j = 0; j < pos_offsets_.cols(); ++j)
+            for (int d = 0; d < 3; ++d) pos_offsets_(d, j) = *x++;
+        for (int j = 0; j < yaw_offsets_.cols(); ++j) yaw_offsets_(0, j) = *x++;
+    }
+    const PiecewisePolynomial& position() const { return pos_pp_; }
+    const PiecewisePolynomial& yaw() const { return yaw_pp_; }
+    const Eigen::MatrixXd& position_points() const { return pos_points_; }
+    const Eigen::MatrixXd& yaw_points() const { return yaw_points_; }
+
+private:
+    const SplineFamily& pos_;
+    const SplineFamily& yaw_;
+    Eigen::MatrixXd pos_start_, pos_end_, yaw_start_, yaw_end_;
+    Eigen::MatrixXd pos_offsets_, yaw_offsets_;  // dim x free
+    Eigen::MatrixXd pos_jets_, yaw_jets_, pos_points_, yaw_points_;
+    PiecewisePolynomial pos_pp_, yaw_pp_;
+};
+
+// ------------------------------------------------------------------------------------------
+// Minimum duration of one shape: grid scan, then NLopt inside the bracket.
+struct Counters {
+    int durations = 0;
+    int rotor_speeds = 0;
+};
+
+struct MinimumDuration {
+    bool found = false;
+    double duration = 0.0;
+    int scanned = 0;
+};
+
+class DurationSearch {
+public:
+    // `samples_per_piece`: density of the search's checks (0: o.search_samples_per_piece).
+    DurationSearch(TransferEvaluator& ev, const VehicleParams& v, const TransferOptions& o, Counters& counters,
+                   int samples_per_piece = 0)
+        : ev_(ev), v_(v), o_(o), counters_(counters) {
+        fast_ = o.feasibility;
+        fast_.samples_per_piece = samples_per_piece > 0 ? samples_per_piece : o.search_samples_per_piece;
+        fast_.stop_at_first_violation = true;
+        fast_.exact_range = false;
+        // Locating an extremum to 1e-4 of a piece moves its value by ~1e-8 of its
+        // curvature scale: ample inside a search whose answer is certified afterwards.
+        fast_.refine_time_tolerance = std::max(o.feasibility.refine_time_tolerance, 1e-4);
+        value_ = fast_;
+        value_.stop_at_first_violation = false;
+    }
+
+    MinimumDuration minimum();
+
+private:
+    FeasibilityReport check(double T, const FeasibilityOptions& options);
+    double refine(double lo, double hi);
+    double side_value(const RotorSpeedExtremum& e, bool upper) const;
+    double side_slope(double T, const RotorSpeedExtremum& e, bool upper);
+    static double objective(unsigned, const double* x, double* grad, void*);
+    static void constraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data);
+
+    TransferEvaluator& ev_;
+    const VehicleParams& v_;
+    const TransferOptions& o_;
+    Counters& counters_;
+    FeasibilityOptions fast_, value_;
+    double hint_ = -1.0;       // normalized time of the last worst point
+    double best_ = 0.0;        // smallest certified-feasible T of the refinement
+    double infeasible_ = 0.0;  // largest T below best_ known to be infeasible
+    double cached_T_ = -1.0;   // T of the last complete check
+    FeasibilityReport cached_;
+};
+
+FeasibilityReport DurationSearch::check(double T, const FeasibilityOptions& options) {
+    // A check that ran to completion is the same in both modes: reuse it (SLSQP starts at
+    // the grid point the scan has just certified).
+    if (T == cached_T_) return cached_;
+    ev_.set_duration(T);
+    const FeasibilityReport r = check_rotor_speeds(ev_.position(), ev_.yaw(), v_, options, hint_ >= 0.0 ? hint_ * T : -1.0);
+    ++counters_.durations;
+    counters_.rotor_speeds += r.evaluations;
+    if (r.max_violation > 0.0) hint_ = r.worst(v_).time / T;  // where it failed: try there first
+    if (!r.stopped_early) {
+        cached_T_ = T;
+        cached_ = r;
+    }
+    return r;
+}
+
+// The two constraints of eq. (17) in squared rotor speeds, normalized by the bound:
+// c_up = (w_hi|w_hi| - w_max^2) / w_max^2 and c_lo = (w_min^2 - w_lo|w_lo|) / w_min^2. The
+// squared speeds are affine in thrust and torques, so these are much closer to linear in T
+// than the speeds themselves (sqrt is infinitely steep where a rotor speed crosses 0), and
+// splitting the sides keeps each constraint smooth where the binding side switches.
+double signed_square(double w) { return w * std::abs(w); }
+
+double DurationSearch::side_value(const RotorSpeedExtremum& e, bool upper) const {
+    const double b = upper ? v_.rotor_speed_max : v_.rotor_speed_min;
+    return upper ? (signed_square(e.speed) - b * b) / (b * b) : (b * b - signed_square(e.speed)) / (b * b);
+}
+
+double DurationSearch::side_slope(double T, const RotorSpeedExtremum& e, bool upper) {
+    // Danskin: the derivative of c(T) = max_s c(s, T) is the partial derivative at the
+    // maximizer s* = time / T, on the same pieces (the knots sit at fixed s, so the pieces
+    // do not change with T). Central difference, two evaluations.
+    if (e.rotor < 0) return 0.0;
+    const double s = e.time / T, h = 1e-6 * T;
+    double c[2];
+    for (int side = 0; side < 2; ++side) {
+        const double Ts = T + (side == 0 ? -h : h);
+        ev_.set_duration(Ts);
+        const Eigen::Vector4d w =
+            rotor_speeds_on_pieces(ev_.position(), e.position_piece, ev_.yaw(), e.yaw_piece, s * Ts, v_);
+        RotorSpeedExtremum moved = e;
+        moved.speed = w(e.rotor);
+        c[side] = side_value(moved, upper);
+    }
+    counters_.rotor_speeds += 2;
+    return (c[1] - c[0]) / (2.0 * h);
+}
+
+void DurationSearch::constraints(unsigned, double* result, unsigned, const double* x, double* grad, void* data) {
+    auto* self = static_cast<DurationSearch*>(data);
+    const double T = x[0];
+    const FeasibilityReport r = self->check(T, self->value_);
+    if (r.feasible && T < self->best_) self->best_ = T;
+    if (!r.feasible && T > self->infeasible_ && T < self->best_) self->infeasible_ = T;
+    result[0] = self->side_value(r.highest, true);
+    result[1] = self->side_value(r.lowest, false);
+    if (grad) {
+        grad[0] = self->side_slope(T, r.highest, true);
+        grad[1] = self->side_slope(T, r.lowest, false);
+    }
+}
+
+double DurationSearch::objective(unsigned, const double* x, double* grad, void*) {
+    if (grad) grad[0] = 1.0;
+    return x[0];
+}
+
+double DurationSearch::refine(double lo, double hi) {
+    // min T s.t. c_up(T) <= 0, c_lo(T) <= 0 on [lo, hi] (eq. 17), hi known feasible, lo
+    // known infeasible. SLSQP with the Danskin slopes takes Newton steps on the active
+    // constraint: a handful of full checks. Only certified points count (best_).
+    best_ = hi;
+    infeasible_ = lo;
+    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, 1);
+    nlopt_set_lower_bounds1(opt, lo);
+    nlopt_set_upper_bounds1(opt, hi);
+    nlopt_set_min_objective(opt, &DurationSearch::objective, nullptr);
+    const double tolerances[2] = {0.0, 0.0};
+    nlopt_add_inequality_mconstraint(opt, 2, &DurationSearch::constraints, this, tolerances);
+    nlopt_set_xtol_rel(opt, 0.25 * o_.duration_tolerance);
+    nlopt_set_maxeval(opt, o_.max_refine_evaluations);
+    double x = hi, f = 0.0;
+    nlopt_optimize(opt, &x, &f);  // any status: the bracket [infeasible_, best_] is what counts
+    nlopt_destroy(opt);
+    // Safeguard. SLSQP's Newton steps usually end just on the infeasible side of the
+    // boundary, so first probe just above the largest infeasible T; then bisect whatever
+    // remains (a kink, or a stop at maxeval) down to the tolerance.
+    const double tol = o_.duration_tolerance;
+    if (best_ - infeasible_ > tol * best_) {
+        const double probe = infeasible_ * (1.0 + 0.1 * tol);
+        (check(probe, fast_).feasible ? best_ : infeasible_) = probe;
+    }
+    while (best_ - infeasible_ > tol * best_) {
+        const double mid = 0.5 * (infeasible_ + best_);
+        (check(mid, fast_).feasible ? best_ : infeasible_) = mid;
+    }
+    return best_;
+}
+
+MinimumDuration DurationSearch::minimum() {
+    MinimumDuration out;
+    double previous = -1.0;
+    for (int k = 0;; ++k) {
+        const double T = std::min(o_.duration_min * std::pow(o_.grid_ratio, k), o_.duration_max);
+        ++out.scanned;
+        if (check(T, fast_).feasible) {
+            out.found = true;
+            out.duration = previous < 0.0 ? T : refine(previous, T);
+            return out;
+        }
+        if (T >= o_.duration_max) return out;
+        previous = T;
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// Extra control points: minimize the minimum duration over the free-point offsets.
+struct ShapeProblem {
+    TransferEvaluator* ev;
+    const VehicleParams* v;
+    const TransferOptions* o;
+    Counters* counters;
+    double best_duration;
+    std::vector<double> best_x;
+};
+
+double shape_objective(unsigned n, const double* x, double*, void* data) {
+    auto* p = static_cast<ShapeProblem*>(data);
+    p->ev->set_offsets(x);
+    DurationSearch search(*p->ev, *p->v, *p->o, *p->counters);
+    const MinimumDuration m = search.minimum();
+    // No feasible T: a value above every feasible one keeps the simplex away.
+    const double value = m.found ? m.duration : 2.0 * p->o->duration_max;
+    if (m.found && value < p->best_duration) {
+        p->best_duration = value;
+        p->best_x.assign(x, x + n);
+    }
+    return value;
+}
+
+// Offsets of the free points (Subplex from zero offsets); returns the best shape found
+// and its minimum duration (+inf when none is feasible).
+std::pair<TransferShape, double> optimize_shape(const FlatState& start, const FlatState& goal, double reference_T,
+                                                const VehicleParams& v, const TransferOptions& o, Counters& counters) {
+    TransferShape shape;
+    shape.position_control_points = kMinPositionControlPoints + o.extra_position_control_points;
+    shape.yaw_control_points = kMinYawControlPoints + o.extra_yaw_control_points;
+    shape.position_offsets = Eigen::Matrix3Xd::Zero(3, o.extra_position_control_points);
+    shape.yaw_offsets = Eigen::VectorXd::Zero(o.extra_yaw_control_points);
+    TransferEvaluator ev(start, goal, shape);
+
+    const unsigned n = static_cast<unsigned>(3 * o.extra_position_control_points + o.extra_yaw_control_points);
+    // Initial steps: a few percent of how far the vehicle travels, and of the turn.
+    const double T = reference_T;
+    const double travel = (goal.position - start.position).norm() + (start.velocity.norm() + goal.velocity.norm()) * T +
+                          0.5 * (start.acceleration.norm() + goal.acceleration.norm()) * T * T;
+    const double turn = std::abs(goal.yaw - start.yaw) + (std::abs(start.yaw_rate) + std::abs(goal.yaw_rate)) * T;
+    std::vector<double> x(n, 0.0), step(n);
+    for (unsigned i = 0; i < n; ++i)
+        step[i] = i < 3u * o.extra_position_control_points ? 0.05 * travel + 0.01 : 0.05 * turn + 0.01;
+
+    ShapeProblem problem{&ev, &v, &o, &counters, std::numeric_limits<double>::infinity(), {}};
+    nlopt_opt opt = nlopt_create(NLOPT_LN_SBPLX, n);
+    nlopt_set_min_objective(opt, &shape_objective, &problem);
+    nlopt_set_initial_step(opt, step.data());
+    nlopt_set_ftol_rel(opt, 0.1 * o.duration_tolerance);
+    nlopt_set_maxeval(opt, o.max_shape_evaluations);
+    double f = 0.0;
+    nlopt_optimize(opt, x.data(), &f);
+    nlopt_destroy(opt);
+
+    if (!problem.best_x.empty()) {
+        const double* b = problem.best_x.data();
+        for (int j = 0; j < o.extra_position_control_points; ++j)
+            for (int d = 0; d < 3; ++d) shape.position_offsets(d, j) = *b++;
+        for (int j = 0; j < o.extra_yaw_control_points; ++j) shape.yaw_offsets(j) = *b++;
+    }
+    return {shape, problem.best_duration};
+}
+
+// The returned trajectory itself is checked with exact extrema; if round-off or a
+// marginal refinement point makes it fail, T grows by multiples of the tolerance.
+bool certify(const FlatState& start, const FlatState& goal, const TransferShape& shape, double T,
+             const VehicleParams& v, const TransferOptions& o, Counters& counters, TransferResult& result,
+             int attempts = 12) {
+    FeasibilityOptions exact = o.feasibility;
+    exact.stop_at_first_violation = false;
+    exact.exact_range = true;
+    for (int i = 0; i < attempts; ++i) {
+        const double trial = std::min(T * (1.0 + (i == 0 ? 0.0 : o.duration_tolerance * std::pow(2.0, i - 1))),
+                                      o.duration_max);
+        TransferTrajectory trajectory(start, goal, trial, shape);
+        const FeasibilityReport r = trajectory.check_rotor_speeds(v, exact);
+        ++counters.durations;
+        counters.rotor_speeds += r.evaluations;
+        if (r.feasible) {
+            result.status = TransferStatus::Feasible;
+            result.duration = trial;
+            result.trajectory.emplace(std::move(trajectory));
+            result.shape = shape;
+            result.rotor_speed_min = r.rotor_speed_min();
+            result.rotor_speed_max = r.rotor_speed_max();
+            result.max_violation = r.max_violation;
+            return true;
+        }
+    }
+    return false;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+double unwrap_yaw_near(double yaw, double reference) {
+    return reference + std::remainder(yaw - reference, kTwoPi);
+}
+
+void TransferShape::validate() const {
+    if (position_control_points < kMinPositionControlPoints)
+        throw InvalidParameter("shape.position_control_points", "must be >= 8");
+    if (yaw_control_points < kMinYawControlPoints)
+        throw InvalidParameter("shape.yaw_control_points", "must be >= 4");
+    if (position_offsets.size() != 0 && position_offsets.cols() != position_control_points - 8)
+        throw InvalidParameter("shape.position_offsets", "need one column per free control point (m_r - 8)");
+    if (yaw_offsets.size() != 0 && yaw_offsets.size() != yaw_control_points - 4)
+        throw InvalidParameter("shape.yaw_offsets", "need one entry per free control point (m_psi - 4)");
+    if (!position_offsets.allFinite() || !yaw_offsets.allFinite())
+        throw InvalidParameter("shape", "offsets must be finite");
+}
+
+namespace {
+
+// The splines of the interpolating transfer (the public constructor's work).
+std::pair<BSpline, BSpline> interpolating_splines(const FlatState& start, const FlatState& goal, double duration,
+                                                  const TransferShape& shape) {
+    require_finite_state(start, "start");
+    require_finite_state(goal, "goal");
+    if (!std::isfinite(duration) || !(duration > 0.0)) throw InvalidParameter("duration", "must be finite and > 0 s");
+    shape.validate();
+    FlatState unwrapped = goal;
+    unwrapped.yaw = unwrap_yaw_near(goal.yaw, start.yaw);
+    TransferEvaluator ev(start, unwrapped, shape);
+    ev.set_duration(duration);
+    return {BSpline(kTransferPositionDegree, duration, ev.position_points().transpose()),
+            BSpline(kTransferYawDegree, duration, ev.yaw_points().transpose())};
+}
+
+}  // namespace
+
+TransferTrajectory::TransferTrajectory(const FlatState& start, const FlatState& goal, double duration,
+                                       const TransferShape& shape)
+    : TransferTrajectory(interpolating_splines(start, goal, duration, shape)) {}
+
+TransferTrajectory::TransferTrajectory(std::pair<BSpline, BSpline> splines)
+    : TransferTrajectory(std::move(splines.first), std::move(splines.second)) {}
+
+TransferTrajectory::TransferTrajectory(BSpline position, BSpline yaw)
+    : position_(std::move(position)), yaw_(std::move(yaw)),
+      position_pp_(position_.to_piecewise()), yaw_pp_(yaw_.to_piecewise()) {
+    if (position_.dimension() != 3) throw InvalidParameter("position", "spline must have dimension 3");
+    if (yaw_.dimension() != 1) throw InvalidParameter("yaw", "spline must have dimension 1");
+    if (position_.duration() != yaw_.duration())
+        throw InvalidParameter("yaw", "spline must have the duration of the position spline");
+}
+
+FlatState TransferTrajectory::evaluate(double t) const {
+    constexpr double kTolerance = 1e-9;  // s
+    if (!(t >= -kTolerance && t <= duration() + kTolerance))
+        throw InvalidParameter("t", format("time %.9g s outside [0, %.9g] s", t, duration()));
+    const double tc = std::clamp(t, 0.0, duration());
+    return flat_state_on_pieces(position_pp_, position_pp_.piece_index(tc), yaw_pp_, yaw_pp_.piece_index(tc), tc);
+}
+
+FeasibilityReport TransferTrajectory::check_rotor_speeds(const VehicleParams& vehicle,
+                                                         const FeasibilityOptions& options) const {
+    return aerograsp::check_rotor_speeds(position_pp_, yaw_pp_, vehicle, options);
+}
+
+void TransferOptions::validate() const {
+    if (extra_position_control_points < 0 || extra_position_control_points > 32)
+        throw InvalidParameter("transfer.extra_position_control_points", "must be in [0, 32]");
+    if (extra_yaw_control_points < 0 || extra_yaw_control_points > 32)
+        throw InvalidParameter("transfer.extra_yaw_control_points", "must be in [0, 32]");
+    if (!std::isfinite(duration_min) || !(duration_min > 0.0))
+        throw InvalidParameter("transfer.duration_min", "must be finite and > 0 s");
+    if (!std::isfinite(duration_max) || !(duration_max > duration_min))
+        throw InvalidParameter("transfer.duration_max", "must be finite and > duration_min");
+    if (!std::isfinite(grid_ratio) || !(grid_ratio > 1.0) || grid_ratio > 10.0)
+        throw InvalidParameter("transfer.grid_ratio", "must be in (1, 10]");
+    if (!(duration_tolerance >= 1e-9 && duration_tolerance <= 0.1))
+        throw InvalidParameter("transfer.duration_tolerance", "must be in [1e-9, 0.1]");
+    if (max_refine_evaluations < 1) throw InvalidParameter("transfer.max_refine_evaluations", "must be >= 1");
+    if (max_shape_evaluations < 1) throw InvalidParameter("transfer.max_shape_evaluations", "must be >= 1");
+    if (search_samples_per_piece < 2 || search_samples_per_piece > 512)
+        throw InvalidParameter("transfer.search_samples_per_piece", "must be in [2, 512]");
+    feasibility.validate();
+}
+
+std::string boundary_state_infeasibility(const FlatState& state, const VehicleParams& v, const std::string& name) {
+    const Eigen::Vector3d specific = state.acceleration + v.gravity * Eigen::Vector3d::UnitZ();
+    const double thrust = v.mass * specific.norm();
+    // With zero torque all four rotors share the thrust equally; any torque the state
+    // needs can be provided by the spline's snap and yaw_acc, so only the thrust binds.
+    const double w = std::sqrt(thrust / (4.0 * v.k_f));
+    if (w > v.rotor_speed_max)
+        return name + format(" state violates rotor bounds: thrust %.4g N needs %.1f rad/s on every rotor > w_max = %.1f rad/s",
+                             thrust, w, v.rotor_speed_max);
+    if (w < v.rotor_speed_min)
+        return name + format(" state violates rotor bounds: thrust %.4g N needs %.1f rad/s on every rotor < w_min = %.1f rad/s",
+                             thrust, w, v.rotor_speed_min);
+    try {
+        attitude_from_thrust_direction_and_yaw(specific.normalized(), state.yaw);
+    } catch (const SingularConfiguration& e) {
+        return name + " state is singular: " + e.what();
+    }
+    return {};
+}
+
+TransferResult plan_transfer(const FlatState& start, const FlatState& goal_in, const VehicleParams& vehicle,
+                             const TransferOptions& options) {
+    options.validate();
+    vehicle.validate();
+    require_finite_state(start, "start");
+    require_finite_state(goal_in, "goal");
+    FlatState goal = goal_in;
+    goal.yaw = unwrap_yaw_near(goal_in.yaw, start.yaw);
+
+    TransferResult result;
+    result.reason = boundary_state_infeasibility(start, vehicle, "start");
+    if (result.reason.empty()) result.reason = boundary_state_infeasibility(goal, vehicle, "goal");
+    if (!result.reason.empty()) return result;
+
+    Counters counters;
+    TransferShape shape;  // minimal: 8 and 4 control points
+    TransferEvaluator ev(start, goal, shape);
+    const MinimumDuration minimal = DurationSearch(ev, vehicle, options, counters).minimum();
+    const auto finish = [&](TransferResult& r) -> TransferResult& {
+        r.duration_evaluations = counters.durations;
+        r.rotor_speed_evaluations = counters.rotor_speeds;
+        return r;
+    };
+    if (!minimal.found) {
+        result.reason = format("no feasible duration in [%g, %g] s (scanned %.0f durations on a geometric grid)",
+                               options.duration_min, options.duration_max, minimal.scanned);
+        return finish(result);
+    }
+    double T = minimal.duration;
+    if (options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0) {
+        auto [extra_shape, extra_T] = optimize_shape(start, goal, T, vehicle, options, counters);
+        // Only a strictly shorter, certified trajectory replaces the minimal one.
+        if (extra_T < T && certify(start, goal, extra_shape, extra_T, vehicle, options, counters, result) &&
+            result.duration < T)
+            return finish(result);
+        result = TransferResult{};
+    }
+    if (certify(start, goal, shape, T, vehicle, options, counters, result, 1)) return finish(result);
+    // The search's sparser checks missed a violation the certification found (a narrow
+    // dip of one rotor): search again at the certification's density, then certify.
+    const MinimumDuration dense =
+        DurationSearch(ev, vehicle, options, counters, options.feasibility.samples_per_piece).minimum();
+    result = TransferResult{};
+    if (dense.found && certify(start, goal, shape, dense.duration, vehicle, options, counters, result))
+        return finish(result);
+    result = TransferResult{};
+    result.reason = dense.found ? format("no certified feasible duration near T = %.6g s (the final exact check failed)",
+                                         dense.duration)
+                                : format("no feasible duration in [%g, %g] s (scanned %.0f durations on a geometric grid)",
+                                         options.duration_min, options.duration_max, dense.scanned);
+    return finish(result);
+}
+
+}  // namespace aerograsp

@@ -1,0 +1,192 @@
+// B-splines and piecewise polynomials, checked against independent computations: the
+// Cox-de Boor recursion written out here, the derivative-of-a-B-spline formula (itself a
+// B-spline of one degree less), finite differences, partition of unity, end interpolation.
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "aerograsp/bspline.hpp"
+#include "aerograsp/errors.hpp"
+#include "test_support.hpp"
+
+using namespace aerograsp;
+using aerograsp::test::uniform;
+
+namespace {
+
+// N_{i,p}(t) by the textbook recursion on an arbitrary knot vector; the last non-empty
+// span is closed on the right so that t = T is inside the domain.
+double cox_de_boor(const std::vector<double>& U, int i, int p, double t) {
+    if (p == 0) {
+        const double last = U.back();
+        if (t == last) {  // closed right end: the last span with U[i] < U[i+1] == T
+            return (U[i] < U[i + 1] && U[i + 1] == last) ? 1.0 : 0.0;
+        }
+        return (U[i] <= t && t < U[i + 1]) ? 1.0 : 0.0;
+    }
+    double value = 0.0;
+    const double d1 = U[i + p] - U[i], d2 = U[i + p + 1] - U[i + 1];
+    if (d1 > 0.0) value += (t - U[i]) / d1 * cox_de_boor(U, i, p - 1, t);
+    if (d2 > 0.0) value += (U[i + p + 1] - t) / d2 * cox_de_boor(U, i + 1, p - 1, t);
+    return value;
+}
+
+// Value of sum_j P_j N_{j,p}(t) on knots U.
+Eigen::VectorXd reference_value(const std::vector<double>& U, int p, const Eigen::MatrixXd& P, double t) {
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(P.rows());
+    for (int j = 0; j < P.cols(); ++j) v += P.col(j) * cox_de_boor(U, j, p, t);
+    return v;
+}
+
+// order-th derivative by repeated application of the derivative formula:
+// c' = sum_j Q_j N_{j,p-1} on U without its end knots, Q_j = p (P_{j+1} - P_j) / (U_{j+p+1} - U_{j+1}).
+Eigen::VectorXd reference_derivative(std::vector<double> U, int p, Eigen::MatrixXd P, double t, int order) {
+    for (int k = 0; k < order; ++k) {
+        if (p == 0) return Eigen::VectorXd::Zero(P.rows());
+        Eigen::MatrixXd Q(P.rows(), P.cols() - 1);
+        for (int j = 0; j + 1 < P.cols(); ++j) {
+            const double d = U[j + p + 1] - U[j + 1];
+            Q.col(j) = d > 0.0 ? Eigen::VectorXd(p * (P.col(j + 1) - P.col(j)) / d) : Eigen::VectorXd::Zero(P.rows());
+        }
+        U = std::vector<double>(U.begin() + 1, U.end() - 1);
+        P = Q;
+        --p;
+    }
+    return reference_value(U, p, P, t);
+}
+
+std::vector<double> to_vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+}  // namespace
+
+TEST_CASE("clamped uniform knots", "[bspline]") {
+    const BSplineBasis b(4, 8, 2.0);
+    REQUIRE(b.knots().size() == 13);
+    for (int i = 0; i <= 4; ++i) {
+        CHECK(b.knots()(i) == 0.0);
+        CHECK(b.knots()(12 - i) == 2.0);
+    }
+    CHECK(b.knots()(5) == Approx(0.5));
+    CHECK(b.knots()(6) == Approx(1.0));
+    CHECK(b.knots()(7) == Approx(1.5));
+    CHECK(b.num_spans() == 4);
+}
+
+TEST_CASE("B-spline values match the Cox-de Boor recursion", "[bspline]") {
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 60; ++trial) {
+        const int p = trial % 6;
+        const int n = p + 1 + static_cast<int>(uniform(rng, 0, 6.99));
+        const double T = uniform(rng, 0.2, 5.0);
+        const Eigen::MatrixXd P = Eigen::MatrixXd::Random(2, n) * 3.0;
+        const BSpline c(p, T, P);
+        const std::vector<double> U = to_vector(c.knots());
+        std::vector<double> times = {0.0, T};
+        for (double u : U) times.push_back(u);  // at the knots themselves
+        for (int k = 0; k < 10; ++k) times.push_back(uniform(rng, 0.0, T));
+        for (double t : times) {
+            const Eigen::VectorXd ref = reference_value(U, p, P, t);
+            INFO("p=" << p << " n=" << n << " t=" << t << " T=" << T);
+            CHECK((c.evaluate(t) - ref).norm() < 1e-12 * (1.0 + ref.norm()));
+        }
+    }
+}
+
+TEST_CASE("B-spline derivatives up to order 4 match the derivative formula and finite differences", "[bspline]") {
+    std::mt19937 rng(12);
+    for (int trial = 0; trial < 40; ++trial) {
+        const int p = 2 + trial % 4;
+        const int n = p + 1 + static_cast<int>(uniform(rng, 0, 5.99));
+        const double T = uniform(rng, 0.5, 4.0);
+        const Eigen::MatrixXd P = Eigen::MatrixXd::Random(3, n);
+        const BSpline c(p, T, P);
+        const std::vector<double> U = to_vector(c.knots());
+        for (int k = 0; k < 8; ++k) {
+            const double t = uniform(rng, 0.0, T);
+            const Eigen::MatrixXd d = c.derivatives(t, 4);
+            for (int order = 0; order <= 4; ++order) {
+                const Eigen::VectorXd ref = reference_derivative(U, p, P, t, order);
+                CHECK((d.col(order) - ref).norm() < 1e-8 * (1.0 + ref.norm()));
+            }
+            // Central difference of the (independently computed) value, away from knots.
+            const double h = 1e-6;
+            bool near_knot = false;
+            for (double u : U) near_knot = near_knot || std::abs(u - t) < 10 * h;
+            if (!near_knot && t > 2 * h && t < T - 2 * h) {
+                const Eigen::VectorXd fd = (reference_value(U, p, P, t + h) - reference_value(U, p, P, t - h)) / (2 * h);
+                CHECK((d.col(1) - fd).norm() < 1e-6 * (1.0 + fd.norm()));
+            }
+        }
+    }
+}
+
+TEST_CASE("basis: partition of unity, derivative rows sum to zero, end interpolation", "[bspline]") {
+    std::mt19937 rng(13);
+    for (int trial = 0; trial < 30; ++trial) {
+        const int p = trial % 5;
+        const int n = p + 1 + trial % 7;
+        const double T = uniform(rng, 0.1, 3.0);
+        const BSplineBasis b(p, n, T);
+        for (int k = 0; k < 10; ++k) {
+            const double t = k == 0 ? 0.0 : (k == 1 ? T : uniform(rng, 0.0, T));
+            CHECK(b.basis_row(t, 0).sum() == Approx(1.0).epsilon(1e-13));
+            CHECK((b.basis_row(t, 0).array() >= -1e-15).all());
+            for (int order = 1; order <= p; ++order)
+                CHECK(std::abs(b.basis_row(t, order).sum()) < 1e-9 * std::pow(n / T, order));
+        }
+        const Eigen::MatrixXd P = Eigen::MatrixXd::Random(2, n);
+        const BSpline c(p, T, P);
+        CHECK((c.evaluate(0.0) - P.col(0)).norm() < 1e-14);
+        CHECK((c.evaluate(T) - P.col(n - 1)).norm() < 1e-13);
+    }
+}
+
+TEST_CASE("piecewise form equals the B-spline, with one-sided limits at knots", "[bspline]") {
+    std::mt19937 rng(14);
+    for (int trial = 0; trial < 30; ++trial) {
+        const int p = 1 + trial % 5;
+        const int n = p + 1 + trial % 6;
+        const double T = uniform(rng, 0.3, 6.0);
+        const BSpline c(p, T, Eigen::MatrixXd::Random(3, n));
+        const PiecewisePolynomial pp = c.to_piecewise();
+        REQUIRE(pp.num_pieces() == n - p);
+        CHECK(pp.start_time() == 0.0);
+        CHECK(pp.end_time() == T);
+        for (int k = 0; k < 20; ++k) {
+            const double t = uniform(rng, 0.0, T);
+            for (int order = 0; order <= 4; ++order) {
+                const Eigen::VectorXd a = pp.evaluate(t, order), b = c.evaluate(t, order);
+                CHECK((a - b).norm() < 1e-9 * (1.0 + b.norm()));
+            }
+        }
+        // Left limit of piece k at its end = the B-spline's left-continuous value there.
+        for (int k = 0; k + 1 < pp.num_pieces(); ++k) {
+            const double tb = pp.breaks()(k + 1), h = pp.breaks()(k + 1) - pp.breaks()(k);
+            for (int order = 0; order < p; ++order) {  // C^{p-1} across a simple knot
+                const Eigen::VectorXd left = pp.evaluate_piece(k, h, order);
+                const Eigen::VectorXd right = pp.evaluate_piece(k + 1, 0.0, order);
+                CHECK((left - right).norm() < 1e-8 * (1.0 + right.norm()) * std::pow(n / T, order));
+            }
+            CHECK((pp.evaluate(tb, 0) - c.evaluate(tb, 0)).norm() < 1e-12 * (1.0 + c.evaluate(tb).norm()));
+        }
+    }
+}
+
+TEST_CASE("B-spline and piecewise polynomial reject bad input", "[bspline]") {
+    CHECK_THROWS_AS(BSplineBasis(-1, 3, 1.0), InvalidParameter);
+    CHECK_THROWS_AS(BSplineBasis(3, 3, 1.0), InvalidParameter);
+    CHECK_THROWS_AS(BSplineBasis(2, 4, 0.0), InvalidParameter);
+    CHECK_THROWS_AS(BSplineBasis(2, 4, std::nan("")), InvalidParameter);
+    const BSpline c(2, 1.0, Eigen::MatrixXd::Random(1, 4));
+    CHECK_THROWS_AS(c.evaluate(1.1), InvalidParameter);
+    CHECK_THROWS_AS(c.evaluate(-0.1), InvalidParameter);
+    CHECK_NOTHROW(c.evaluate(1.0 + 1e-12));
+    CHECK_THROWS_AS(c.to_piecewise().evaluate(1.5), InvalidParameter);
+    Eigen::MatrixXd bad = Eigen::MatrixXd::Zero(1, 4);
+    bad(0, 2) = std::nan("");
+    CHECK_THROWS_AS(BSpline(2, 1.0, bad), InvalidParameter);
+    CHECK_THROWS_AS(PiecewisePolynomial(Eigen::Vector2d(0.0, 0.0), Eigen::MatrixXd::Zero(1, 3), 2), InvalidParameter);
+    CHECK_THROWS_AS(PiecewisePolynomial(Eigen::Vector2d(0.0, 1.0), Eigen::MatrixXd::Zero(1, 4), 2), InvalidParameter);
+}

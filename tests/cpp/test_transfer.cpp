@@ -1,0 +1,364 @@
+// Transfer trajectories and Algorithm 2. Rotor speeds are re-derived here independently
+// of the library's flatness map: attitude from the CONVENTIONS.md construction, body rates
+// and accelerations by finite differences of R(t) (using the exact local Taylor expansion of
+// the sampled flat outputs, degree 4 / 2 polynomials), torques by eq. (3), rotor speeds by
+// solving eq. (1) with a general LU factorization.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "aerograsp/errors.hpp"
+#include "aerograsp/feasibility.hpp"
+#include "aerograsp/transfer.hpp"
+#include "test_support.hpp"
+
+using namespace aerograsp;
+using aerograsp::test::uniform;
+
+namespace {
+
+const double kPi = 3.141592653589793;
+
+Eigen::Matrix3d attitude_of(const Eigen::Vector3d& acc, double yaw, double g) {
+    const Eigen::Vector3d z = (acc + Eigen::Vector3d(0, 0, g)).normalized();
+    const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
+    const Eigen::Vector3d x = y_c.cross(z).normalized();
+    Eigen::Matrix3d R;
+    R << x, z.cross(x), z;
+    return R;
+}
+
+Eigen::Vector3d vee_skew(const Eigen::Matrix3d& m) {
+    const Eigen::Matrix3d s = 0.5 * (m - m.transpose());
+    return {s(2, 1), s(0, 2), s(1, 0)};
+}
+
+// Rotor speeds (signed) at one sampled flat state, without the library's flatness code.
+Eigen::Vector4d independent_rotor_speeds(const FlatState& s, const VehicleParams& v) {
+    const double h = 1e-4;  // s
+    auto R_at = [&](double tau) {
+        const Eigen::Vector3d a = s.acceleration + tau * s.jerk + 0.5 * tau * tau * s.snap;
+        return attitude_of(a, s.yaw + tau * s.yaw_rate + 0.5 * tau * tau * s.yaw_acc, v.gravity);
+    };
+    const Eigen::Matrix3d Rm = R_at(-h), R0 = R_at(0.0), Rp = R_at(h);
+    const Eigen::Vector3d omega = vee_skew(R0.transpose() * (Rp - Rm) / (2 * h));
+    const Eigen::Vector3d omega_dot = vee_skew(R0.transpose() * (Rp - 2 * R0 + Rm) / (h * h));
+    const double thrust = v.mass * (s.acceleration + Eigen::Vector3d(0, 0, v.gravity)).norm();
+    const Eigen::Vector3d torque = v.inertia * omega_dot + omega.cross(v.inertia * omega);
+    const double kf = v.k_f, l = v.arm_length, km = v.k_m;
+    Eigen::Matrix4d A;
+    A << kf, kf, kf, kf, 0, kf * l, 0, -kf * l, -kf * l, 0, kf * l, 0, km, -km, km, -km;
+    const Eigen::Vector4d sq = A.partialPivLu().solve(Eigen::Vector4d(thrust, torque.x(), torque.y(), torque.z()));
+    Eigen::Vector4d w;
+    for (int i = 0; i < 4; ++i) w(i) = std::copysign(std::sqrt(std::abs(sq(i))), sq(i));
+    return w;
+}
+
+// Largest normalized violation over samples at 1 kHz (plus the final time).
+double independent_violation_1khz(const TransferTrajectory& tr, const VehicleParams& v) {
+    double worst = -1e9;
+    const double T = tr.duration();
+    const int n = static_cast<int>(std::floor(T * 1000.0));
+    for (int k = 0; k <= n + 1; ++k) {
+        const double t = std::min(k * 1e-3, T);
+        const Eigen::Vector4d w = independent_rotor_speeds(tr.evaluate(t), v);
+        worst = std::max(worst, std::max((w.maxCoeff() - v.rotor_speed_max) / v.rotor_speed_max,
+                                         (v.rotor_speed_min - w.minCoeff()) / v.rotor_speed_min));
+    }
+    return worst;
+}
+
+FlatState hover(double x, double y, double z, double yaw) {
+    FlatState s;
+    s.position << x, y, z;
+    s.yaw = yaw;
+    return s;
+}
+
+// The benchmark's maneuver start: moving, tilted thrust, turning.
+FlatState maneuver_start() {
+    FlatState s;
+    s.position << 1.0, 1.0, 2.0;
+    s.velocity << 1.0, 1.0, 0.0;
+    s.acceleration << 2.0, 0.0, 0.0;
+    s.yaw_rate = 0.5;
+    return s;
+}
+
+FlatState random_state(std::mt19937& rng, double speed, double acc, double jerk) {
+    FlatState s;
+    s.position = Eigen::Vector3d(uniform(rng, -3, 3), uniform(rng, -3, 3), uniform(rng, 1, 4));
+    s.velocity = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * speed;
+    s.acceleration = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * acc;
+    s.jerk = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)) * jerk;
+    s.yaw = uniform(rng, -kPi, kPi);
+    s.yaw_rate = uniform(rng, -0.5, 0.5);
+    return s;
+}
+
+void check_boundary(const FlatState& expected, const FlatState& got, double tol) {
+    CHECK((got.position - expected.position).norm() < tol);
+    CHECK((got.velocity - expected.velocity).norm() < tol);
+    CHECK((got.acceleration - expected.acceleration).norm() < tol);
+    CHECK((got.jerk - expected.jerk).norm() < tol);
+    CHECK(std::abs(std::remainder(got.yaw - expected.yaw, 2 * kPi)) < tol);
+    CHECK(std::abs(got.yaw_rate - expected.yaw_rate) < tol);
+}
+
+// The properties every feasible Algorithm 2 answer must have.
+void check_minimal_and_feasible(const FlatState& a, const FlatState& b, const VehicleParams& v,
+                                const TransferResult& r) {
+    REQUIRE(r.feasible());
+    REQUIRE(r.trajectory.has_value());
+    CHECK(r.reason.empty());
+    CHECK(r.duration == Approx(r.trajectory->duration()));
+    check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+    check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+    // Feasible by an independent check at 1 kHz, within 0.5 %.
+    CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+    CHECK(r.max_violation <= 0.0);
+    CHECK(r.rotor_speed_min >= v.rotor_speed_min);
+    CHECK(r.rotor_speed_max <= v.rotor_speed_max);
+    // Minimal: 1 % shorter is infeasible by the same independent check.
+    const TransferTrajectory shorter(a, b, 0.99 * r.duration, r.shape);
+    CHECK(independent_violation_1khz(shorter, v) > 0.0);
+}
+
+}  // namespace
+
+TEST_CASE("the independent rotor-speed model agrees with the library's flatness map", "[transfer]") {
+    // Guards the test's own checker: two independent derivations must agree.
+    const VehicleParams v = default_vehicle();
+    const TransferTrajectory tr(hover(0, 0, 2, 0.3), maneuver_start(), 1.7);
+    for (double t = 0.0; t <= 1.7; t += 0.0137) {
+        const FlatState s = tr.evaluate(t);
+        CHECK((independent_rotor_speeds(s, v) - flat_to_rotor_speeds(s, v)).norm() < 1e-3);
+    }
+}
+
+TEST_CASE("transfer meets both boundary states for any duration and shape", "[transfer]") {
+    std::mt19937 rng(21);
+    for (int trial = 0; trial < 40; ++trial) {
+        const FlatState a = random_state(rng, 3.0, 4.0, 5.0), b = random_state(rng, 3.0, 4.0, 5.0);
+        const double T = uniform(rng, 0.2, 8.0);
+        TransferShape shape;
+        if (trial % 2 == 1) {
+            shape.position_control_points = 8 + trial % 4;
+            shape.yaw_control_points = 4 + trial % 3;
+            shape.position_offsets = Eigen::Matrix3Xd::Random(3, shape.position_control_points - 8);
+            shape.yaw_offsets = Eigen::VectorXd::Random(shape.yaw_control_points - 4);
+        }
+        const TransferTrajectory tr(a, b, T, shape);
+        CHECK(tr.duration() == T);
+        CHECK(tr.position_spline().num_control_points() == shape.position_control_points);
+        CHECK(tr.yaw_spline().num_control_points() == shape.yaw_control_points);
+        check_boundary(a, tr.evaluate(0.0), 1e-6);
+        check_boundary(b, tr.evaluate(T), 1e-6);
+        // The unwrapped goal yaw turns the short way.
+        CHECK(std::abs(tr.evaluate(T).yaw - a.yaw) <= kPi + 1e-12);
+    }
+}
+
+TEST_CASE("minimal control points solve the square boundary system on [0, T]", "[transfer]") {
+    // Independent of the normalized-time factorization: assemble and solve the 8x8 system
+    // with basis rows on the actual knot vector of duration T.
+    const FlatState a = maneuver_start();
+    FlatState b = hover(-2, 3, 4, 1.0);
+    b.jerk << 0.3, -0.2, 0.1;
+    for (double T : {0.3, 1.0, 4.5}) {
+        const TransferTrajectory tr(a, b, T);
+        const BSplineBasis basis(4, 8, T);
+        Eigen::MatrixXd M(8, 8), rhs(8, 3);
+        const Eigen::Vector3d ja[4] = {a.position, a.velocity, a.acceleration, a.jerk};
+        const Eigen::Vector3d jb[4] = {b.position, b.velocity, b.acceleration, b.jerk};
+        for (int k = 0; k < 4; ++k) {
+            M.row(k) = basis.basis_row(0.0, k);
+            M.row(4 + k) = basis.basis_row(T, k);
+            rhs.row(k) = ja[k].transpose();
+            rhs.row(4 + k) = jb[k].transpose();
+        }
+        const Eigen::MatrixXd P = M.fullPivLu().solve(rhs).transpose();
+        CHECK((P - tr.position_spline().control_points()).norm() < 1e-8 * (1.0 + P.norm()));
+    }
+}
+
+TEST_CASE("yaw is unwrapped to the equivalent nearest the start", "[transfer]") {
+    CHECK(unwrap_yaw_near(-3.0, 3.0) == Approx(-3.0 + 2 * kPi));
+    CHECK(unwrap_yaw_near(3.0, -3.0) == Approx(3.0 - 2 * kPi));
+    CHECK(unwrap_yaw_near(0.2 + 6 * kPi, 0.1) == Approx(0.2));
+    CHECK(unwrap_yaw_near(1.0, 1.0) == 1.0);
+    const TransferTrajectory tr(hover(0, 0, 2, 3.0), hover(1, 0, 2, -3.0), 2.0);
+    CHECK(tr.goal_state().yaw == Approx(-3.0 + 2 * kPi));
+    double max_dyaw = 0.0;  // turns 0.28 rad, not 6 rad
+    for (double t = 0.0; t <= 2.0; t += 0.01) max_dyaw = std::max(max_dyaw, std::abs(tr.evaluate(t).yaw - 3.0));
+    CHECK(max_dyaw < 0.3);
+}
+
+TEST_CASE("evaluate returns the spline's flat outputs and rejects times outside [0, T]", "[transfer]") {
+    const TransferTrajectory tr(hover(0, 0, 2, 0.0), maneuver_start(), 1.3);
+    for (double t : {0.0, 0.2, 0.65, 0.9999, 1.3}) {
+        const FlatState s = tr.evaluate(t);
+        const Eigen::MatrixXd d = tr.position_spline().derivatives(t, 4);
+        CHECK((s.position - d.col(0)).norm() < 1e-10);
+        CHECK((s.velocity - d.col(1)).norm() < 1e-9);
+        CHECK((s.acceleration - d.col(2)).norm() < 1e-8);
+        CHECK((s.jerk - d.col(3)).norm() < 1e-7);
+        CHECK(s.yaw == Approx(tr.yaw_spline().evaluate(t)(0)));
+        CHECK(s.yaw_acc == Approx(tr.yaw_spline().evaluate(t, 2)(0)));
+    }
+    CHECK_THROWS_AS(tr.evaluate(-0.01), InvalidParameter);
+    CHECK_THROWS_AS(tr.evaluate(1.31), InvalidParameter);
+    CHECK_THROWS_AS(TransferTrajectory(hover(0, 0, 1, 0), hover(1, 0, 1, 0), 0.0), InvalidParameter);
+    FlatState bad = hover(0, 0, 1, 0);
+    bad.velocity.x() = std::nan("");
+    CHECK_THROWS_AS(TransferTrajectory(bad, hover(1, 0, 1, 0), 1.0), InvalidParameter);
+}
+
+TEST_CASE("the rotor-speed check finds the true extrema (vs 200 kHz sampling)", "[transfer][feasibility]") {
+    std::mt19937 rng(31);
+    const VehicleParams v = default_vehicle();
+    for (int trial = 0; trial < 12; ++trial) {
+        const FlatState a = random_state(rng, 2.0, 3.0, 3.0), b = random_state(rng, 2.0, 3.0, 3.0);
+        const double T = uniform(rng, 1.5, 5.0);
+        const TransferTrajectory tr(a, b, T);
+        const FeasibilityReport r = tr.check_rotor_speeds(v);
+        double lo = 1e9, hi = -1e9;
+        const int n = static_cast<int>(T * 200000);
+        std::vector<double> times;
+        for (int k = 0; k <= n; ++k) times.push_back(T * k / n);
+        // Snap and yaw_acc jump at the knots: evaluate() gives the right limit there, so
+        // add the left limits (just before each break) explicitly.
+        for (const Eigen::VectorXd* breaks : {&tr.position_polynomial().breaks(), &tr.yaw_polynomial().breaks()})
+            for (int k = 1; k < breaks->size(); ++k) times.push_back((*breaks)(k) - 1e-10);
+        for (double t : times) {
+            const Eigen::Vector4d w = flat_to_rotor_speeds(tr.evaluate(t), v);
+            lo = std::min(lo, w.minCoeff());
+            hi = std::max(hi, w.maxCoeff());
+        }
+        // The reported extrema are attained values, so they cannot lie outside the dense
+        // range by more than round-off, and must reach it to within the dense resolution.
+        CHECK(r.rotor_speed_max() == Approx(hi).margin(1e-3));
+        CHECK(r.rotor_speed_min() == Approx(lo).margin(1e-3));
+        CHECK(r.feasible == (r.rotor_speed_min() >= v.rotor_speed_min && r.rotor_speed_max() <= v.rotor_speed_max));
+    }
+}
+
+TEST_CASE("a trajectory through free fall is infeasible, never NaN", "[transfer][feasibility]") {
+    const VehicleParams v = default_vehicle();
+    const TransferTrajectory drop(hover(0, 0, 5, 0), hover(0, 0, 0, 0), 0.6);  // needs a < -g
+    const FeasibilityReport r = drop.check_rotor_speeds(v);
+    CHECK_FALSE(r.feasible);
+    CHECK(std::isfinite(r.max_violation));
+    CHECK(r.max_violation >= 0.5);
+    CHECK(std::isfinite(r.rotor_speed_min()));
+}
+
+TEST_CASE("Algorithm 2: hover to hover (paper example a) is minimal and feasible", "[transfer][algorithm2]") {
+    const VehicleParams v = default_vehicle();
+    const FlatState a = hover(0, 4, 3, -3 * kPi / 4), b = hover(0, -4, 3, -3 * kPi / 4);
+    const TransferResult r = plan_transfer(a, b, v);
+    check_minimal_and_feasible(a, b, v, r);
+    CHECK(r.duration_evaluations > 0);
+    CHECK(r.rotor_speed_evaluations > r.duration_evaluations);
+}
+
+TEST_CASE("Algorithm 2: non-hovering boundary states on both sides", "[transfer][algorithm2]") {
+    const VehicleParams v = default_vehicle();
+    FlatState moving = hover(-1, 0, 2, 0.4);  // 2 m/s with tilted thrust
+    moving.velocity << 2.0, 0.0, 0.0;
+    moving.acceleration << 3.0, -1.0, 0.0;
+    moving.jerk << 0.0, 1.0, 0.5;
+    moving.yaw_rate = -0.3;
+    check_minimal_and_feasible(hover(0, 0, 2, 0), maneuver_start(), v, plan_transfer(hover(0, 0, 2, 0), maneuver_start(), v));
+    check_minimal_and_feasible(moving, maneuver_start(), v, plan_transfer(moving, maneuver_start(), v));
+    check_minimal_and_feasible(maneuver_start(), moving, v, plan_transfer(maneuver_start(), moving, v));
+}
+
+TEST_CASE("Algorithm 2: seeded random non-hovering cases", "[transfer][algorithm2]") {
+    std::mt19937 rng(41);
+    const VehicleParams v = default_vehicle();
+    int feasible = 0;
+    for (int trial = 0; trial < 25; ++trial) {
+        const FlatState a = random_state(rng, 2.0, 3.0, 2.0), b = random_state(rng, 2.0, 3.0, 2.0);
+        const TransferResult r = plan_transfer(a, b, v);
+        if (!r.feasible()) {
+            CHECK_FALSE(r.reason.empty());
+            CHECK_FALSE(r.trajectory.has_value());
+            continue;
+        }
+        ++feasible;
+        check_minimal_and_feasible(a, b, v, r);
+    }
+    CHECK(feasible >= 20);  // the draws are moderate: nearly all must be solvable
+}
+
+TEST_CASE("Algorithm 2: an unproducible boundary state is infeasible at once, with the reason", "[transfer][algorithm2]") {
+    const VehicleParams v = default_vehicle();
+    FlatState climbing = hover(0, 0, 2, 0);
+    climbing.acceleration << 0.0, 0.0, 15.0;  // m |a + g| = 24.8 N > 4 k_f w_max^2 = 19.4 N
+    const TransferResult r = plan_transfer(climbing, hover(3, 0, 2, 0), v);
+    CHECK_FALSE(r.feasible());
+    CHECK_FALSE(r.trajectory.has_value());
+    CHECK(r.reason.find("start state violates rotor bounds") != std::string::npos);
+    CHECK(r.reason.find("> w_max") != std::string::npos);
+    CHECK(r.duration_evaluations == 0);
+
+    FlatState falling = hover(0, 0, 2, 0);
+    falling.acceleration << 0.0, 0.0, -9.81;  // free fall: no thrust at all
+    const TransferResult f = plan_transfer(hover(3, 0, 2, 0), falling, v);
+    CHECK_FALSE(f.feasible());
+    CHECK(f.reason.find("goal state violates rotor bounds") != std::string::npos);
+    CHECK(f.reason.find("< w_min") != std::string::npos);
+}
+
+TEST_CASE("Algorithm 2: no feasible duration in the range", "[transfer][algorithm2]") {
+    TransferOptions o;
+    o.duration_max = 1.0;  // 8 m from hover to hover cannot be done in 1 s
+    const TransferResult r = plan_transfer(hover(0, 4, 3, 0), hover(0, -4, 3, 0), default_vehicle(), o);
+    CHECK_FALSE(r.feasible());
+    CHECK(r.reason.find("no feasible duration in [0.05, 1] s") != std::string::npos);
+}
+
+TEST_CASE("Algorithm 2: extra control points never give a longer transfer", "[transfer][algorithm2]") {
+    const VehicleParams v = default_vehicle();
+    const FlatState a = hover(0, 4, 3, -3 * kPi / 4), b = hover(0, -4, 3, -3 * kPi / 4);
+    const TransferResult minimal = plan_transfer(a, b, v);
+    for (int extra : {1, 2}) {
+        TransferOptions o;
+        o.extra_position_control_points = extra;
+        o.extra_yaw_control_points = extra - 1;
+        o.max_shape_evaluations = 60;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        REQUIRE(r.feasible());
+        CHECK(r.duration <= minimal.duration);
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+    }
+    TransferOptions o;
+    o.extra_position_control_points = 1;
+    o.max_shape_evaluations = 40;
+    const TransferResult m = plan_transfer(hover(0, 0, 2, 0), maneuver_start(), v, o);
+    REQUIRE(m.feasible());
+    CHECK(m.duration <= plan_transfer(hover(0, 0, 2, 0), maneuver_start(), v).duration);
+}
+
+TEST_CASE("transfer options are validated", "[transfer]") {
+    const FlatState a = hover(0, 0, 2, 0), b = hover(1, 0, 2, 0);
+    const VehicleParams v = default_vehicle();
+    auto bad = [&](auto edit) {
+        TransferOptions o;
+        edit(o);
+        return o;
+    };
+    CHECK_THROWS_AS(plan_transfer(a, b, v, bad([](TransferOptions& o) { o.duration_min = 0.0; })), InvalidParameter);
+    CHECK_THROWS_AS(plan_transfer(a, b, v, bad([](TransferOptions& o) { o.duration_max = 0.01; })), InvalidParameter);
+    CHECK_THROWS_AS(plan_transfer(a, b, v, bad([](TransferOptions& o) { o.grid_ratio = 1.0; })), InvalidParameter);
+    CHECK_THROWS_AS(plan_transfer(a, b, v, bad([](TransferOptions& o) { o.extra_position_control_points = -1; })),
+                    InvalidParameter);
+    CHECK_THROWS_AS(plan_transfer(a, b, v, bad([](TransferOptions& o) { o.feasibility.samples_per_piece = 1; })),
+                    InvalidParameter);
+}
