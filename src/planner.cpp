@@ -259,7 +259,17 @@ struct CaseSearch {
     Evaluation best;
 };
 
-// Algorithm 1 for one case: NLopt Subplex (derivative-free: the objective is piecewise
+nlopt::algorithm nlopt_algorithm(LocalAlgorithm a) {
+    switch (a) {
+        case LocalAlgorithm::Bobyqa: return nlopt::LN_BOBYQA;
+        case LocalAlgorithm::Cobyla: return nlopt::LN_COBYLA;
+        case LocalAlgorithm::Subplex: return nlopt::LN_SBPLX;
+        case LocalAlgorithm::NelderMead: return nlopt::LN_NELDERMEAD;
+    }
+    return nlopt::LN_BOBYQA;
+}
+
+// Algorithm 1 for one case: a derivative-free NLopt search (the objective is piecewise
 // smooth and each transfer time is itself the result of a search) from the guess, keeping
 // the best feasible evaluation seen, so the result is never worse than the guess.
 CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index) {
@@ -286,7 +296,7 @@ CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const Planner
         std::exception_ptr error;
         nlopt::opt* opt;
     };
-    nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(vars.size()));
+    nlopt::opt opt(nlopt_algorithm(o.local_algorithm), static_cast<unsigned>(vars.size()));
     Context ctx{&vars, &evaluate, &s, &o, case_index, nullptr, &opt};
     auto objective = [](unsigned, const double* x, double*, void* data) -> double {
         auto* c = static_cast<Context*>(data);
@@ -353,6 +363,24 @@ GraspPlan build_plan(const GraspProblem& p, Evaluation& e) {
 }
 
 }  // namespace
+
+std::string to_string(LocalAlgorithm algorithm) {
+    switch (algorithm) {
+        case LocalAlgorithm::Bobyqa: return "bobyqa";
+        case LocalAlgorithm::Cobyla: return "cobyla";
+        case LocalAlgorithm::Subplex: return "subplex";
+        case LocalAlgorithm::NelderMead: return "nelder_mead";
+    }
+    return "unknown";
+}
+
+LocalAlgorithm local_algorithm_from_string(const std::string& name) {
+    for (LocalAlgorithm a : {LocalAlgorithm::Bobyqa, LocalAlgorithm::Cobyla, LocalAlgorithm::Subplex,
+                             LocalAlgorithm::NelderMead})
+        if (to_string(a) == name) return a;
+    throw InvalidParameter("planner.local_algorithm",
+                           "unknown algorithm '" + name + "' (expected bobyqa, cobyla, subplex or nelder_mead)");
+}
 
 ManeuverParameters ManeuverGuess::resolve(const GripperParams& gripper) const {
     ManeuverParameters q;

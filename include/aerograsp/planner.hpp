@@ -71,13 +71,25 @@ struct PlannerProgress {
     double best_total_time = std::numeric_limits<double>::infinity();  ///< s, +inf while nothing feasible was found
 };
 
+/// Derivative-free NLopt algorithm of the per-case search (the objective is piecewise
+/// smooth: each transfer time is itself the result of a search).
+enum class LocalAlgorithm {
+    Bobyqa,      ///< NLopt LN_BOBYQA: quadratic trust-region models (the default: fewest evaluations)
+    Cobyla,      ///< NLopt LN_COBYLA: linear models
+    Subplex,     ///< NLopt LN_SBPLX: Nelder-Mead on subspaces
+    NelderMead,  ///< NLopt LN_NELDERMEAD
+};
+std::string to_string(LocalAlgorithm algorithm);
+LocalAlgorithm local_algorithm_from_string(const std::string& name);
+
 struct PlannerOptions {
     std::vector<ManeuverKind> maneuvers{ManeuverKind::HorizontalCCW, ManeuverKind::HorizontalCW,
                                         ManeuverKind::Vertical};
     ManeuverGuess initial_guess;
     TransferOptions transfer;        ///< Algorithm 2 settings for both transfers
-    int max_evaluations = 300;       ///< objective evaluations per case (NLopt Subplex)
-    double relative_tolerance = 1e-4;  ///< on the parameters and the total time
+    LocalAlgorithm local_algorithm = LocalAlgorithm::Bobyqa;
+    int max_evaluations = 300;       ///< objective evaluations per case
+    double relative_tolerance = 1e-3;  ///< on the parameters and the total time
     double max_grasp_duration_factor = 4.0;  ///< T_g is searched in [T_g^min, factor T_g^min]
     /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
     /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's

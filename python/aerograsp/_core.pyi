@@ -424,8 +424,21 @@ class PlannerProgress:
     @property
     def best_total_time(self) -> float: ...
 
+class LocalAlgorithm:
+    bobyqa: ClassVar[LocalAlgorithm]
+    cobyla: ClassVar[LocalAlgorithm]
+    subplex: ClassVar[LocalAlgorithm]
+    nelder_mead: ClassVar[LocalAlgorithm]
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+def local_algorithm_from_string(name: str) -> LocalAlgorithm: ...
+
 class PlannerOptions:
     maneuvers: List[ManeuverKind]
+    local_algorithm: LocalAlgorithm
     initial_guess: ManeuverGuess
     transfer: TransferOptions
     max_evaluations: int

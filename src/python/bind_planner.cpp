@@ -114,11 +114,20 @@ void bind_planner_api(py::module_& m) {
         .def_readonly("max_evaluations", &PlannerProgress::max_evaluations)
         .def_readonly("best_total_time", &PlannerProgress::best_total_time, "s, inf while none is feasible");
 
+    py::enum_<LocalAlgorithm>(m, "LocalAlgorithm", "Derivative-free NLopt algorithm of the per-case search.")
+        .value("bobyqa", LocalAlgorithm::Bobyqa, "LN_BOBYQA (default)")
+        .value("cobyla", LocalAlgorithm::Cobyla, "LN_COBYLA")
+        .value("subplex", LocalAlgorithm::Subplex, "LN_SBPLX")
+        .value("nelder_mead", LocalAlgorithm::NelderMead, "LN_NELDERMEAD");
+    m.def("local_algorithm_from_string", &local_algorithm_from_string, "name"_a,
+          "LocalAlgorithm of a scenario name; InvalidParameterError 'planner.local_algorithm' otherwise.");
+
     py::class_<PlannerOptions>(m, "PlannerOptions", "Settings of Algorithm 1.")
         .def(py::init<>())
         .def_readwrite("maneuvers", &PlannerOptions::maneuvers, "cases to try, list of ManeuverKind")
         .def_readwrite("initial_guess", &PlannerOptions::initial_guess)
         .def_readwrite("transfer", &PlannerOptions::transfer, "TransferOptions of both transfers")
+        .def_readwrite("local_algorithm", &PlannerOptions::local_algorithm)
         .def_readwrite("max_evaluations", &PlannerOptions::max_evaluations, "objective evaluations per case")
         .def_readwrite("relative_tolerance", &PlannerOptions::relative_tolerance)
         .def_readwrite("max_grasp_duration_factor", &PlannerOptions::max_grasp_duration_factor,
