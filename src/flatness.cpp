@@ -39,8 +39,10 @@ struct AttitudeJet {
 
 // The body frame and its derivatives from the flat outputs. z_B follows the specific
 // thrust a + g e3 (eq. 2); x_B = y_C x z_B / |y_C x z_B| with y_C = (-sin psi, cos psi, 0)
-// as in CONVENTIONS.md. Body rates come from [omega]x = R^T R' and, since
-// R^T R'' = [omega]x^2 + [omega_dot]x with the square symmetric, omega_dot = vee(R^T R'').
+// as in CONVENTIONS.md; y_B = z_B x x_B. The body rates are the entries of
+// [omega]x = R^T R': omega = (-y.z', x.z', y.x'), and their derivatives follow by the
+// product rule, omega' = (-y'.z' - y.z'', x'.z' + x.z'', y'.x' + y.x''): a few dot
+// products instead of 3x3 products (this is the hot path of every feasibility check).
 AttitudeJet attitude_jet(const FlatState& s, double gravity) {
     const Eigen::Vector3d thrust = s.acceleration + gravity * Eigen::Vector3d::UnitZ();
     if (!(thrust.norm() > kMinSpecificThrust))
@@ -61,17 +63,13 @@ AttitudeJet attitude_jet(const FlatState& s, double gravity) {
 
     const Eigen::Vector3d y = z.u.cross(x.u);
     const Eigen::Vector3d dy = z.du.cross(x.u) + z.u.cross(x.du);
-    const Eigen::Vector3d ddy = z.ddu.cross(x.u) + 2.0 * z.du.cross(x.du) + z.u.cross(x.ddu);
 
     AttitudeJet a;
     a.R.col(0) = x.u;
     a.R.col(1) = y;
     a.R.col(2) = z.u;
-    Eigen::Matrix3d dR, ddR;
-    dR << x.du, dy, z.du;
-    ddR << x.ddu, ddy, z.ddu;
-    a.omega = vee(a.R.transpose() * dR);
-    a.omega_dot = vee(a.R.transpose() * ddR);
+    a.omega = {-y.dot(z.du), x.u.dot(z.du), y.dot(x.du)};
+    a.omega_dot = {-dy.dot(z.du) - y.dot(z.ddu), x.du.dot(z.du) + x.u.dot(z.ddu), dy.dot(x.du) + y.dot(x.ddu)};
     a.specific_thrust = z.norm;
     a.specific_thrust_rate = z.dnorm;
     return a;
