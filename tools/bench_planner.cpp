@@ -2,7 +2,10 @@
 // example (a), median and spread over many runs; and, to choose the default local search,
 // every NLopt algorithm on the same seeded random problems (total time and solve time).
 //
-//   bench_planner [runs] [random_problems]     (defaults 30 and 40; idle machine, one core)
+//   bench_planner [runs] [random_problems] [global_problems]
+//       (defaults 30, 40 and 0; idle machine, one core). With global_problems > 0 it also
+//       compares the global stages against the local search from the hovering guess on
+//       both paper examples and that many seeded random problems (issue 6, item 1).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -109,12 +112,82 @@ void compare_algorithms(int problems) {
     }
 }
 
+GraspProblem paper_example_b() {
+    GraspProblem p = paper_example_a();
+    p.start.position = {-1, 4, 3};
+    p.start.yaw = 0.0;
+    p.goal.position = {3, -4, 3};
+    p.goal.yaw = M_PI / 2;
+    return p;
+}
+
+void compare_global(int problems) {
+    std::vector<GraspProblem> set{paper_example_a(), paper_example_b()};
+    std::mt19937 rng(6);
+    for (int i = 0; i < problems; ++i) set.push_back(random_problem(rng));
+    const GlobalStrategy strategies[] = {GlobalStrategy::None, GlobalStrategy::Multistart, GlobalStrategy::DirectL};
+    std::vector<std::vector<double>> total(3), ms(3);
+    for (int k = 0; k < 3; ++k) {
+        PlannerOptions o;
+        o.global_strategy = strategies[k];
+        for (const GraspProblem& p : set) {
+            const PlanResult r = plan_grasp(p, o);
+            total[k].push_back(r.feasible ? r.plan->total_time() : 0.0);
+            ms[k].push_back(r.solve_time_s * 1e3);
+        }
+    }
+    // Richer transfers: the default search, then both transfers re-solved with one or two
+    // extra position control points optimized with T.
+    for (int extra : {1, 2}) {
+        PlannerOptions o;
+        o.global_strategy = GlobalStrategy::DirectL;
+        o.polish_extra_control_points = extra;
+        int shorter = 0, n = 0;
+        double gain_sum = 0.0, gain_max = 0.0;
+        std::vector<double> polish_ms;
+        for (std::size_t i = 0; i < set.size(); ++i) {
+            const PlanResult r = plan_grasp(set[i], o);
+            if (!r.feasible || total[2][i] <= 0.0) continue;
+            polish_ms.push_back(r.solve_time_s * 1e3 - ms[2][i]);
+            const double gain = (total[2][i] - r.plan->total_time()) / total[2][i];
+            if (i < 2) std::printf("paper (%c) with %d extra control point(s): %.4f s (minimal splines %.4f s)\n",
+                                   i == 0 ? 'a' : 'b', extra, r.plan->total_time(), total[2][i]);
+            if (i < 2) continue;
+            ++n;
+            if (gain > 1e-9) ++shorter, gain_sum += gain, gain_max = std::max(gain_max, gain);
+        }
+        std::printf("%d extra control point(s) vs minimal splines on %d random problems: shorter in %d "
+                    "(mean gain when shorter %.2f %%, max %.2f %%); extra solve time median %.0f ms\n",
+                    extra, n, shorter, shorter ? 100.0 * gain_sum / shorter : 0.0, 100.0 * gain_max,
+                    polish_ms.empty() ? 0.0 : stats(polish_ms).median);
+    }
+    std::printf("paper (a): local %.4f s, multistart %.4f s, direct_l %.4f s\n", total[0][0], total[1][0], total[2][0]);
+    std::printf("paper (b): local %.4f s, multistart %.4f s, direct_l %.4f s\n", total[0][1], total[1][1], total[2][1]);
+    for (int k = 1; k < 3; ++k) {
+        int shorter = 0, longer = 0, n = 0;
+        double gain_sum = 0.0, gain_max = 0.0;
+        for (std::size_t i = 2; i < set.size(); ++i) {
+            if (total[0][i] <= 0.0 || total[k][i] <= 0.0) continue;
+            ++n;
+            const double gain = (total[0][i] - total[k][i]) / total[0][i];
+            if (gain > 1e-9) ++shorter, gain_sum += gain, gain_max = std::max(gain_max, gain);
+            if (gain < -1e-9) ++longer;
+        }
+        std::printf("%-10s vs local on %d random problems: shorter in %d (mean gain when shorter %.2f %%, max %.2f %%), "
+                    "longer in %d; median solve %.0f ms (local %.0f ms)\n",
+                    to_string(strategies[k]).c_str(), n, shorter, shorter ? 100.0 * gain_sum / shorter : 0.0,
+                    100.0 * gain_max, longer, stats(ms[k]).median, stats(ms[0]).median);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     const int runs = argc > 1 ? std::max(3, std::atoi(argv[1])) : 30;
     const int problems = argc > 2 ? std::max(1, std::atoi(argv[2])) : 40;
+    const int global_problems = argc > 3 ? std::max(0, std::atoi(argv[3])) : 0;
     bench_paper_plan(runs);
     compare_algorithms(problems);
+    if (global_problems > 0) compare_global(global_problems);
     return 0;
 }

@@ -82,6 +82,16 @@ enum class LocalAlgorithm {
 std::string to_string(LocalAlgorithm algorithm);
 LocalAlgorithm local_algorithm_from_string(const std::string& name);
 
+/// Global stage run per case after the local search from the initial guess (issue 6):
+/// the paper's gradient search gets stuck in local minima (its Sec. V).
+enum class GlobalStrategy {
+    None,        ///< local search from the initial guess only (the paper's Algorithm 1)
+    Multistart,  ///< seeded Latin-hypercube samples of the box, local searches from the best
+    DirectL,     ///< NLopt GN_DIRECT_L over the box, then a local search from its best point
+};
+std::string to_string(GlobalStrategy strategy);
+GlobalStrategy global_strategy_from_string(const std::string& name);
+
 struct PlannerOptions {
     std::vector<ManeuverKind> maneuvers{ManeuverKind::HorizontalCCW, ManeuverKind::HorizontalCW,
                                         ManeuverKind::Vertical};
@@ -91,6 +101,21 @@ struct PlannerOptions {
     int max_evaluations = 300;       ///< objective evaluations per case
     double relative_tolerance = 1e-3;  ///< on the parameters and the total time
     double max_grasp_duration_factor = 4.0;  ///< T_g is searched in [T_g^min, factor T_g^min]
+    /// DIRECT-L by default: on both paper examples and seeded random problems it shortened
+    /// the plan most often (README, "Global search"); None reproduces the paper.
+    GlobalStrategy global_strategy = GlobalStrategy::DirectL;
+    /// Objective evaluations of the global stage per case (deterministic budget) ...
+    int global_max_evaluations = 240;
+    /// ... and its wall-clock cap per case, s (whichever ends the stage first).
+    double global_time_budget_s = 1.0;
+    int global_samples = 48;   ///< Multistart: Latin-hypercube samples per case
+    int global_starts = 3;     ///< Multistart: local searches from the best samples
+    unsigned seed = 1;         ///< of the Multistart samples
+    /// Richer transfers (issue 6): after the search, both transfers of the best plan are
+    /// solved again with this many extra position control points, optimized together with
+    /// T (TransferOptions::extra_position_control_points); kept only when shorter. 0: off
+    /// (the paper's minimal splines).
+    int polish_extra_control_points = 2;
     /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
     /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's
     /// problem) gives the fastest plan; a tracking controller facing model errors needs

@@ -436,9 +436,27 @@ class LocalAlgorithm:
 
 def local_algorithm_from_string(name: str) -> LocalAlgorithm: ...
 
+class GlobalStrategy:
+    none: ClassVar[GlobalStrategy]
+    multistart: ClassVar[GlobalStrategy]
+    direct_l: ClassVar[GlobalStrategy]
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+def global_strategy_from_string(name: str) -> GlobalStrategy: ...
+
 class PlannerOptions:
     maneuvers: List[ManeuverKind]
     local_algorithm: LocalAlgorithm
+    global_strategy: GlobalStrategy
+    global_max_evaluations: int
+    global_time_budget_s: float
+    global_samples: int
+    global_starts: int
+    seed: int
+    polish_extra_control_points: int
     initial_guess: ManeuverGuess
     transfer: TransferOptions
     max_evaluations: int

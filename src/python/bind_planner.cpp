@@ -122,6 +122,13 @@ void bind_planner_api(py::module_& m) {
     m.def("local_algorithm_from_string", &local_algorithm_from_string, "name"_a,
           "LocalAlgorithm of a scenario name; InvalidParameterError 'planner.local_algorithm' otherwise.");
 
+    py::enum_<GlobalStrategy>(m, "GlobalStrategy", "Global stage run per case after the local search.")
+        .value("none", GlobalStrategy::None, "local search from the initial guess only (the paper)")
+        .value("multistart", GlobalStrategy::Multistart, "seeded Latin-hypercube samples, local searches from the best")
+        .value("direct_l", GlobalStrategy::DirectL, "NLopt GN_DIRECT_L, then a local search (default)");
+    m.def("global_strategy_from_string", &global_strategy_from_string, "name"_a,
+          "GlobalStrategy of a scenario name; InvalidParameterError 'planner.global_strategy' otherwise.");
+
     py::class_<PlannerOptions>(m, "PlannerOptions", "Settings of Algorithm 1.")
         .def(py::init<>())
         .def_readwrite("maneuvers", &PlannerOptions::maneuvers, "cases to try, list of ManeuverKind")
@@ -132,6 +139,16 @@ void bind_planner_api(py::module_& m) {
         .def_readwrite("relative_tolerance", &PlannerOptions::relative_tolerance)
         .def_readwrite("max_grasp_duration_factor", &PlannerOptions::max_grasp_duration_factor,
                        "T_g is searched in [T_g^min, factor T_g^min]")
+        .def_readwrite("global_strategy", &PlannerOptions::global_strategy)
+        .def_readwrite("global_max_evaluations", &PlannerOptions::global_max_evaluations,
+                       "objective evaluations of the global stage per case")
+        .def_readwrite("global_time_budget_s", &PlannerOptions::global_time_budget_s,
+                       "wall-clock cap of the global stage per case, s")
+        .def_readwrite("global_samples", &PlannerOptions::global_samples, "Multistart samples per case")
+        .def_readwrite("global_starts", &PlannerOptions::global_starts, "Multistart local searches per case")
+        .def_readwrite("seed", &PlannerOptions::seed, "seed of the Multistart samples")
+        .def_readwrite("polish_extra_control_points", &PlannerOptions::polish_extra_control_points,
+                       "extra position control points of the final transfers (0: the paper's minimal splines)")
         .def_readwrite("rotor_speed_margin", &PlannerOptions::rotor_speed_margin,
                        "fraction of [w_min, w_max] kept for feedback, in [0, 0.45]")
         .def_readwrite("progress", &PlannerOptions::progress,

@@ -148,3 +148,51 @@ TEST_CASE("planner: bad input is an InvalidParameter naming the field", "[planne
     o.maneuvers.clear();
     REQUIRE_THROWS_AS(plan_grasp(p, o), InvalidParameter);
 }
+
+TEST_CASE("planner: the global stage is never worse than the local search from the guess", "[planner][global]") {
+    std::vector<GraspProblem> problems{paper_example_a()};
+    std::mt19937 rng(42);
+    for (int i = 0; i < 3; ++i) {
+        GraspProblem p = paper_example_a();
+        p.start.position += Eigen::Vector3d(test::uniform(rng, -2, 2), test::uniform(rng, -1, 1), test::uniform(rng, -1, 1));
+        p.goal.position += Eigen::Vector3d(test::uniform(rng, -2, 2), test::uniform(rng, -1, 1), test::uniform(rng, -1, 1));
+        p.start.yaw = test::uniform(rng, -M_PI, M_PI);
+        p.target.velocity = Eigen::Vector3d(test::uniform(rng, -1, 1), test::uniform(rng, -1, 1), 0.0);
+        problems.push_back(p);
+    }
+    for (const GraspProblem& p : problems) {
+        PlannerOptions local = quick_options();
+        local.global_strategy = GlobalStrategy::None;
+        local.polish_extra_control_points = 0;
+        const PlanResult reference = plan_grasp(p, local);
+        REQUIRE(reference.feasible);
+        for (const GlobalStrategy g : {GlobalStrategy::Multistart, GlobalStrategy::DirectL}) {
+            PlannerOptions o = local;
+            o.global_strategy = g;
+            o.global_max_evaluations = 80;
+            const PlanResult r = plan_grasp(p, o);
+            REQUIRE(r.feasible);
+            REQUIRE(r.plan->total_time() <= reference.plan->total_time() + 1e-12);
+            require_valid_plan(p, *r.plan);
+        }
+    }
+}
+
+TEST_CASE("planner: richer transfers are never slower than the minimal splines", "[planner][global]") {
+    const GraspProblem p = paper_example_a();
+    PlannerOptions minimal = quick_options();
+    minimal.global_strategy = GlobalStrategy::None;
+    minimal.polish_extra_control_points = 0;
+    const PlanResult a = plan_grasp(p, minimal);
+    PlannerOptions richer = minimal;
+    richer.polish_extra_control_points = 2;
+    const PlanResult b = plan_grasp(p, richer);
+    REQUIRE(b.feasible);
+    REQUIRE(b.plan->total_time() <= a.plan->total_time() + 1e-12);
+    REQUIRE(b.plan->transfer_in().position_spline().num_control_points() >= 8);
+    require_valid_plan(p, *b.plan);
+    // The plan is a deterministic function of (problem, options, case, parameters).
+    const PlanResult rebuilt = evaluate_candidate(p, b.kind, b.parameters, richer);
+    REQUIRE(rebuilt.feasible);
+    REQUIRE(rebuilt.plan->total_time() == Approx(b.plan->total_time()).epsilon(1e-12));
+}

@@ -1,0 +1,20 @@
+// Internal to the planner (not installed): the search over one maneuver case's parameters.
+#pragma once
+
+#include "aerograsp/planner.hpp"
+#include "candidate_evaluation.hpp"
+
+namespace aerograsp::detail {
+
+/// Best evaluation of one case and its outcome.
+struct CaseSearch {
+    CandidateOutcome outcome;
+    Evaluation best;
+};
+
+/// Algorithm 1 for one case: a local derivative-free search from the initial guess, then
+/// the optional global stage of options.global_strategy. The best feasible evaluation seen
+/// anywhere is kept, so the result is never worse than the guess nor than the local search.
+CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index);
+
+}  // namespace aerograsp::detail
