@@ -20,14 +20,16 @@ struct UnitVectorJet {
     double norm, dnorm;
 };
 
-UnitVectorJet normalize_jet(const Eigen::Vector3d& n, const Eigen::Vector3d& dn, const Eigen::Vector3d& ddn) {
+UnitVectorJet normalize_jet(const Eigen::Vector3d& n, double norm, const Eigen::Vector3d& dn,
+                            const Eigen::Vector3d& ddn) {
     UnitVectorJet j;
-    j.norm = n.norm();
-    j.u = n / j.norm;
+    const double inverse = 1.0 / norm;  // one division: this runs in every feasibility check
+    j.norm = norm;
+    j.u = n * inverse;
     j.dnorm = j.u.dot(dn);
-    j.du = (dn - j.u * j.dnorm) / j.norm;
+    j.du = (dn - j.u * j.dnorm) * inverse;
     const double ddnorm = j.du.dot(dn) + j.u.dot(ddn);
-    j.ddu = (ddn - 2.0 * j.du * j.dnorm - j.u * ddnorm) / j.norm;
+    j.ddu = (ddn - 2.0 * j.dnorm * j.du - ddnorm * j.u) * inverse;
     return j;
 }
 
@@ -45,9 +47,10 @@ struct AttitudeJet {
 // products instead of 3x3 products (this is the hot path of every feasibility check).
 AttitudeJet attitude_jet(const FlatState& s, double gravity) {
     const Eigen::Vector3d thrust = s.acceleration + gravity * Eigen::Vector3d::UnitZ();
-    if (!(thrust.norm() > kMinSpecificThrust))
+    const double thrust_norm = thrust.norm();
+    if (!(thrust_norm > kMinSpecificThrust))
         throw SingularConfiguration("flatness: the thrust vanishes (acceleration is free fall, a = -g e3)");
-    const UnitVectorJet z = normalize_jet(thrust, s.jerk, s.snap);
+    const UnitVectorJet z = normalize_jet(thrust, thrust_norm, s.jerk, s.snap);
 
     const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
     const Eigen::Vector3d x_c(c, sn, 0.0), y_c(-sn, c, 0.0);
@@ -55,11 +58,12 @@ AttitudeJet attitude_jet(const FlatState& s, double gravity) {
     const Eigen::Vector3d ddy_c = -s.yaw_acc * x_c - s.yaw_rate * s.yaw_rate * y_c;
 
     const Eigen::Vector3d n = y_c.cross(z.u);
-    if (!(n.norm() > kMinNormOfXb))
+    const double n_norm = n.norm();
+    if (!(n_norm > kMinNormOfXb))
         throw SingularConfiguration("flatness: the thrust direction is parallel to the yaw reference y_C");
     const Eigen::Vector3d dn = dy_c.cross(z.u) + y_c.cross(z.du);
     const Eigen::Vector3d ddn = ddy_c.cross(z.u) + 2.0 * dy_c.cross(z.du) + y_c.cross(z.ddu);
-    const UnitVectorJet x = normalize_jet(n, dn, ddn);
+    const UnitVectorJet x = normalize_jet(n, n_norm, dn, ddn);
 
     const Eigen::Vector3d y = z.u.cross(x.u);
     const Eigen::Vector3d dy = z.du.cross(x.u) + z.u.cross(x.du);

@@ -52,6 +52,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         outdir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise _core.InvalidParameterError(f"--output: cannot create {outdir}: {exc.strerror}", "--output") from None
+    if scenario.is_mission:  # tasks: planned one after the other (aerograsp.mission_cli)
+        from . import mission_cli
+
+        return mission_cli.plan_command(scenario, outdir, args.quiet, not args.quiet and sys.stderr.isatty() or args.progress)
     progress = _Progress(not args.quiet and sys.stderr.isatty() or args.progress, len(scenario.planner.maneuvers),
                          scenario.planner.max_evaluations)
     try:
@@ -94,7 +98,15 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--sample-rate", type=float, metavar="HZ",
                       help="sample rate of trajectory.csv, Hz (default: the scenario's planner.sample_rate, 200)")
     plan.set_defaults(handler=_cmd_plan)
+    _register_simulation(sub)
     return parser
+
+
+def _register_simulation(sub: "argparse._SubParsersAction") -> None:
+    """simulate (aerograsp.simulate_cli)."""
+    from . import simulate_cli
+
+    simulate_cli.register(sub)
 
 
 def main(argv: Optional[List[str]] = None) -> int:

@@ -1,4 +1,4 @@
-"""Writing and reading the files of CONVENTIONS.md: ``trajectory.csv`` and ``plan.json``."""
+"""Writing and reading the files of CONVENTIONS.md: ``trajectory.csv`` and ``plan.json`` (also of missions)."""
 from __future__ import annotations
 
 import csv
@@ -10,7 +10,8 @@ from typing import Any, Dict, List
 import numpy as np
 
 from . import _core
-from .scenario import Scenario
+from . import mission as mission_module
+from .scenario import Scenario, TargetSpec
 
 #: The trajectory.csv header, in order (CONVENTIONS.md).
 TRAJECTORY_COLUMNS: List[str] = (
@@ -60,9 +61,8 @@ def read_trajectory_csv(path: "str | Path") -> Dict[str, np.ndarray]:
     return columns
 
 
-def plan_summary(scenario: Scenario, result: _core.PlanResult, samples: "Dict[str, np.ndarray] | None") -> Dict[str, Any]:
-    """The plan.json document of CONVENTIONS.md."""
-    candidates = [{
+def _candidates(result: _core.PlanResult) -> List[Dict[str, Any]]:
+    return [{
         "maneuver": _core.to_string(c.kind),
         "status": "ok" if c.feasible else "infeasible",
         "total_time": c.total_time if c.feasible else None,
@@ -70,35 +70,79 @@ def plan_summary(scenario: Scenario, result: _core.PlanResult, samples: "Dict[st
         "evaluations": c.evaluations,
         **({} if c.feasible else {"reason": c.reason}),
     } for c in result.candidates]
+
+
+def _timing(result: _core.PlanResult) -> Dict[str, Any]:
+    """The plan.json fields of one feasible plan, from total_time to maneuver_parameters."""
+    p = result.plan
+    q = result.parameters
+    return {
+        "total_time": p.total_time,
+        "maneuver": _core.to_string(result.kind),
+        "t_start": p.start_time,
+        "t_grasp": p.grasp_start_time,
+        "grasp_duration": p.grasp_duration,
+        "transfer_in_time": p.transfer_in_duration,
+        "transfer_out_time": p.transfer_out_duration,
+        "t_end": p.end_time,
+        "maneuver_parameters": {"zeta": q.zeta_g, "xi": q.xi_g, "xi_dot": q.xi_dot_g},
+    }
+
+
+def _target_doc(target: TargetSpec) -> Dict[str, Any]:
+    doc: Dict[str, Any] = {"position": target.position, "velocity": target.velocity, "timing": target.timing}
+    if target.timing == "fixed":
+        doc.update({"time": target.time, "window": [w if math.isfinite(w) else None for w in target.window]})
+    return doc
+
+
+def plan_summary(scenario: Scenario, result: _core.PlanResult, samples: "Dict[str, np.ndarray] | None") -> Dict[str, Any]:
+    """The plan.json document of CONVENTIONS.md."""
     doc: Dict[str, Any] = {"name": scenario.name, "status": "ok" if result.feasible else "infeasible"}
     if not result.feasible:
         doc["reason"] = result.reason
     else:
-        p = result.plan
-        q = result.parameters
-        doc.update({
-            "total_time": p.total_time,
-            "maneuver": _core.to_string(result.kind),
-            "t_start": p.start_time,
-            "t_grasp": p.grasp_start_time,
-            "grasp_duration": p.grasp_duration,
-            "transfer_in_time": p.transfer_in_duration,
-            "transfer_out_time": p.transfer_out_duration,
-            "t_end": p.end_time,
-            "maneuver_parameters": {"zeta": q.zeta_g, "xi": q.xi_g, "xi_dot": q.xi_dot_g},
-        })
+        doc.update(_timing(result))
         if samples is not None:
             w = samples["rotor_speeds"]
             doc["rotor_speed_range"] = [float(w.min()), float(w.max())]
-    doc["candidates"] = candidates
+    doc["candidates"] = _candidates(result)
     doc["solve_time_s"] = result.solve_time_s
     doc["vehicle"] = {k: v for k, v in scenario.vehicle.items()}
     doc["gripper"] = dict(scenario.gripper)
-    doc["target"] = {"position": scenario.target.position, "velocity": scenario.target.velocity,
-                     "timing": scenario.target.timing}
-    if scenario.target.timing == "fixed":
-        doc["target"].update({"time": scenario.target.time,
-                              "window": [w if math.isfinite(w) else None for w in scenario.target.window]})
+    doc["target"] = _target_doc(scenario.target)
+    return doc
+
+
+def _task_doc(scenario: Scenario, task: "mission_module.TaskPlan") -> Dict[str, Any]:
+    doc: Dict[str, Any] = {"action": task.action, "status": "ok" if task.result.feasible else "infeasible"}
+    if task.result.feasible:
+        doc.update(_timing(task.result))
+    else:
+        doc["reason"] = task.result.reason
+    doc["candidates"] = _candidates(task.result)
+    doc["target"] = _target_doc(scenario.tasks[task.index].target)
+    return doc
+
+
+def mission_summary(scenario: Scenario, mission: "mission_module.MissionPlan",
+                    samples: "Dict[str, np.ndarray] | None") -> Dict[str, Any]:
+    """plan.json of a mission (``tasks:``): the top level describes the whole mission
+    (total_time, t_start, t_end, rotor_speed_range over every task), ``tasks`` each task
+    (action, maneuver, t_grasp, grasp_duration, transfers, parameters, candidates)."""
+    doc: Dict[str, Any] = {"name": scenario.name, "status": "ok" if mission.feasible else "infeasible"}
+    if not mission.feasible:
+        doc["reason"] = mission.reason
+    else:
+        doc.update({"total_time": mission.total_time, "t_start": mission.start_time, "t_end": mission.end_time})
+        if samples is not None:
+            w = samples["rotor_speeds"]
+            doc["rotor_speed_range"] = [float(w.min()), float(w.max())]
+    doc["task_count"] = mission.task_count
+    doc["tasks"] = [_task_doc(scenario, task) for task in mission.tasks]
+    doc["solve_time_s"] = mission.solve_time_s
+    doc["vehicle"] = {k: v for k, v in scenario.vehicle.items()}
+    doc["gripper"] = dict(scenario.gripper)
     return doc
 
 

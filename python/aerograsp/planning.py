@@ -6,7 +6,7 @@ from typing import Callable, Optional, Tuple
 import numpy as np
 
 from . import _core
-from .scenario import FlatBoundary, Scenario, load_scenario
+from .scenario import FlatBoundary, Scenario, TargetSpec, load_scenario
 
 ProgressCallback = Callable[[_core.PlannerProgress], None]
 
@@ -43,32 +43,53 @@ def flat_state_from_boundary(state: FlatBoundary) -> _core.FlatState:
     return s
 
 
-def problem_from_scenario(scenario: Scenario) -> Tuple[_core.GraspProblem, _core.PlannerOptions]:
-    """The :class:`GraspProblem` and :class:`PlannerOptions` a scenario describes."""
+def target_from_spec(spec: TargetSpec) -> _core.TargetSpec:
+    """Core :class:`TargetSpec` from a scenario's target (or a task's carrier)."""
+    target = _core.TargetSpec()
+    target.position = np.asarray(spec.position, dtype=float)
+    target.velocity = np.asarray(spec.velocity, dtype=float)
+    target.timing = _core.TargetTiming.fixed if spec.timing == "fixed" else _core.TargetTiming.free
+    target.reference_time = spec.time
+    target.window_start, target.window_end = spec.window
+    return target
+
+
+def task_problem(scenario: Scenario, index: int, start: FlatBoundary, start_time: float) -> _core.GraspProblem:
+    """The :class:`GraspProblem` of task ``index`` flown from ``start`` at ``start_time`` (validated)."""
+    task = scenario.tasks[index]
     problem = _core.GraspProblem()
     problem.vehicle = vehicle_from_dict(scenario.vehicle)
     problem.gripper = gripper_from_dict(scenario.gripper)
-    problem.start = flat_state_from_boundary(scenario.start)
-    problem.start_time = scenario.start_time
-    problem.goal = flat_state_from_boundary(scenario.goal)
-    target = _core.TargetSpec()
-    target.position = np.asarray(scenario.target.position, dtype=float)
-    target.velocity = np.asarray(scenario.target.velocity, dtype=float)
-    target.timing = _core.TargetTiming.fixed if scenario.target.timing == "fixed" else _core.TargetTiming.free
-    target.reference_time = scenario.target.time
-    target.window_start, target.window_end = scenario.target.window
-    problem.target = target
+    problem.start = flat_state_from_boundary(start)
+    problem.start_time = start_time
+    problem.goal = flat_state_from_boundary(task.goal)
+    problem.target = target_from_spec(task.target)
+    problem.action = _core.GripperAction.release if task.action == "release" else _core.GripperAction.grasp
     problem.validate()
+    return problem
 
+
+def planner_options(scenario: Scenario) -> _core.PlannerOptions:
+    """The :class:`PlannerOptions` of the scenario's ``planner`` block (validated)."""
     options = _core.PlannerOptions()
     options.maneuvers = [_core.maneuver_kind_from_string(name) for name in scenario.planner.maneuvers]
     options.max_evaluations = scenario.planner.max_evaluations
+    options.rotor_speed_margin = scenario.planner.rotor_speed_margin
     guess = _core.ManeuverGuess()
     g = scenario.planner.initial_guess
     guess.zeta_g, guess.xi_g, guess.xi_dot_g, guess.grasp_duration = g.zeta_g, g.xi_g, g.xi_dot_g, g.grasp_duration
     options.initial_guess = guess
     options.validate()
-    return problem, options
+    return options
+
+
+def problem_from_scenario(scenario: Scenario) -> Tuple[_core.GraspProblem, _core.PlannerOptions]:
+    """The :class:`GraspProblem` and :class:`PlannerOptions` a scenario describes.
+
+    For a mission this is the first task's problem; the later tasks start where the
+    earlier plans end, so they are built while planning (:func:`aerograsp.mission.plan_mission`).
+    """
+    return task_problem(scenario, 0, scenario.start, scenario.start_time), planner_options(scenario)
 
 
 def plan(scenario: "Scenario | str", progress: Optional[ProgressCallback] = None) -> _core.PlanResult:
@@ -79,6 +100,8 @@ def plan(scenario: "Scenario | str", progress: Optional[ProgressCallback] = None
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
+    if scenario.is_mission:  # later tasks depend on earlier plans: planning only the first would mislead
+        raise _core.InvalidParameterError("tasks: a mission is planned with aerograsp.mission.plan_mission", "tasks")
     problem, options = problem_from_scenario(scenario)
     if progress is not None:
         options.progress = progress
@@ -98,5 +121,5 @@ def sample(result: _core.PlanResult, scenario: Scenario, rate: Optional[float] =
     return samples
 
 
-__all__ = ["plan", "sample", "problem_from_scenario", "vehicle_from_dict", "gripper_from_dict",
-           "flat_state_from_boundary"]
+__all__ = ["plan", "sample", "problem_from_scenario", "task_problem", "planner_options", "target_from_spec",
+           "vehicle_from_dict", "gripper_from_dict", "flat_state_from_boundary"]

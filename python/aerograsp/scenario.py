@@ -5,6 +5,11 @@ The format is the one of CONVENTIONS.md. Every problem is reported as an
 (``"start.position"``, ``"vehicle.mass"``); unknown keys are errors so that a typo
 is never silently ignored. The result is plain Python data (:class:`Scenario`); turning
 it into core objects is :func:`aerograsp.planning.problem_from_scenario`'s job.
+
+Extensions to CONVENTIONS.md (README, "Scenario extensions" and "Missions"):
+``planner.rotor_speed_margin``, the ``simulation`` block
+(:mod:`aerograsp.simulation_settings`) and ``tasks``, a list of grasp/release tasks flown
+one after the other in place of the single ``target``.
 """
 from __future__ import annotations
 
@@ -12,11 +17,16 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import yaml
 
 from . import _core
+from ._fields import check_keys as _check_keys
+from ._fields import fail as _fail
+from ._fields import number as _number
+from ._fields import vector as _vector
+from .simulation_settings import SimulationSettings, parse_simulation
 
 InvalidParameterError = _core.InvalidParameterError
 
@@ -24,40 +34,6 @@ MANEUVER_NAMES: Tuple[str, ...] = ("horizontal_ccw", "horizontal_cw", "vertical"
 
 #: Built-in vehicle parameter sets. ``default`` is the core's documented default vehicle.
 VEHICLE_PRESETS: Tuple[str, ...] = ("default",)
-
-
-def _fail(path: str, message: str) -> "None":
-    raise InvalidParameterError(f"{path}: {message}", path)
-
-
-def _check_keys(block: Mapping[str, Any], path: str, allowed: Sequence[str], required: Sequence[str] = ()) -> None:
-    if not isinstance(block, Mapping):
-        _fail(path, f"must be a mapping, got {type(block).__name__}")
-    for key in block:
-        if key not in allowed:
-            _fail(f"{path}.{key}" if path else str(key), f"unknown key (allowed: {', '.join(allowed)})")
-    for key in required:
-        if key not in block:
-            _fail(f"{path}.{key}" if path else key, "is required")
-
-
-def _number(value: Any, path: str, *, positive: bool = False, nonnegative: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        _fail(path, f"must be a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        _fail(path, f"must be finite, got {value!r}")
-    if positive and x <= 0.0:
-        _fail(path, f"must be > 0, got {value!r}")
-    if nonnegative and x < 0.0:
-        _fail(path, f"must be >= 0, got {value!r}")
-    return x
-
-
-def _vector(value: Any, path: str, length: int = 3) -> List[float]:
-    if not isinstance(value, (list, tuple)) or len(value) != length:
-        _fail(path, f"must be a list of {length} numbers, got {value!r}")
-    return [_number(x, f"{path}[{i}]") for i, x in enumerate(value)]
 
 
 @dataclass
@@ -101,6 +77,17 @@ class PlannerSettings:
     sample_rate: float = 200.0
     initial_guess: InitialGuess = field(default_factory=InitialGuess)
     max_evaluations: int = 300
+    #: Fraction of [w_min, w_max] kept free for feedback (PlannerOptions.rotor_speed_margin).
+    rotor_speed_margin: float = 0.0
+
+
+@dataclass
+class TaskSpec:
+    """One task of a mission: grasp the target from (or release it onto) a carrier, then reach ``goal``."""
+
+    action: str
+    target: TargetSpec
+    goal: FlatBoundary
 
 
 @dataclass
@@ -112,18 +99,32 @@ class Scenario:
     start: FlatBoundary
     start_time: float
     goal: FlatBoundary
-    target: TargetSpec
+    #: The single target; None for a mission (``tasks:`` in the file).
+    target: Optional[TargetSpec]
     planner: PlannerSettings
     name: str = ""
+    #: The tasks in order, always at least one: a single-target scenario is one grasp task
+    #: whose goal is ``goal``; a mission's last task ends at ``goal`` too.
+    tasks: List[TaskSpec] = field(default_factory=list)
+    simulation: SimulationSettings = field(default_factory=SimulationSettings)
+
+    @property
+    def is_mission(self) -> bool:
+        """True when the file lists ``tasks`` (written out as a mission, even with one task)."""
+        return self.target is None
 
 
 _VEHICLE_KEYS = ("preset", "mass", "inertia", "arm_length", "k_f", "k_m", "rotor_speed_min", "rotor_speed_max", "gravity")
 _GRIPPER_KEYS = ("alpha", "beta", "rho", "grasp_time_min")
 _STATE_KEYS = ("position", "velocity", "acceleration", "jerk", "yaw", "yaw_rate")
 _TARGET_KEYS = ("position", "velocity", "timing", "time", "window")
-_PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations")
+_PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations", "rotor_speed_margin")
 _GUESS_KEYS = ("zeta_g", "xi_g", "xi_dot_g", "grasp_duration")
-_TOP_KEYS = ("name", "vehicle", "gripper", "start", "goal", "target", "planner")
+_TASK_KEYS = ("action", "target", "goal")
+_ACTIONS = ("grasp", "release")
+_TOP_KEYS = ("name", "vehicle", "gripper", "start", "goal", "target", "tasks", "planner", "simulation")
+#: Upper bound of planner.rotor_speed_margin (PlannerOptions.validate's range).
+MAX_ROTOR_SPEED_MARGIN = 0.45
 
 
 def _parse_inertia(value: Any, path: str) -> List[List[float]]:
@@ -171,24 +172,24 @@ def _parse_state(block: Mapping[str, Any], path: str, with_time: bool) -> Tuple[
     return state, time
 
 
-def _parse_target(block: Mapping[str, Any]) -> TargetSpec:
-    _check_keys(block, "target", _TARGET_KEYS, required=("position", "velocity"))
-    target = TargetSpec(position=_vector(block["position"], "target.position"),
-                        velocity=_vector(block["velocity"], "target.velocity"))
+def _parse_target(block: Mapping[str, Any], path: str = "target") -> TargetSpec:
+    _check_keys(block, path, _TARGET_KEYS, required=("position", "velocity"))
+    target = TargetSpec(position=_vector(block["position"], f"{path}.position"),
+                        velocity=_vector(block["velocity"], f"{path}.velocity"))
     target.timing = block.get("timing", "free")
     if target.timing not in ("free", "fixed"):
-        _fail("target.timing", f"must be 'free' or 'fixed', got {target.timing!r}")
+        _fail(f"{path}.timing", f"must be 'free' or 'fixed', got {target.timing!r}")
     if target.timing == "free":
         for key in ("time", "window"):
             if key in block:
-                _fail(f"target.{key}", "only allowed with timing: fixed")
+                _fail(f"{path}.{key}", "only allowed with timing: fixed")
         return target
     if "time" in block:
-        target.time = _number(block["time"], "target.time")
+        target.time = _number(block["time"], f"{path}.time")
     if "window" in block:
-        lo, hi = _vector(block["window"], "target.window", 2)
+        lo, hi = _vector(block["window"], f"{path}.window", 2)
         if not lo < hi:
-            _fail("target.window", f"must be [start, end] with start < end, got {block['window']!r}")
+            _fail(f"{path}.window", f"must be [start, end] with start < end, got {block['window']!r}")
         target.window = (lo, hi)
     return target
 
@@ -224,17 +225,52 @@ def _parse_planner(block: Mapping[str, Any]) -> PlannerSettings:
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             _fail("planner.max_evaluations", f"must be a positive integer, got {value!r}")
         settings.max_evaluations = value
+    if "rotor_speed_margin" in block:
+        margin = _number(block["rotor_speed_margin"], "planner.rotor_speed_margin", nonnegative=True)
+        if margin > MAX_ROTOR_SPEED_MARGIN:
+            _fail("planner.rotor_speed_margin", f"must be in [0, {MAX_ROTOR_SPEED_MARGIN}], got {margin!r}")
+        settings.rotor_speed_margin = margin
     return settings
+
+
+def _parse_task(block: Any, path: str, last: bool, final_goal: FlatBoundary) -> TaskSpec:
+    # The last task's goal is the scenario's goal: a second one would be ambiguous.
+    _check_keys(block, path, _TASK_KEYS, required=("target",) if last else ("target", "goal"))
+    if last and "goal" in block:
+        _fail(f"{path}.goal", "not allowed on the last task (it ends at the top-level goal)")
+    action = block.get("action", "grasp")
+    if action not in _ACTIONS:
+        _fail(f"{path}.action", f"must be 'grasp' or 'release', got {action!r}")
+    goal = final_goal if last else _parse_state(block["goal"], f"{path}.goal", with_time=False)[0]
+    return TaskSpec(action=action, target=_parse_target(block["target"], f"{path}.target"), goal=goal)
+
+
+def _parse_tasks(value: Any, final_goal: FlatBoundary) -> List[TaskSpec]:
+    if not isinstance(value, (list, tuple)) or not value:
+        _fail("tasks", f"must be a non-empty list of tasks, got {value!r}")
+    return [_parse_task(block, f"tasks[{i}]", i == len(value) - 1, final_goal) for i, block in enumerate(value)]
+
+
+def _parse_targets(data: Mapping[str, Any], goal: FlatBoundary) -> Tuple[Optional[TargetSpec], List[TaskSpec]]:
+    if "target" in data and "tasks" in data:
+        _fail("target", "cannot be given together with tasks (a scenario has a single target or a list of tasks)")
+    if "tasks" in data:
+        return None, _parse_tasks(data["tasks"], goal)
+    if "target" not in data:
+        _fail("target", "is required (or tasks, for a mission)")
+    target = _parse_target(data["target"])
+    return target, [TaskSpec(action="grasp", target=target, goal=goal)]
 
 
 def parse_scenario(data: Any) -> Scenario:
     """Validate an already-decoded scenario mapping and resolve its defaults."""
-    _check_keys(data, "", _TOP_KEYS, required=("gripper", "start", "goal", "target"))
+    _check_keys(data, "", _TOP_KEYS, required=("gripper", "start", "goal"))
     name = data.get("name", "")
     if not isinstance(name, str):
         _fail("name", f"must be a string, got {name!r}")
     start, start_time = _parse_state(data["start"], "start", with_time=True)
     goal, _ = _parse_state(data["goal"], "goal", with_time=False)
+    target, tasks = _parse_targets(data, goal)
     return Scenario(
         name=name,
         vehicle=_parse_vehicle(data.get("vehicle", {}) or {}),
@@ -242,8 +278,10 @@ def parse_scenario(data: Any) -> Scenario:
         start=start,
         start_time=start_time,
         goal=goal,
-        target=_parse_target(data["target"]),
+        target=target,
         planner=_parse_planner(data.get("planner", {}) or {}),
+        tasks=tasks,
+        simulation=parse_simulation(data.get("simulation", {}) or {}),
     )
 
 

@@ -99,16 +99,19 @@ def _wrap(a: float) -> float:
     return math.remainder(a, 2 * math.pi)
 
 
-def check_plan(csv: Dict[str, np.ndarray], plan: dict, scenario: dict) -> CheckReport:
-    """Every property of the planner issue's checker; returns the failures (empty = pass)."""
-    r = CheckReport()
-    vehicle, gripper = plan["vehicle"], plan["gripper"]
+def check_task(csv: Dict[str, np.ndarray], entry: dict, vehicle: dict, gripper: dict, start: dict, goal: dict,
+               target: dict, action: str = "grasp", report: "CheckReport | None" = None) -> CheckReport:
+    """The properties of one plan (one task of a mission): ``csv`` holds its rows from its
+    start to its end, ``entry`` its plan.json fields (t_grasp, grasp_duration, transfers,
+    total_time, candidates), ``start`` and ``goal`` its boundary states (``start.time`` its
+    start time), ``target`` its target block; ``action`` grasp closes, release opens."""
+    r = CheckReport() if report is None else report
     t, phase = csv["t"], csv["phase"]
     x = recompute(csv, vehicle)
     tol_boundary = 1e-6
 
     # Boundary states.
-    for row, name, state in ((0, "start", scenario["start"]), (-1, "goal", scenario["goal"])):
+    for row, name, state in ((0, "start", start), (-1, "goal", goal)):
         for key, cols in (("position", "x y z"), ("velocity", "vx vy vz"), ("acceleration", "ax ay az"),
                           ("jerk", "jx jy jz")):
             want = np.asarray(state.get(key, [0.0, 0.0, 0.0]), dtype=float)
@@ -116,7 +119,7 @@ def check_plan(csv: Dict[str, np.ndarray], plan: dict, scenario: dict) -> CheckR
             r.require(err <= tol_boundary, f"{name} {key} off by {err:.3g}")
         r.require(abs(_wrap(csv["yaw"][row] - state["yaw"])) <= tol_boundary, f"{name} yaw off")
         r.require(abs(csv["yaw_rate"][row] - state.get("yaw_rate", 0.0)) <= tol_boundary, f"{name} yaw_rate off")
-    r.require(abs(t[0] - scenario["start"].get("time", 0.0)) <= 1e-9, "first row is not the start time")
+    r.require(abs(t[0] - start.get("time", 0.0)) <= 1e-9, "first row is not the start time")
 
     # Phases in order, grasp long enough.
     order = {"transfer_in": 0, "grasp": 1, "transfer_out": 2}
@@ -129,7 +132,6 @@ def check_plan(csv: Dict[str, np.ndarray], plan: dict, scenario: dict) -> CheckR
     r.require(t_g_end - t_g >= gripper["grasp_time_min"] - 1e-9, "grasp phase shorter than T_g^min")
 
     # Grasp constraint (eq. 5-6) over the grasp phase, from the recomputed attitude.
-    target = scenario["target"]
     p_t, v_t = np.asarray(target["position"], float), np.asarray(target["velocity"], float)
     ref = t_g if target.get("timing", "free") == "free" else target.get("time", 0.0)
     rg = gripper_offset(gripper)
@@ -171,18 +173,34 @@ def check_plan(csv: Dict[str, np.ndarray], plan: dict, scenario: dict) -> CheckR
     known = ~np.isnan(csv["target_x"])
     r.require(bool(np.all(known[grasp])), "target columns empty during the grasp")
     closure = csv["gripper_closure"]
-    r.require(bool(np.all((closure >= 0) & (closure <= 1)) and np.all(np.diff(closure) >= -1e-12)),
+    # A grasp closes (0 -> 1), a release opens (1 -> 0), each monotonically.
+    steps = np.diff(closure) if action == "grasp" else -np.diff(closure)
+    r.require(bool(np.all((closure >= 0) & (closure <= 1)) and np.all(steps >= -1e-12)),
               "gripper closure not monotone in [0, 1]")
 
     # plan.json agrees with the CSV.
-    r.require(plan["status"] == "ok", "plan.json status is not ok")
-    r.require(abs(plan["total_time"] - (t[-1] - t[0])) <= 1e-9, "plan.json total_time != CSV duration")
-    r.require(abs(plan["t_grasp"] - t_g) <= 1e-9, "plan.json t_grasp != first grasp row")
-    r.require(abs(plan["grasp_duration"] - (t_g_end - t_g)) <= 1e-9, "plan.json grasp_duration != CSV")
-    r.require(abs(plan["transfer_in_time"] - (t_g - t[0])) <= 1e-9, "plan.json transfer_in_time != CSV")
-    r.require(abs(plan["transfer_out_time"] - (t[-1] - t_g_end)) <= 1e-9, "plan.json transfer_out_time != CSV")
+    r.require(abs(entry["total_time"] - (t[-1] - t[0])) <= 1e-9, "plan.json total_time != CSV duration")
+    r.require(abs(entry["t_grasp"] - t_g) <= 1e-9, "plan.json t_grasp != first grasp row")
+    r.require(abs(entry["grasp_duration"] - (t_g_end - t_g)) <= 1e-9, "plan.json grasp_duration != CSV")
+    r.require(abs(entry["transfer_in_time"] - (t_g - t[0])) <= 1e-9, "plan.json transfer_in_time != CSV")
+    r.require(abs(entry["transfer_out_time"] - (t[-1] - t_g_end)) <= 1e-9, "plan.json transfer_out_time != CSV")
+    best = min(c["total_time"] for c in entry["candidates"] if c["status"] == "ok")
+    r.require(abs(best - entry["total_time"]) <= 1e-9, "plan.json is not the best candidate")
+    return r
+
+
+def check_rotor_range(csv: Dict[str, np.ndarray], plan: dict, r: CheckReport) -> None:
+    """plan.json's rotor_speed_range is the CSV's."""
+    w_csv = np.stack([csv["w1"], csv["w2"], csv["w3"], csv["w4"]], axis=1)
     r.require(abs(plan["rotor_speed_range"][0] - w_csv.min()) <= 1e-9 and abs(plan["rotor_speed_range"][1] - w_csv.max()) <= 1e-9,
               "plan.json rotor_speed_range != CSV")
-    best = min(c["total_time"] for c in plan["candidates"] if c["status"] == "ok")
-    r.require(abs(best - plan["total_time"]) <= 1e-9, "plan.json is not the best candidate")
+
+
+def check_plan(csv: Dict[str, np.ndarray], plan: dict, scenario: dict) -> CheckReport:
+    """Every property of the planner issue's checker; returns the failures (empty = pass)."""
+    r = CheckReport()
+    r.require(plan["status"] == "ok", "plan.json status is not ok")
+    check_task(csv, plan, plan["vehicle"], plan["gripper"], scenario["start"], scenario["goal"], scenario["target"],
+               report=r)
+    check_rotor_range(csv, plan, r)
     return r

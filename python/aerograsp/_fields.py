@@ -1,0 +1,72 @@
+"""Validation primitives of the file formats: each failure names the dotted key path.
+
+Shared by the scenario loader (:mod:`aerograsp.scenario`) and its ``simulation`` block
+(:mod:`aerograsp.simulation_settings`), so that every message has the same shape,
+``<key path>: <what is wrong>``, and the CLI can print it as one ``error:`` line.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, List, Mapping, NoReturn, Sequence
+
+from . import _core
+
+InvalidParameterError = _core.InvalidParameterError
+
+
+def fail(path: str, message: str) -> NoReturn:
+    """Raise :class:`InvalidParameterError` for the key ``path``."""
+    raise InvalidParameterError(f"{path}: {message}", path)
+
+
+def join(path: str, key: str) -> str:
+    """``path.key`` (or ``key`` at the top level)."""
+    return f"{path}.{key}" if path else str(key)
+
+
+def check_keys(block: Any, path: str, allowed: Sequence[str], required: Sequence[str] = ()) -> None:
+    """``block`` must be a mapping whose keys are all in ``allowed`` and include ``required``."""
+    if not isinstance(block, Mapping):
+        fail(path, f"must be a mapping, got {type(block).__name__}")
+    for key in block:
+        if key not in allowed:
+            fail(join(path, key), f"unknown key (allowed: {', '.join(allowed)})")
+    for key in required:
+        if key not in block:
+            fail(join(path, key), "is required")
+
+
+def number(value: Any, path: str, *, positive: bool = False, nonnegative: bool = False) -> float:
+    """A finite float (booleans are not numbers), optionally > 0 or >= 0."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        fail(path, f"must be a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        fail(path, f"must be finite, got {value!r}")
+    if positive and x <= 0.0:
+        fail(path, f"must be > 0, got {value!r}")
+    if nonnegative and x < 0.0:
+        fail(path, f"must be >= 0, got {value!r}")
+    return x
+
+
+def vector(value: Any, path: str, length: int = 3, *, positive: bool = False,
+           nonnegative: bool = False) -> List[float]:
+    """A list of ``length`` finite numbers (each checked like :func:`number`)."""
+    if not isinstance(value, (list, tuple)) or len(value) != length:
+        fail(path, f"must be a list of {length} numbers, got {value!r}")
+    return [number(x, f"{path}[{i}]", positive=positive, nonnegative=nonnegative) for i, x in enumerate(value)]
+
+
+def boolean(value: Any, path: str) -> bool:
+    """A YAML/JSON boolean (not 0/1, which would hide a misplaced number)."""
+    if not isinstance(value, bool):
+        fail(path, f"must be true or false, got {value!r}")
+    return value
+
+
+def integer(value: Any, path: str, *, minimum: int, maximum: int) -> int:
+    """An integer in [minimum, maximum] (booleans and floats are refused)."""
+    if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value <= maximum:
+        fail(path, f"must be an integer in [{minimum}, {maximum}], got {value!r}")
+    return value
