@@ -168,6 +168,16 @@ void SimulationOptions::validate() const {
         throw InvalidParameter("simulation.control_rate", "must be <= simulation.physics_rate");
     if (record_rate > control_rate)
         throw InvalidParameter("simulation.record_rate", "must be <= simulation.control_rate");
+    // Whole numbers of physics steps per control step and of control steps per record, so
+    // that every rate is exactly what was asked for.
+    auto divides = [](double fast, double slow) {
+        const double ratio = fast / slow;
+        return std::abs(ratio - std::round(ratio)) < 1e-9 * ratio;
+    };
+    if (!divides(physics_rate, control_rate))
+        throw InvalidParameter("simulation.control_rate", "must divide simulation.physics_rate (a whole ratio)");
+    if (!divides(control_rate, record_rate))
+        throw InvalidParameter("simulation.record_rate", "must divide simulation.control_rate (a whole ratio)");
     model.validate();
     noise.validate();
     if (gains) gains->validate();

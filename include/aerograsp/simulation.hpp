@@ -26,8 +26,8 @@ struct SensorNoise {
 /// Every option of the closed-loop simulation (SI units).
 struct SimulationOptions {
     double physics_rate = 1000.0;  ///< Hz, RK4 steps of eq. (2)-(3); >= 500
-    double control_rate = 500.0;   ///< Hz, controller updates (zero-order hold); <= physics_rate
-    double record_rate = 200.0;    ///< Hz of the recorded time series; <= control_rate
+    double control_rate = 1000.0;  ///< Hz, controller updates (zero-order hold); divides physics_rate
+    double record_rate = 200.0;    ///< Hz of the recorded time series; divides control_rate
     SimulatorOptions model;        ///< motor lag, mass/inertia mismatch, wind gust
     bool sensor_noise = false;     ///< add `noise` to what the controller measures
     SensorNoise noise;
