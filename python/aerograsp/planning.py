@@ -69,12 +69,25 @@ def task_problem(scenario: Scenario, index: int, start: FlatBoundary, start_time
     return problem
 
 
+def _apply_search_settings(settings, options: _core.PlannerOptions) -> None:
+    """Copy the planner block's search keys that are set onto the core options."""
+    if settings.local_algorithm is not None:
+        options.local_algorithm = _core.local_algorithm_from_string(settings.local_algorithm)
+    if settings.global_strategy is not None:
+        options.global_strategy = _core.global_strategy_from_string(settings.global_strategy)
+    for key in ("global_max_evaluations", "global_time_budget_s", "polish_extra_control_points", "seed"):
+        value = getattr(settings, key)
+        if value is not None:
+            setattr(options, key, value)
+
+
 def planner_options(scenario: Scenario) -> _core.PlannerOptions:
     """The :class:`PlannerOptions` of the scenario's ``planner`` block (validated)."""
     options = _core.PlannerOptions()
     options.maneuvers = [_core.maneuver_kind_from_string(name) for name in scenario.planner.maneuvers]
     options.max_evaluations = scenario.planner.max_evaluations
     options.rotor_speed_margin = scenario.planner.rotor_speed_margin
+    _apply_search_settings(scenario.planner, options)
     guess = _core.ManeuverGuess()
     g = scenario.planner.initial_guess
     guess.zeta_g, guess.xi_g, guess.xi_dot_g, guess.grasp_duration = g.zeta_g, g.xi_g, g.xi_dot_g, g.grasp_duration

@@ -17,7 +17,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import yaml
 
@@ -79,6 +79,14 @@ class PlannerSettings:
     max_evaluations: int = 300
     #: Fraction of [w_min, w_max] kept free for feedback (PlannerOptions.rotor_speed_margin).
     rotor_speed_margin: float = 0.0
+    #: Search settings beyond the paper (PlannerOptions of the same names); None keeps the
+    #: core's defaults (BOBYQA, DIRECT-L global stage, 2 extra transfer control points).
+    local_algorithm: Optional[str] = None
+    global_strategy: Optional[str] = None
+    global_max_evaluations: Optional[int] = None
+    global_time_budget_s: Optional[float] = None
+    polish_extra_control_points: Optional[int] = None
+    seed: Optional[int] = None
 
 
 @dataclass
@@ -118,7 +126,11 @@ _VEHICLE_KEYS = ("preset", "mass", "inertia", "arm_length", "k_f", "k_m", "rotor
 _GRIPPER_KEYS = ("alpha", "beta", "rho", "grasp_time_min")
 _STATE_KEYS = ("position", "velocity", "acceleration", "jerk", "yaw", "yaw_rate")
 _TARGET_KEYS = ("position", "velocity", "timing", "time", "window")
-_PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations", "rotor_speed_margin")
+_PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations", "rotor_speed_margin",
+                 "local_algorithm", "global_strategy", "global_max_evaluations", "global_time_budget_s",
+                 "polish_extra_control_points", "seed")
+_LOCAL_ALGORITHMS = ("bobyqa", "cobyla", "subplex", "nelder_mead")
+_GLOBAL_STRATEGIES = ("none", "multistart", "direct_l")
 _GUESS_KEYS = ("zeta_g", "xi_g", "xi_dot_g", "grasp_duration")
 _TASK_KEYS = ("action", "target", "goal")
 _ACTIONS = ("grasp", "release")
@@ -230,7 +242,39 @@ def _parse_planner(block: Mapping[str, Any]) -> PlannerSettings:
         if margin > MAX_ROTOR_SPEED_MARGIN:
             _fail("planner.rotor_speed_margin", f"must be in [0, {MAX_ROTOR_SPEED_MARGIN}], got {margin!r}")
         settings.rotor_speed_margin = margin
+    _parse_search_settings(block, settings)
     return settings
+
+
+def _integer(value: Any, path: str, lo: int, hi: Optional[int] = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < lo or (hi is not None and value > hi):
+        bounds = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
+        _fail(path, f"must be an integer {bounds}, got {value!r}")
+    return value
+
+
+def _choice(value: Any, path: str, choices: Sequence[str]) -> str:
+    if value not in choices:
+        _fail(path, f"must be one of {', '.join(choices)}, got {value!r}")
+    return value
+
+
+def _parse_search_settings(block: Mapping[str, Any], settings: PlannerSettings) -> None:
+    """The global-search and richer-transfer keys of the planner block."""
+    if "local_algorithm" in block:
+        settings.local_algorithm = _choice(block["local_algorithm"], "planner.local_algorithm", _LOCAL_ALGORITHMS)
+    if "global_strategy" in block:
+        settings.global_strategy = _choice(block["global_strategy"], "planner.global_strategy", _GLOBAL_STRATEGIES)
+    if "global_max_evaluations" in block:
+        settings.global_max_evaluations = _integer(block["global_max_evaluations"], "planner.global_max_evaluations", 1)
+    if "global_time_budget_s" in block:
+        settings.global_time_budget_s = _number(block["global_time_budget_s"], "planner.global_time_budget_s",
+                                                positive=True)
+    if "polish_extra_control_points" in block:
+        settings.polish_extra_control_points = _integer(block["polish_extra_control_points"],
+                                                        "planner.polish_extra_control_points", 0, 8)
+    if "seed" in block:
+        settings.seed = _integer(block["seed"], "planner.seed", 0, 2**32 - 1)
 
 
 def _parse_task(block: Any, path: str, last: bool, final_goal: FlatBoundary) -> TaskSpec:

@@ -138,6 +138,8 @@ def test_infeasible_requests_exit_3_with_a_reason(changes, reason, tmp_path):
     ({"planner__maneuvers": ["spiral"]}, "planner.maneuvers[0]"),
     ({"target__timing": "sometimes"}, "target.timing"),
     ({"target__window": [0, 1]}, "target.window"),   # window needs fixed timing
+    ({"planner__global_strategy": "annealing"}, "planner.global_strategy"),
+    ({"planner__polish_extra_control_points": 9}, "planner.polish_extra_control_points"),
     ("gripper: [1, 2\n", "scenario"),                 # not YAML at all
 ])
 def test_malformed_scenarios_exit_2_naming_the_key(text_or_changes, field, tmp_path):
@@ -157,6 +159,23 @@ def test_missing_required_key_and_missing_file(tmp_path):
     proc = run_cli_process(scenario, tmp_path)
     assert proc.returncode == 2 and proc.stderr.startswith("error: goal")
     assert cli.main(["plan", str(tmp_path / "nope.yaml"), "-o", str(tmp_path / "o"), "-q"]) == 2
+
+
+def test_search_settings_reach_the_planner(tmp_path):
+    # The paper's configuration (local search from the guess, minimal splines) is never
+    # faster than the default global search with richer transfers.
+    paper = _example_with(planner__global_strategy="none", planner__polish_extra_control_points=0,
+                          planner__max_evaluations=60)
+    default = _example_with(planner__max_evaluations=60)
+    times = {}
+    for name, scenario in (("paper", paper), ("default", default)):
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(yaml.safe_dump(scenario))
+        assert run_plan(path, tmp_path / name) == 0
+        csv, plan = load_outputs(tmp_path / name)
+        assert check_plan(csv, plan, scenario).failures == []
+        times[name] = plan["total_time"]
+    assert times["default"] <= times["paper"] + 1e-9
 
 
 def test_json_scenario_is_accepted(tmp_path):
