@@ -60,12 +60,6 @@ message(STATUS "aerograsp: NLopt target ${AEROGRASP_NLOPT_TARGET}")
 function(aerograsp_set_warnings target)
     if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
         target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
-        if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-            # GCC's -Wmaybe-uninitialized reports false positives at -O2/-O3 inside inlined
-            # Eigen storage and std::optional copies (GCC PR 80635, 105562), at locations in
-            # the SYSTEM headers themselves; -Wuninitialized (certain uses) stays on.
-            target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
-        endif()
         if(AEROGRASP_WERROR)
             target_compile_options(${target} PRIVATE -Werror)
         endif()

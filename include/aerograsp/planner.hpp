@@ -106,8 +106,9 @@ struct PlannerOptions {
     GlobalStrategy global_strategy = GlobalStrategy::DirectL;
     /// Objective evaluations of the global stage per case (deterministic budget) ...
     int global_max_evaluations = 240;
-    /// ... and its wall-clock cap per case, s (whichever ends the stage first).
-    double global_time_budget_s = 1.0;
+    /// ... and its wall-clock cap per case, s (whichever ends the stage first). The default
+    /// is a safety net only, so that by default a plan does not depend on machine load.
+    double global_time_budget_s = 10.0;
     int global_samples = 48;   ///< Multistart: Latin-hypercube samples per case
     int global_starts = 3;     ///< Multistart: local searches from the best samples
     unsigned seed = 1;         ///< of the Multistart samples

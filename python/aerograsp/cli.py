@@ -99,6 +99,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="sample rate of trajectory.csv, Hz (default: the scenario's planner.sample_rate, 200)")
     plan.set_defaults(handler=_cmd_plan)
     _register_simulation(sub)
+    _register_sweep(sub)
     return parser
 
 
@@ -107,6 +108,13 @@ def _register_simulation(sub: "argparse._SubParsersAction") -> None:
     from . import simulate_cli
 
     simulate_cli.register(sub)
+
+
+def _register_sweep(sub: "argparse._SubParsersAction") -> None:
+    """sweep (aerograsp.sweep.cli)."""
+    from .sweep import cli as sweep_cli
+
+    sweep_cli.register(sub)
 
 
 def main(argv: Optional[List[str]] = None) -> int:
