@@ -6,6 +6,7 @@
 #include <exception>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -88,7 +89,7 @@ using Clock = std::chrono::steady_clock;
 class CaseOptimizer {
 public:
     CaseOptimizer(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index)
-        : o_(o), case_index_(case_index), guess_(o.initial_guess.resolve(p.gripper)),
+        : problem_(p), o_(o), case_index_(case_index), guess_(o.initial_guess.resolve(p.gripper)),
           vars_(p, kind, guess_, o.max_grasp_duration_factor), evaluate_(p, kind, o.transfer) {
         search_.outcome.kind = kind;
     }
@@ -103,8 +104,19 @@ public:
         const std::string guess_reason = search_.best.reason;
 
         local_search(x0, std::max(o_.max_evaluations - 1, 1));
+        // Polishing is not monotonic in the parameters, so the local stage's winner is
+        // polished too: with it, the global stage can never end worse than the local one.
+        const bool global = o_.global_strategy != GlobalStrategy::None;
+        const std::optional<ManeuverParameters> local_best =
+            global && search_.best.feasible ? std::optional<ManeuverParameters>(search_.outcome.parameters)
+                                            : std::nullopt;
         run_global_stage();
         if (error_) std::rethrow_exception(error_);
+        if (search_.best.feasible) {
+            const ManeuverParameters global_best = search_.outcome.parameters;
+            polish(global_best);
+            if (local_best) polish(*local_best);
+        }
 
         search_.outcome.feasible = search_.best.feasible;
         if (search_.best.feasible)
@@ -179,6 +191,20 @@ private:
         run_nlopt(opt, x0);
     }
 
+    // Richer transfers (PlannerOptions::polish_extra_control_points): the search runs on the
+    // paper's minimal splines, too slow otherwise for its inner loop; one re-solve of a
+    // winner with extra control points optimized together with T is cheap.
+    void polish(const ManeuverParameters& q) {
+        if (o_.polish_extra_control_points <= 0) return;
+        TransferOptions richer = o_.transfer;
+        richer.extra_position_control_points = o_.polish_extra_control_points;
+        Evaluation e = CandidateEvaluator(problem_, search_.outcome.kind, richer)(q);
+        if (e.feasible && e.cost < search_.best.cost) {
+            search_.best = std::move(e);
+            search_.outcome.parameters = q;
+        }
+    }
+
     // ---- the global stage ----------------------------------------------------------------
     bool global_budget_spent() const {
         return global_evaluations_ >= o_.global_max_evaluations ||
@@ -244,6 +270,7 @@ private:
                      std::max(o_.global_max_evaluations - global_evaluations_, 1));
     }
 
+    const GraspProblem& problem_;
     const PlannerOptions& o_;
     int case_index_;
     ManeuverParameters guess_;

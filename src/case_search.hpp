@@ -13,8 +13,10 @@ struct CaseSearch {
 };
 
 /// Algorithm 1 for one case: a local derivative-free search from the initial guess, then
-/// the optional global stage of options.global_strategy. The best feasible evaluation seen
-/// anywhere is kept, so the result is never worse than the guess nor than the local search.
+/// the optional global stage of options.global_strategy, then the winners' transfers
+/// re-solved with extra control points (options.polish_extra_control_points). The best
+/// feasible evaluation seen anywhere is kept, so the result is never worse than the guess
+/// nor than the local search alone.
 CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index);
 
 }  // namespace aerograsp::detail

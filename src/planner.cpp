@@ -132,17 +132,6 @@ GraspProblem with_rotor_margin(const GraspProblem& p, double margin) {
     return narrowed;
 }
 
-// The search runs on the paper's minimal splines (8 and 4 control points): richer
-// transfers are too slow for its inner loop, but one re-solve of the winner is cheap.
-void polish_transfers(const GraspProblem& problem, ManeuverKind kind, const ManeuverParameters& parameters,
-                      const PlannerOptions& options, Evaluation& best) {
-    if (options.polish_extra_control_points <= 0) return;
-    TransferOptions richer = options.transfer;
-    richer.extra_position_control_points = options.polish_extra_control_points;
-    Evaluation polished = detail::CandidateEvaluator(problem, kind, richer)(parameters);
-    if (polished.feasible && polished.cost < best.cost) best = std::move(polished);
-}
-
 }  // namespace
 
 PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& options) {
@@ -152,20 +141,14 @@ PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& option
     const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
     PlanResult result;
     std::optional<Evaluation> best;
-    std::size_t winner = 0;
     for (std::size_t i = 0; i < options.maneuvers.size(); ++i) {
         detail::CaseSearch s = detail::optimize_case(problem, options.maneuvers[i], options, static_cast<int>(i));
         result.candidates.push_back(s.outcome);
         if (s.best.feasible && (!best || s.best.cost < best->cost)) {
             best = std::move(s.best);
-            winner = i;
             result.kind = s.outcome.kind;
             result.parameters = s.outcome.parameters;
         }
-    }
-    if (best) {
-        polish_transfers(problem, result.kind, result.parameters, options, *best);
-        result.candidates[winner].total_time = best->cost;
     }
     if (best) {
         result.feasible = true;
@@ -187,7 +170,12 @@ PlanResult evaluate_candidate(const GraspProblem& original, ManeuverKind kind, c
     options.validate();
     const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
     Evaluation e = detail::CandidateEvaluator(problem, kind, options.transfer)(parameters);
-    if (e.feasible) polish_transfers(problem, kind, parameters, options, e);
+    if (e.feasible && options.polish_extra_control_points > 0) {  // as optimize_case polishes its winner
+        TransferOptions richer = options.transfer;
+        richer.extra_position_control_points = options.polish_extra_control_points;
+        Evaluation polished = detail::CandidateEvaluator(problem, kind, richer)(parameters);
+        if (polished.feasible && polished.cost < e.cost) e = std::move(polished);
+    }
     PlanResult result;
     result.kind = kind;
     result.parameters = parameters;

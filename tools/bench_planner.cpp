@@ -62,19 +62,26 @@ GraspProblem random_problem(std::mt19937& rng) {
     return p;
 }
 
-void bench_paper_plan(int runs) {
+void bench_paper_plan(int runs, bool paper_configuration) {
     const GraspProblem p = paper_example_a();
+    PlannerOptions o;
+    if (paper_configuration) {  // Algorithm 1 as in the paper: local search, minimal splines
+        o.global_strategy = GlobalStrategy::None;
+        o.polish_extra_control_points = 0;
+    }
     std::vector<double> ms;
     double total = 0.0;
     for (int i = 0; i < runs; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
-        const PlanResult r = plan_grasp(p);
+        const PlanResult r = plan_grasp(p, o);
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         total = r.plan->total_time();
     }
     const Stats s = stats(ms);
-    std::printf("full plan, paper (a), 3 cases: median %.1f ms  IQR [%.1f, %.1f]  min %.1f  max %.1f  (T = %.4f s)\n",
-                s.median, s.q1, s.q3, s.min, s.max, total);
+    std::printf("full plan, paper (a), 3 cases, %s: median %.1f ms  IQR [%.1f, %.1f]  min %.1f  max %.1f  "
+                "(T = %.4f s)\n",
+                paper_configuration ? "paper's Algorithm 1" : "default (global + richer transfers)", s.median, s.q1,
+                s.q3, s.min, s.max, total);
 }
 
 void compare_algorithms(int problems) {
@@ -86,7 +93,9 @@ void compare_algorithms(int problems) {
     // total[a][i]: best total time of algorithm a on problem i (0 when infeasible).
     std::vector<std::vector<double>> total(4, std::vector<double>(set.size(), 0.0)), ms(4);
     for (int a = 0; a < 4; ++a) {
-        PlannerOptions o;
+        PlannerOptions o;  // the paper's Algorithm 1: local search only, minimal splines
+        o.global_strategy = GlobalStrategy::None;
+        o.polish_extra_control_points = 0;
         o.local_algorithm = algorithms[a];
         for (std::size_t i = 0; i < set.size(); ++i) {
             const PlanResult r = plan_grasp(set[i], o);
@@ -130,14 +139,15 @@ void compare_global(int problems) {
     for (int k = 0; k < 3; ++k) {
         PlannerOptions o;
         o.global_strategy = strategies[k];
+        o.polish_extra_control_points = 0;  // the stages alone, on the paper's minimal splines
         for (const GraspProblem& p : set) {
             const PlanResult r = plan_grasp(p, o);
             total[k].push_back(r.feasible ? r.plan->total_time() : 0.0);
             ms[k].push_back(r.solve_time_s * 1e3);
         }
     }
-    // Richer transfers: the default search, then both transfers re-solved with one or two
-    // extra position control points optimized with T.
+    // Richer transfers: the DIRECT-L search, then the winners' transfers re-solved with one
+    // or two extra position control points optimized with T, against the minimal splines.
     for (int extra : {1, 2}) {
         PlannerOptions o;
         o.global_strategy = GlobalStrategy::DirectL;
@@ -186,7 +196,8 @@ int main(int argc, char** argv) {
     const int runs = argc > 1 ? std::max(3, std::atoi(argv[1])) : 30;
     const int problems = argc > 2 ? std::max(1, std::atoi(argv[2])) : 40;
     const int global_problems = argc > 3 ? std::max(0, std::atoi(argv[3])) : 0;
-    bench_paper_plan(runs);
+    bench_paper_plan(runs, true);
+    bench_paper_plan(std::max(3, runs / 5), false);
     compare_algorithms(problems);
     if (global_problems > 0) compare_global(global_problems);
     return 0;

@@ -160,10 +160,11 @@ TEST_CASE("planner: the global stage is never worse than the local search from t
         p.target.velocity = Eigen::Vector3d(test::uniform(rng, -1, 1), test::uniform(rng, -1, 1), 0.0);
         problems.push_back(p);
     }
-    for (const GraspProblem& p : problems) {
+    for (std::size_t i = 0; i < problems.size(); ++i) {
+        const GraspProblem& p = problems[i];
         PlannerOptions local = quick_options();
         local.global_strategy = GlobalStrategy::None;
-        local.polish_extra_control_points = 0;
+        local.polish_extra_control_points = i % 2 ? 1 : 0;  // with and without richer transfers
         const PlanResult reference = plan_grasp(p, local);
         REQUIRE(reference.feasible);
         for (const GlobalStrategy g : {GlobalStrategy::Multistart, GlobalStrategy::DirectL}) {
