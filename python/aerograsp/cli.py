@@ -98,9 +98,18 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--sample-rate", type=float, metavar="HZ",
                       help="sample rate of trajectory.csv, Hz (default: the scenario's planner.sample_rate, 200)")
     plan.set_defaults(handler=_cmd_plan)
+    _register_mavlink_tools(sub)
     _register_simulation(sub)
     _register_sweep(sub)
     return parser
+
+
+def _register_mavlink_tools(sub: "argparse._SubParsersAction") -> None:
+    """export, fly, sitl (aerograsp.mavlink); their modules load pymavlink only when run."""
+    from .mavlink import export, fly, sitl
+
+    for tool in (export, fly, sitl):
+        tool.register(sub)
 
 
 def _register_simulation(sub: "argparse._SubParsersAction") -> None:

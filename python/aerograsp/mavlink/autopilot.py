@@ -1,0 +1,78 @@
+"""What differs between ArduPilot Copter and PX4 at the MAVLink level: mode numbers and names.
+
+* ArduPilot Copter puts its mode number in HEARTBEAT ``custom_mode`` (GUIDED = 4,
+  LOITER = 5, BRAKE = 17, ...; pymavlink's ``mavutil.mode_mapping_acm``) and changes mode on
+  ``MAV_CMD_DO_SET_MODE(MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, number)``.
+* PX4 packs a main mode and a sub mode into ``custom_mode`` (OFFBOARD = main mode 6; its
+  HOLD mode is AUTO (4) / LOITER (3), which pymavlink names ``LOITER``) and changes mode on
+  ``MAV_CMD_DO_SET_MODE(base_mode, main_mode, sub_mode)`` (pymavlink's ``mavutil.px4_map``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Dict, Tuple
+
+from .. import _core
+from .dialect import mavlink, mavutil
+
+
+@dataclass(frozen=True)
+class AutopilotProfile:
+    """One flight stack's conventions. ``offboard_mode``: the mode that follows our setpoints;
+    ``hold_mode``: the mode we ask for when we stop; ``takeoff_command``: take off with
+    MAV_CMD_NAV_TAKEOFF (ArduPilot) rather than by streaming setpoints (PX4);
+    ``prestream``: setpoints must already be streaming when the offboard mode is requested."""
+
+    name: str
+    autopilot_id: int
+    offboard_mode: str
+    hold_mode: str
+    takeoff_command: bool
+    prestream: bool
+
+    def mode_name(self, base_mode: int, custom_mode: int) -> str:
+        """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""
+        if self.autopilot_id == mavlink.MAV_AUTOPILOT_PX4:
+            return mavutil.interpret_px4_mode(base_mode, custom_mode)
+        return mavutil.mode_mapping_acm.get(custom_mode, f"MODE({custom_mode})")
+
+    def set_mode_params(self, name: str) -> Tuple[float, float, float]:
+        """MAV_CMD_DO_SET_MODE params 1-3 for mode ``name``; InvalidParameterError if unknown."""
+        return _mode_table(self)[name]
+
+    def known_modes(self) -> Tuple[str, ...]:
+        """Every mode name :meth:`set_mode_params` accepts."""
+        return tuple(_mode_table(self))
+
+
+def _mode_table(profile: AutopilotProfile) -> Dict[str, Tuple[float, float, float]]:
+    if profile.autopilot_id == mavlink.MAV_AUTOPILOT_PX4:
+        return {name: (float(b), float(main), float(sub)) for name, (b, main, sub) in mavutil.px4_map.items()}
+    flag = float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED)
+    return {name: (flag, float(number), 0.0) for number, name in mavutil.mode_mapping_acm.items()}
+
+
+ARDUPILOT = AutopilotProfile("ardupilot", mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, offboard_mode="GUIDED",
+                             hold_mode="LOITER", takeoff_command=True, prestream=False)
+PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD", hold_mode="LOITER",
+                       takeoff_command=False, prestream=True)
+PROFILES = {"ardupilot": ARDUPILOT, "px4": PX4}
+
+
+def profile_for(name: str, hold_mode: "str | None" = None) -> AutopilotProfile:
+    """The profile of ``--autopilot NAME``, with ``--hold-mode`` checked against its modes."""
+    if name not in PROFILES:
+        raise _core.InvalidParameterError(f"--autopilot: must be one of {', '.join(PROFILES)}, got {name!r}",
+                                          "--autopilot")
+    profile = PROFILES[name]
+    if hold_mode is None:
+        return profile
+    if hold_mode not in profile.known_modes():
+        raise _core.InvalidParameterError(
+            f"--hold-mode: {hold_mode!r} is not a {name} mode (known: {', '.join(profile.known_modes())})",
+            "--hold-mode")
+    return AutopilotProfile(profile.name, profile.autopilot_id, profile.offboard_mode, hold_mode,
+                            profile.takeoff_command, profile.prestream)
+
+
+__all__ = ["AutopilotProfile", "ARDUPILOT", "PX4", "PROFILES", "profile_for"]

@@ -1,0 +1,163 @@
+"""``aerograsp fly``: fly a plan on an ArduPilot Copter or PX4 vehicle over MAVLink.
+
+The plan passes the feasibility gate (:mod:`.gate`) before any connection is opened, so a
+refused plan never sends a byte. Then :class:`~aerograsp.mavlink.flight.Flight` runs the
+sequence (connect, prepare, approach, settle, stream, hold), and the flown track and its
+summary are written to ``OUTDIR/flight.csv`` and ``OUTDIR/flight.json`` (also after an abort).
+
+Exit codes: 0 flown; 2 bad input (options, malformed or non-finite plan, wrong autopilot);
+3 plan refused by the feasibility gate; 4 link lost (no heartbeat at start, or silence in
+flight); 5 vehicle abort (a command refused, start not reached, commanded mode left);
+130 interrupted (Ctrl-C, after asking for a hold).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+from .. import _core
+from ..plan_files import load_plan_dir
+from . import gate
+from .errors import EXIT_LINK_LOST, EXIT_REFUSED, EXIT_VEHICLE_ABORT, MavlinkToolError
+from .options import add_setpoint_options, encoder_from, positive
+
+if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
+    from .flight import FlyConfig
+
+AUTOPILOTS = ("ardupilot", "px4")  # the keys of autopilot.PROFILES
+
+EPILOG = (f"Exit codes: 0 flown, 2 bad input, {EXIT_REFUSED} plan refused by the feasibility gate (nothing is "
+          f"sent), {EXIT_LINK_LOST} link lost (no heartbeat, or nothing heard for --link-timeout s), "
+          f"{EXIT_VEHICLE_ABORT} vehicle abort (command refused, start not reached, mode left), "
+          "1 internal error, 130 interrupted.")
+
+
+def config_from(args: argparse.Namespace) -> "FlyConfig":
+    """The FlyConfig of the options (each checked > 0)."""
+    names = {"rate": "--rate", "speedup": "--speedup", "telemetry_rate": "--telemetry-rate",
+             "approach_speed": "--approach-speed", "settle_tolerance": "--settle-tolerance",
+             "settle_speed": "--settle-speed",
+             "settle_time": "--settle-time", "settle_timeout": "--settle-timeout", "hold_time": "--hold-time",
+             "heartbeat_wait": "--heartbeat-timeout", "arm_timeout": "--arm-timeout"}
+    from .flight import FlyConfig
+    from .options import origin_from
+
+    values = {key: positive(getattr(args, key), option) for key, option in names.items()}
+    if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
+        raise _core.InvalidParameterError(f"--rate: must be > 2 Hz, got {args.rate:g}", "--rate")
+    return FlyConfig(origin=origin_from(args), **values)
+
+
+def _output_dir(args: argparse.Namespace) -> Path:
+    outdir = Path(args.output if args.output is not None else args.plan_dir)
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _core.InvalidParameterError(f"--output: cannot create {outdir}: {exc.strerror}", "--output") from None
+    return outdir
+
+
+def run(args: argparse.Namespace) -> int:
+    """The ``fly`` command handler; returns the exit code."""
+    # Imported here, not at the top: pymavlink is only loaded when a tool that needs it runs.
+    from .autopilot import profile_for
+    from .flight import Flight
+    from .link import VehicleLink
+    from .progress import FlightProgress
+    from .report import dry_run, write_outputs
+    from .setpoints import PlanTrajectory
+
+    profile = profile_for(args.autopilot, args.hold_mode)
+    config = config_from(args)
+    positive(args.link_timeout, "--link-timeout")
+    encoder = encoder_from(args)
+    if not args.dry_run and not args.connect:
+        raise _core.InvalidParameterError("--connect: required (a pymavlink URL) unless --dry-run", "--connect")
+    plan = load_plan_dir(args.plan_dir)
+    try:
+        gate.check_plan(plan)  # before any connection: a refused plan sends nothing
+    except MavlinkToolError as exc:
+        print(f"{exc.prefix}: plan refused: {exc}", file=sys.stderr)
+        return exc.exit_code
+    trajectory = PlanTrajectory(plan)
+    if args.dry_run:
+        dry_run(trajectory, profile, config, encoder)
+        return 0
+    outdir = _output_dir(args)
+    progress = FlightProgress(quiet=args.quiet, force_live=args.progress)
+    link = VehicleLink(args.connect, profile, target_system=args.target_system,
+                       target_component=args.target_component, link_timeout=args.link_timeout,
+                       log=progress.milestone)
+    flight = Flight(trajectory, config, link, encoder, progress)
+    link.connect()
+    status, message, code = "completed", "", 0
+    try:
+        flight.run()
+    except MavlinkToolError as exc:
+        status, message, code = type(exc).__name__, str(exc), exc.exit_code
+        progress.close()
+        print(f"{exc.prefix}: {exc}", file=sys.stderr)
+    except KeyboardInterrupt:
+        status, message, code = "interrupted", "interrupted", 130
+        progress.close()
+        print("error: interrupted (a hold was requested)", file=sys.stderr)
+    finally:
+        link.close()
+        progress.close()
+        write_outputs(flight, outdir, status, message, args)
+    return code
+
+
+def register(subparsers: "argparse._SubParsersAction") -> None:
+    """Add the ``fly`` subcommand to the ``aerograsp`` parser."""
+    p = subparsers.add_parser(
+        "fly", help="fly a plan on an ArduPilot Copter or PX4 vehicle over MAVLink",
+        description="Fly PLAN_DIR (from `aerograsp plan`) with SET_POSITION_TARGET_LOCAL_NED setpoints "
+                    "(position + velocity + acceleration + yaw, MAV_FRAME_LOCAL_NED). ArduPilot: GUIDED, arm, "
+                    "takeoff, approach and settle at the start; PX4: pre-stream, OFFBOARD, arm, approach and "
+                    "settle. Then the plan is streamed in real time and the final setpoint held. The plan must "
+                    "pass the feasibility gate first (nothing is sent otherwise). Writes OUTDIR/flight.csv "
+                    "(the flown track, W frame) and OUTDIR/flight.json (max and RMS tracking error overall "
+                    "and in the grasp window).",
+        epilog=EPILOG)
+    p.add_argument("plan_dir", metavar="PLAN_DIR", help="directory holding trajectory.csv and plan.json")
+    p.add_argument("--connect", metavar="URL",
+                   help="pymavlink connection: udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT, or a serial "
+                        "device[,baud] (required unless --dry-run)")
+    p.add_argument("--autopilot", choices=AUTOPILOTS, required=True, help="the vehicle's flight stack")
+    p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2; default 50)")
+    p.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
+    p.add_argument("--speedup", type=float, default=1.0, metavar="K",
+                   help="the vehicle's clock runs K times faster than the wall clock (a simulator's speed-up, "
+                        "e.g. `aerograsp sitl --speedup K`); 1 for a real vehicle (default)")
+    p.add_argument("--telemetry-rate", type=float, default=50.0, metavar="HZ",
+                   help="LOCAL_POSITION_NED rate asked of the vehicle, Hz (default 50)")
+    p.add_argument("--approach-speed", type=float, default=1.0, metavar="M_S",
+                   help="peak speed on the way to the plan's start, m/s (default 1)")
+    p.add_argument("--settle-tolerance", type=float, default=0.1, metavar="M",
+                   help="settled: within this distance of the start, m (default 0.1) ...")
+    p.add_argument("--settle-speed", type=float, default=0.1, metavar="M_S", help="... below this speed (default 0.1)")
+    p.add_argument("--settle-time", type=float, default=1.0, metavar="S", help="... for this long, s (default 1)")
+    p.add_argument("--settle-timeout", type=float, default=30.0, metavar="S",
+                   help="give up (exit 5) when not settled within this time, s (default 30)")
+    p.add_argument("--hold-time", type=float, default=2.0, metavar="S",
+                   help="how long the final setpoint is held, s (default 2)")
+    p.add_argument("--hold-mode", metavar="MODE",
+                   help="mode asked for on abort and (PX4) at the end: default LOITER (ArduPilot LOITER, PX4 HOLD); "
+                        "e.g. BRAKE on ArduPilot")
+    p.add_argument("--heartbeat-timeout", type=float, default=30.0, metavar="S", dest="heartbeat_wait",
+                   help=f"wait this long for the vehicle's first heartbeat, s (default 30; then exit {EXIT_LINK_LOST})")
+    p.add_argument("--link-timeout", type=float, default=1.0, metavar="S",
+                   help=f"link lost (exit {EXIT_LINK_LOST}) after this long without any message once telemetry "
+                        "streams, s (default 1; also after 3 s without a HEARTBEAT)")
+    p.add_argument("--arm-timeout", type=float, default=60.0, metavar="S",
+                   help="keep retrying to arm this long, s (default 60: SITL's EKF needs a while)")
+    p.add_argument("-o", "--output", metavar="OUTDIR", help="where flight.csv and flight.json go (default PLAN_DIR)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no milestones and no progress line")
+    p.add_argument("--progress", action="store_true", help="print the progress line even when stderr is not a terminal")
+    add_setpoint_options(p)
+    p.set_defaults(handler=run)
+
+
+__all__ = ["register", "run", "config_from", "EPILOG", "AUTOPILOTS"]

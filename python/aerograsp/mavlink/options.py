@@ -1,0 +1,59 @@
+"""Command-line options shared by ``aerograsp export`` and ``aerograsp fly``, and their checks.
+
+Values are checked in the command handlers (not by argparse ``type=`` callables) so that a
+bad value is one ``error: --option: ...`` line with exit code 2, like every other bad input.
+Registering the options imports nothing heavy: pymavlink (~50 ms) is only loaded by the
+functions that build messages, so ``aerograsp plan`` does not pay for it.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from typing import TYPE_CHECKING, Optional
+
+from .. import _core
+
+if TYPE_CHECKING:  # annotations only: importing frames loads pymavlink
+    from .frames import LocalOrigin, SetpointEncoder
+
+YAW_MODES = ("yaw", "yaw-rate")  # the values of frames.YawMode
+
+
+def add_setpoint_options(parser: argparse.ArgumentParser) -> None:
+    """--origin-offset, --yaw-mode, --target-system, --target-component."""
+    parser.add_argument("--origin-offset", metavar="N,E,D", default=None,
+                        help="where W's origin lies in the vehicle's local NED frame, metres "
+                             "(default 0,0,0: W's origin is the vehicle's local origin)")
+    parser.add_argument("--yaw-mode", choices=YAW_MODES, default=YAW_MODES[0],
+                        help="heading field of the setpoints: 'yaw' (default; type_mask 0x0800, yaw rate "
+                             "ignored) or 'yaw-rate' (type_mask 0x0400, yaw ignored)")
+    parser.add_argument("--target-system", type=int, default=None, metavar="ID",
+                        help="MAVLink system id of the vehicle (default: 1 for export; for fly, the id of "
+                             "the first autopilot heartbeat heard)")
+    parser.add_argument("--target-component", type=int, default=1, metavar="ID",
+                        help="MAVLink component id of the autopilot (default 1)")
+
+
+def positive(value: Optional[float], option: str) -> Optional[float]:
+    """``value`` if it is None or a finite number > 0, else InvalidParameterError(option)."""
+    if value is not None and not (math.isfinite(value) and value > 0.0):
+        raise _core.InvalidParameterError(f"{option}: must be a finite number > 0, got {value!r}", option)
+    return value
+
+
+def origin_from(args: argparse.Namespace) -> "LocalOrigin":
+    """The --origin-offset option as a :class:`~aerograsp.mavlink.frames.LocalOrigin`."""
+    from .frames import LocalOrigin
+
+    return LocalOrigin() if args.origin_offset is None else LocalOrigin.parse(args.origin_offset)
+
+
+def encoder_from(args: argparse.Namespace, target_system: Optional[int] = None) -> "SetpointEncoder":
+    """A :class:`~aerograsp.mavlink.frames.SetpointEncoder` for the ids and yaw mode of the options."""
+    from .frames import SetpointEncoder, YawMode
+
+    system = args.target_system if args.target_system is not None else (1 if target_system is None else target_system)
+    return SetpointEncoder(system, args.target_component, YawMode(args.yaw_mode))
+
+
+__all__ = ["add_setpoint_options", "positive", "origin_from", "encoder_from", "YAW_MODES"]

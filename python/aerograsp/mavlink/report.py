@@ -1,0 +1,76 @@
+"""What ``aerograsp fly`` reports: the ``--dry-run`` description, and flight.csv / flight.json."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any, Dict
+
+from .autopilot import AutopilotProfile
+from .flight import PX4_PRESTREAM, Flight, FlyConfig
+from .frames import SetpointEncoder, describe_type_mask
+from .resample import uniform_times
+from .setpoints import PlanTrajectory, setpoint_from_table
+from .track import write_summary
+
+
+def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyConfig,
+            encoder: SetpointEncoder, out=sys.stdout) -> None:
+    """Print the sequence and the setpoints ``fly`` would send, without connecting."""
+    times = uniform_times(trajectory.start_time, trajectory.end_time, config.rate)
+    table = trajectory.ned_table(times, config.origin)
+    start, end = setpoint_from_table(table, 0), setpoint_from_table(table, len(times) - 1)
+    steps = ["wait for the vehicle's HEARTBEAT; send ours at 1 Hz",
+             f"MAV_CMD_SET_MESSAGE_INTERVAL: LOCAL_POSITION_NED at {config.telemetry_rate:g} Hz, ATTITUDE at 10 Hz"]
+    if profile.prestream:
+        steps.append(f"stream a hold setpoint at the current position for {PX4_PRESTREAM:g} s")
+    steps += [f"MAV_CMD_DO_SET_MODE {profile.offboard_mode}", "MAV_CMD_COMPONENT_ARM_DISARM (arm)"]
+    if profile.takeoff_command:
+        steps.append(f"MAV_CMD_NAV_TAKEOFF to {max(-start.position[2], config.min_takeoff_altitude):.2f} m")
+    steps += [f"minimum-jerk approach at <= {config.approach_speed:g} m/s to the start "
+              f"NED ({start.position[0]:.3f}, {start.position[1]:.3f}, {start.position[2]:.3f}), "
+              f"yaw {start.yaw:.4f} rad",
+              f"settle: within {config.settle_tolerance:g} m and {config.settle_speed:g} m/s for "
+              f"{config.settle_time:g} s",
+              f"stream {len(times)} setpoints over {trajectory.end_time - trajectory.start_time:.3f} s "
+              f"at {config.rate:g} Hz",
+              f"hold the final setpoint NED ({end.position[0]:.3f}, {end.position[1]:.3f}, "
+              f"{end.position[2]:.3f}) for {config.hold_time:g} s"]
+    if profile.prestream:
+        steps.append(f"MAV_CMD_DO_SET_MODE {profile.hold_mode} (PX4 HOLD), stop streaming")
+    print(f"dry run ({profile.name}): the plan passed the feasibility gate; nothing is sent", file=out)
+    for i, step in enumerate(steps, 1):
+        print(f"  {i}. {step}", file=out)
+    print(f"SET_POSITION_TARGET_LOCAL_NED: MAV_FRAME_LOCAL_NED, type_mask {describe_type_mask(encoder.type_mask)}, "
+          f"target {encoder.target_system}/{encoder.target_component}, speed-up {config.speedup:g}", file=out)
+    shown = sorted({0, 1, 2, len(times) - 2, len(times) - 1} & set(range(len(times))))
+    for i in shown:
+        print(f"  t = {times[i]:8.3f} s  {encoder.message(int(round((times[i] - times[0]) * 1000)), setpoint_from_table(table, i))}",
+              file=out)
+
+
+def flight_summary(flight: Flight, status: str, message: str, args: argparse.Namespace) -> Dict[str, Any]:
+    """The flight.json document (converts the track's times to plan time, once)."""
+    for row in flight.recorder.rows:  # stream clock -> plan time
+        row.t = flight.plan_time(row.t)
+    doc: Dict[str, Any] = {"status": status, "message": message, "autopilot": flight.profile.name,
+                           "connect": args.connect, "rate_hz": flight.cfg.rate, "speedup": flight.cfg.speedup,
+                           "setpoints_sent": flight.sent, "plan_start": flight.plan.start_time,
+                           "plan_end": flight.plan.end_time}
+    doc.update(flight.recorder.summary(flight.plan.grasp_window()))
+    return doc
+
+
+def write_outputs(flight: Flight, outdir: Path, status: str, message: str, args: argparse.Namespace) -> None:
+    """Write OUTDIR/flight.csv and OUTDIR/flight.json and print the tracking errors."""
+    summary = flight_summary(flight, status, message, args)
+    flight.recorder.write_csv(outdir / "flight.csv")
+    write_summary(outdir / "flight.json", summary)
+    e, g = summary["tracking_error_m"], summary["grasp_tracking_error_m"]
+    if e["max"] is not None:
+        grasp = "" if g["max"] is None else f"; grasp window max {g['max']:.3f} m, RMS {g['rms']:.3f} m"
+        flight.progress.milestone(f"tracking error max {e['max']:.3f} m, RMS {e['rms']:.3f} m{grasp}")
+    flight.progress.milestone(f"{status}: track and summary -> {outdir / 'flight.csv'}, {outdir / 'flight.json'}")
+
+
+__all__ = ["dry_run", "flight_summary", "write_outputs"]

@@ -1,0 +1,123 @@
+"""``aerograsp sitl``: a MAVLink *test vehicle* - the core's simulator and SE(3) controller
+behind an ArduCopter-like endpoint (:mod:`.sitl_endpoint`, :mod:`.copter_model`).
+
+It exists so that ``aerograsp fly`` can be tested end to end without installing a flight
+stack. It is not one: no estimator, no failsafes (but PX4's offboard loss), no parameters,
+no missions - only what ``fly`` needs (modes, arming, takeoff, position targets,
+telemetry), answered like ArduCopter or, with ``--flavour px4``, like PX4. Fly a plan on
+ArduPilot or PX4 SITL to test against a real flight stack.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import signal
+import sys
+from pathlib import Path
+
+from .. import _core
+from .options import positive
+
+
+def _vehicle(path: "str | None") -> "_core.VehicleParams":
+    """The model: plan.json's resolved vehicle, a scenario's, or the core's default."""
+    if path is None:
+        return _core.default_vehicle()
+    from ..planning import vehicle_from_dict
+
+    p = Path(path)
+    if p.is_dir():
+        p = p / "plan.json"
+    if p.suffix == ".json" and p.name == "plan.json":
+        from ..plan_files import read_plan_summary
+
+        return vehicle_from_dict(read_plan_summary(p)["vehicle"])
+    from ..scenario import load_scenario
+
+    return vehicle_from_dict(load_scenario(p).vehicle)
+
+
+def _home(text: "str | None"):
+    from .sitl_endpoint import Home
+
+    if text is None:
+        return Home()
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not all(math.isfinite(v) for v in values) or not -90 <= values[0] <= 90:
+        raise _core.InvalidParameterError(f"--home: expected LAT,LON,ALT (deg, deg, m), got {text!r}", "--home")
+    return Home(*values)
+
+
+def run(args: argparse.Namespace) -> int:
+    """The ``sitl`` command handler; serves until SIGINT/SIGTERM or --duration."""
+    # Imported here: the simulator bindings and pymavlink load only when the vehicle runs.
+    from .copter_model import SimulatedCopter
+    from .sitl_endpoint import PROFILES, SitlEndpoint
+
+    speedup = positive(args.speedup, "--speedup")
+    rate = positive(args.physics_rate, "--physics-rate")
+    duration = math.inf if args.duration is None else positive(args.duration, "--duration")
+    if not 1 <= args.system_id <= 255:
+        raise _core.InvalidParameterError(f"--system-id: must be in [1, 255], got {args.system_id}", "--system-id")
+    copter = SimulatedCopter(_vehicle(args.vehicle), physics_rate=rate)
+    try:
+        endpoint = SitlEndpoint(args.listen, copter, speedup=speedup, home=_home(args.home), system_id=args.system_id,
+                                profile=PROFILES[args.flavour])
+    except Exception as exc:  # pymavlink raises anything from ValueError to OSError for a bad URL
+        raise _core.InvalidParameterError(f"--listen: cannot open {args.listen!r}: {exc}", "--listen") from None
+
+    def stop(signum, frame) -> None:  # a clean exit on Ctrl-C and on `kill`
+        endpoint.stopped = True
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)
+    if not args.quiet:
+        print(f"[sitl] test vehicle (not a flight stack) on {args.listen}, system {args.system_id}, "
+              f"speed-up {speedup:g}, physics {rate:g} Hz", file=sys.stderr, flush=True)
+    else:
+        endpoint.log = lambda text: None
+    try:
+        endpoint.run(duration)
+    finally:
+        endpoint.close()
+    return 0
+
+
+def register(subparsers: "argparse._SubParsersAction") -> None:
+    """Add the ``sitl`` subcommand to the ``aerograsp`` parser."""
+    p = subparsers.add_parser(
+        "sitl", help="run a MAVLink test vehicle (simulator + SE(3) controller; not a flight stack)",
+        description="A MAVLink test vehicle for `aerograsp fly`: the closed-loop simulator and the geometric "
+                    "SE(3) controller behind an endpoint that answers like ArduCopter (HEARTBEAT as a "
+                    "quadrotor with ArduCopter mode numbers; SET_MODE / MAV_CMD_DO_SET_MODE, arm/disarm, "
+                    "MAV_CMD_NAV_TAKEOFF with COMMAND_ACK; SET_POSITION_TARGET_LOCAL_NED followed in GUIDED; "
+                    "LOCAL_POSITION_NED, ATTITUDE, GLOBAL_POSITION_INT). It starts landed and disarmed in "
+                    "STABILIZE at the local origin. A test vehicle, not a flight stack: no estimator, no "
+                    "failsafes.",
+        epilog="Pair it with fly: `aerograsp sitl --listen udpin:127.0.0.1:14560` and "
+               "`aerograsp fly PLAN_DIR --connect udpout:127.0.0.1:14560 --autopilot ardupilot`. "
+               "Exit codes: 0 stopped (SIGINT, SIGTERM or --duration), 2 bad option.")
+    p.add_argument("--listen", required=True, metavar="URL",
+                   help="pymavlink URL to serve on, e.g. udpin:127.0.0.1:14560 (answers whoever talks to it)")
+    p.add_argument("--speedup", type=float, default=1.0, metavar="K",
+                   help="run simulation time K times faster than the wall clock (default 1); give fly the same "
+                        "--speedup")
+    p.add_argument("--physics-rate", type=float, default=500.0, metavar="HZ",
+                   help="physics and controller rate, Hz (default 500)")
+    p.add_argument("--vehicle", metavar="PATH",
+                   help="take the vehicle model from a plan directory / plan.json or a scenario file "
+                        "(default: the core's default vehicle)")
+    p.add_argument("--home", metavar="LAT,LON,ALT", help="geodetic position of the local origin for "
+                   "GLOBAL_POSITION_INT (default -35.363261,149.165230,584)")
+    p.add_argument("--system-id", type=int, default=1, metavar="ID", help="MAVLink system id (default 1)")
+    p.add_argument("--flavour", choices=("ardupilot", "px4"), default="ardupilot",
+                   help="answer like ArduCopter (default) or like PX4 (its mode numbers, OFFBOARD granted only "
+                        "to a running setpoint stream, no takeoff command: it lifts off in OFFBOARD)")
+    p.add_argument("--duration", type=float, metavar="S", help="stop after S s of simulation time")
+    p.add_argument("-q", "--quiet", action="store_true", help="no log lines on stderr")
+    p.set_defaults(handler=run)
+
+
+__all__ = ["register", "run"]

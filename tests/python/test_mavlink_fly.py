@@ -1,0 +1,227 @@
+"""`aerograsp fly` against `aerograsp sitl` over real UDP sockets on 127.0.0.1 (free ports
+picked at run time): a full flight of paper example (a) on the ArduPilot and the PX4
+flavours, link loss, refused plans, wrong autopilot, no vehicle, and a mode change by
+someone else. Both tools run as subprocesses;
+the vehicle runs SPEEDUP times faster than real time to keep the file short."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import select
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import List
+
+import pytest
+
+from aerograsp import cli
+
+ROOT = Path(__file__).resolve().parents[2]
+SPEEDUP = 2.0  # 5 is too fast on a loaded 2-core machine: a starved process misses setpoints
+HOST = "127.0.0.1"  # never any other address
+
+
+def aerograsp(*args: str) -> List[str]:
+    return [sys.executable, "-m", "aerograsp.cli", *map(str, args)]
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind((HOST, 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def plan_dir(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("fly") / "paper_a"
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a.yaml"), "-o", str(out), "-q"]) == 0
+    return out
+
+
+class Sitl:
+    """`aerograsp sitl` on a free port, stopped (or killed) at the end."""
+
+    def __init__(self, log: Path, flavour: str = "ardupilot") -> None:
+        self.port = free_udp_port()
+        self._log = open(log, "w")
+        self.proc = subprocess.Popen(aerograsp("sitl", "--listen", f"udpin:{HOST}:{self.port}", "--speedup", SPEEDUP,
+                                               "--duration", 1200, "--flavour", flavour),
+                                     stdout=self._log, stderr=subprocess.STDOUT)
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=5)
+        self._log.close()
+
+
+@pytest.fixture
+def sitl(tmp_path):
+    vehicle = Sitl(tmp_path / "sitl.log")
+    yield vehicle
+    vehicle.stop()
+
+
+def fly_args(plan: Path, port: int, outdir: Path, *extra: str) -> List[str]:
+    return aerograsp("fly", plan, "--connect", f"udpout:{HOST}:{port}", "--autopilot", "ardupilot",
+                     "--speedup", SPEEDUP, "--approach-speed", 2.0, "--settle-time", 0.5, "--hold-time", 1.0,
+                     "--heartbeat-timeout", 10, "-o", outdir, *extra)
+
+
+def test_fly_paper_example_a_on_the_test_vehicle(plan_dir, sitl, tmp_path):
+    started = time.monotonic()
+    done = subprocess.run(fly_args(plan_dir, sitl.port, tmp_path / "out", "-q"), capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((tmp_path / "out" / "flight.json").read_text())
+    assert summary["status"] == "completed"
+    overall, grasp = summary["tracking_error_m"], summary["grasp_tracking_error_m"]
+    assert overall["samples"] > 100 and overall["max"] <= 0.3, overall
+    assert grasp["samples"] > 5 and grasp["max"] is not None and grasp["rms"] <= grasp["max"]
+    plan = json.loads((plan_dir / "plan.json").read_text())
+    assert summary["grasp_window"] == pytest.approx([plan["t_grasp"], plan["t_grasp"] + plan["grasp_duration"]])
+    with open(tmp_path / "out" / "flight.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    stages = [r["stage"] for r in rows]
+    assert {"takeoff", "approach", "settle", "plan", "hold"} <= set(stages)
+    assert {r["phase"] for r in rows if r["stage"] == "plan"} == {"transfer_in", "grasp", "transfer_out"}
+    print(f"\nflight: max {overall['max']:.3f} m, RMS {overall['rms']:.3f} m; grasp window max {grasp['max']:.3f} m, "
+          f"RMS {grasp['rms']:.3f} m; {time.monotonic() - started:.1f} s wall")
+
+
+def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
+    vehicle = Sitl(tmp_path / "sitl.log", flavour="px4")
+    try:
+        args = fly_args(plan_dir, vehicle.port, tmp_path / "out")
+        args[args.index("ardupilot")] = "px4"
+        done = subprocess.run(args, capture_output=True, text=True, timeout=120)
+    finally:
+        vehicle.stop()
+    assert done.returncode == 0, done.stderr
+    lines = [line for line in done.stderr.splitlines() if line.startswith("[fly] ")]
+    # pre-stream, then OFFBOARD, arm, climb and approach (no takeoff command), HOLD at the end
+    for want in ("(px4), mode POSCTL", "mode OFFBOARD", "armed", "approach to the start", "streaming the plan",
+                 "mode LOITER", "completed"):
+        assert any(want in line for line in lines), (want, done.stderr)
+    assert not any("takeoff" in line for line in lines)
+    summary = json.loads((tmp_path / "out" / "flight.json").read_text())
+    assert summary["tracking_error_m"]["max"] <= 0.3, summary
+    with open(tmp_path / "out" / "flight.csv", newline="") as fh:
+        stages = {r["stage"] for r in csv.DictReader(fh)}
+    assert {"prestream", "approach", "settle", "plan", "hold"} <= stages
+
+
+def read_until(proc: subprocess.Popen, text: str, timeout: float) -> str:
+    """stderr of ``proc`` (opened unbuffered, bytes) up to ``text``, bounded in time.
+
+    Raw ``os.read`` on the descriptor: a buffered readline could hold the line we wait for
+    in Python's buffer, where select() cannot see it."""
+    seen, deadline = b"", time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([proc.stderr], [], [], 0.1)
+        if ready:
+            chunk = os.read(proc.stderr.fileno(), 65536)
+            if not chunk:
+                break
+            seen += chunk
+            if text.encode() in seen:
+                return seen.decode()
+    raise AssertionError(f"{text!r} not seen within {timeout} s: {seen.decode()}")
+
+
+def start_fly(*args: str) -> subprocess.Popen:
+    return subprocess.Popen(list(args), stderr=subprocess.PIPE, bufsize=0)
+
+
+def test_killing_the_vehicle_mid_flight_stops_fly_within_2_s(plan_dir, sitl, tmp_path):
+    fly = start_fly(*fly_args(plan_dir, sitl.port, tmp_path / "out"))
+    try:
+        read_until(fly, "streaming the plan", timeout=60)
+        sitl.proc.kill()
+        killed = time.monotonic()
+        code = fly.wait(timeout=10)
+        elapsed = time.monotonic() - killed
+        err = fly.stderr.read().decode()
+    finally:
+        if fly.poll() is None:
+            fly.kill()
+    assert code == 4, err
+    assert elapsed <= 2.0
+    assert "error: link lost:" in err
+    assert json.loads((tmp_path / "out" / "flight.json").read_text())["status"] == "LinkLostError"
+    print(f"\nfly exited {elapsed:.2f} s after the vehicle was killed")
+
+
+def edited_plan(plan_dir: Path, dst: Path, how: str) -> Path:
+    shutil.copytree(plan_dir, dst)
+    if how == "nan":
+        lines = (dst / "trajectory.csv").read_text().splitlines()
+        cells = lines[100].split(",")
+        cells[2] = "nan"  # x
+        lines[100] = ",".join(cells)
+        (dst / "trajectory.csv").write_text("\n".join(lines) + "\n")
+    else:
+        doc = json.loads((dst / "plan.json").read_text())
+        doc["vehicle"]["rotor_speed_max"] = 0.97 * doc["rotor_speed_range"][1]
+        (dst / "plan.json").write_text(json.dumps(doc))
+    return dst
+
+
+@pytest.mark.parametrize("how, code, prefix", [("nan", 2, "error: trajectory.csv.x: non-finite"),
+                                               ("rotor", 3, "infeasible: plan refused:")])
+def test_bad_plans_are_refused_before_anything_is_sent(plan_dir, tmp_path, how, code, prefix):
+    bad = edited_plan(plan_dir, tmp_path / how, how)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as vehicle:
+        vehicle.bind((HOST, 0))
+        port = vehicle.getsockname()[1]
+        done = subprocess.run(fly_args(bad, port, tmp_path / "out"), capture_output=True, text=True, timeout=60)
+        vehicle.settimeout(0.5)
+        with pytest.raises(socket.timeout):
+            vehicle.recvfrom(4096)  # not one datagram
+    assert done.returncode == code
+    assert done.stderr.strip().startswith(prefix) and len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_wrong_autopilot_is_bad_input(plan_dir, sitl, tmp_path):
+    args = fly_args(plan_dir, sitl.port, tmp_path / "out", "-q")
+    args[args.index("ardupilot")] = "px4"
+    done = subprocess.run(args, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and done.stderr.startswith("error: --autopilot:"), done.stderr
+
+
+def test_no_vehicle_is_link_lost(plan_dir, tmp_path):
+    args = fly_args(plan_dir, free_udp_port(), tmp_path / "out", "-q")
+    args[args.index("--heartbeat-timeout") + 1] = "1"
+    started = time.monotonic()
+    done = subprocess.run(args, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 4 and "no autopilot HEARTBEAT" in done.stderr, done.stderr
+    assert time.monotonic() - started < 10
+
+
+def test_leaving_guided_aborts_the_flight(plan_dir, sitl, tmp_path):
+    from aerograsp.mavlink.dialect import mavlink, mavutil
+
+    fly = start_fly(*fly_args(plan_dir, sitl.port, tmp_path / "out"))
+    pilot = mavutil.mavlink_connection(f"udpout:{HOST}:{sitl.port}", source_system=250)
+    try:
+        read_until(fly, "streaming the plan", timeout=60)
+        pilot.mav.command_long_send(1, 1, mavlink.MAV_CMD_DO_SET_MODE, 0,
+                                    mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 17, 0, 0, 0, 0, 0)  # BRAKE
+        code = fly.wait(timeout=20)
+        err = fly.stderr.read().decode()
+    finally:
+        pilot.close()
+        if fly.poll() is None:
+            fly.kill()
+    assert code == 5, err
+    assert "left GUIDED (now in BRAKE)" in err
