@@ -124,6 +124,14 @@ if(AEROGRASP_BUILD_TESTS)
     aerograsp_set_warnings(aerograsp_tests)
     catch_discover_tests(aerograsp_tests)
 
+    # The numbered C++ example is built and run with the tests so that it cannot rot.
+    add_executable(example_01_plan examples/01_plan.cpp)
+    target_link_libraries(example_01_plan PRIVATE aerograsp::aerograsp)
+    set_target_properties(example_01_plan PROPERTIES CXX_EXTENSIONS OFF)
+    aerograsp_set_warnings(example_01_plan)
+    add_test(NAME example.01_plan COMMAND example_01_plan)
+    set_tests_properties(example.01_plan PROPERTIES PASS_REGULAR_EXPRESSION "grasp succeeded")
+
     # The installed package must be usable from another CMake project: install into a
     # scratch prefix, then configure, build and run tests/consumer against that prefix only.
     if(AEROGRASP_INSTALL)
