@@ -14,31 +14,15 @@
 #include <vector>
 
 #include "aerograsp/planner.hpp"
+#include "bench_support.hpp"
 
 using namespace aerograsp;
 
 namespace {
 
-struct Stats {
-    double median, q1, q3, min, max;
-};
-
-Stats stats(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    auto at = [&](double q) { return v[static_cast<size_t>(q * (v.size() - 1))]; };
-    return {at(0.5), at(0.25), at(0.75), v.front(), v.back()};
-}
-
-GraspProblem paper_example_a() {
-    GraspProblem p;
-    p.start.position = {0, 4, 3};
-    p.start.yaw = -3 * M_PI / 4;
-    p.goal.position = {0, -4, 3};
-    p.goal.yaw = -3 * M_PI / 4;
-    p.target.position = {0, 0, 0.478};
-    p.target.velocity = {0, 1, 0};
-    return p;
-}
+using bench::paper_example_a;
+using bench::paper_example_b;
+using bench::stats;
 
 double uniform(std::mt19937& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
 
@@ -77,7 +61,7 @@ void bench_paper_plan(int runs, bool paper_configuration) {
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         total = r.plan->total_time();
     }
-    const Stats s = stats(ms);
+    const bench::Stats s = stats(ms);
     std::printf("full plan, paper (a), 3 cases, %s: median %.1f ms  IQR [%.1f, %.1f]  min %.1f  max %.1f  "
                 "(T = %.4f s)\n",
                 paper_configuration ? "paper's Algorithm 1" : "default (global + richer transfers)", s.median, s.q1,
@@ -119,15 +103,6 @@ void compare_algorithms(int problems) {
         std::printf("%-12s %10.1f %14.4f %9d/%d\n", to_string(algorithms[a]).c_str(), stats(ms[a]).median,
                     n ? ratio / n : 0.0, wins, n);
     }
-}
-
-GraspProblem paper_example_b() {
-    GraspProblem p = paper_example_a();
-    p.start.position = {-1, 4, 3};
-    p.start.yaw = 0.0;
-    p.goal.position = {3, -4, 3};
-    p.goal.yaw = M_PI / 2;
-    return p;
 }
 
 void compare_global(int problems) {

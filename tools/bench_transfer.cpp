@@ -12,21 +12,15 @@
 
 #include "aerograsp/flatness.hpp"
 #include "aerograsp/transfer.hpp"
+#include "bench_support.hpp"
 
 using namespace aerograsp;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-struct Stats {
-    double median, q1, q3, min, max;
-};
-
-Stats stats(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    auto at = [&](double q) { return v[static_cast<size_t>(q * (v.size() - 1))]; };
-    return {at(0.5), at(0.25), at(0.75), v.front(), v.back()};
-}
+using bench::Stats;
+using bench::stats;
 
 void print(const char* name, const Stats& s) {
     std::printf("%-34s median %8.1f us   IQR [%7.1f, %7.1f]   min %7.1f   max %8.1f\n", name, s.median, s.q1, s.q3,

@@ -9,16 +9,7 @@ using namespace aerograsp;
 
 namespace {
 
-GraspProblem paper_example_a() {
-    GraspProblem p;
-    p.start.position = {0, 4, 3};
-    p.start.yaw = -3 * M_PI / 4;
-    p.goal.position = {0, -4, 3};
-    p.goal.yaw = -3 * M_PI / 4;
-    p.target.position = {0, 0, 0.478};
-    p.target.velocity = {0, 1, 0};
-    return p;
-}
+using test::paper_example_a;
 
 PlannerOptions quick_options() {
     PlannerOptions o;

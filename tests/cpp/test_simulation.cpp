@@ -9,16 +9,7 @@ using namespace aerograsp;
 
 namespace {
 
-GraspProblem paper_example(bool second) {
-    GraspProblem p;
-    p.start.position = second ? Eigen::Vector3d(-1, 4, 3) : Eigen::Vector3d(0, 4, 3);
-    p.start.yaw = second ? 0.0 : -3 * M_PI / 4;
-    p.goal.position = second ? Eigen::Vector3d(3, -4, 3) : Eigen::Vector3d(0, -4, 3);
-    p.goal.yaw = second ? M_PI / 2 : -3 * M_PI / 4;
-    p.target.position = {0, 0, 0.478};
-    p.target.velocity = {0, 1, 0};
-    return p;
-}
+GraspProblem paper_example(bool second) { return second ? test::paper_example_b() : test::paper_example_a(); }
 
 GraspPlan plan_of(const GraspProblem& p, double margin) {
     PlannerOptions o;
