@@ -16,3 +16,4 @@ void bind_maneuvers(pybind11::module_& m);  // maneuver.hpp, horizontal_/vertica
 void bind_transfer(pybind11::module_& m);   // bspline.hpp, transfer.hpp
 void bind_simulation(pybind11::module_& m); // controller.hpp, simulator.hpp, simulation.hpp
 void bind_planner(pybind11::module_& m);    // plan.hpp, planner.hpp, sampling.hpp
+void bind_replanning(pybind11::module_& m); // target_estimator.hpp, replanner.hpp, replanning_simulation.hpp

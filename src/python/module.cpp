@@ -20,4 +20,5 @@ PYBIND11_MODULE(_core, m) {
     bind_transfer(m);
     bind_planner(m);
     bind_simulation(m);
+    bind_replanning(m);
 }
