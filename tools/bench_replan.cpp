@@ -27,6 +27,7 @@
 
 #include "aerograsp/replanner.hpp"
 #include "aerograsp/replanning_simulation.hpp"
+#include "bench_support.hpp"
 
 using namespace aerograsp;
 using Clock = std::chrono::steady_clock;
@@ -45,16 +46,7 @@ Stats stats(std::vector<double> v) {
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-GraspProblem paper_example_a() {
-    GraspProblem p;
-    p.start.position = {0, 4, 3};
-    p.start.yaw = -3 * M_PI / 4;
-    p.goal.position = {0, -4, 3};
-    p.goal.yaw = -3 * M_PI / 4;
-    p.target.position = {0, 0, 0.478};
-    p.target.velocity = {0, 1, 0};
-    return p;
-}
+using bench::paper_example_a;
 
 PlannerOptions closed_loop_planner() {
     PlannerOptions o;

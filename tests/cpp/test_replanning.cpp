@@ -12,23 +12,13 @@
 #include "aerograsp/replanner.hpp"
 #include "aerograsp/replanning_simulation.hpp"
 #include "aerograsp/target_estimator.hpp"
+#include "test_support.hpp"
 
 using namespace aerograsp;
 
 namespace {
 
-// Paper example (a): hover (0, 4, 3) -> (0, -4, 3), yaw -3 pi / 4, target (0, 0, 0.478)
-// moving +y at 1 m/s, default vehicle and gripper.
-GraspProblem paper_example_a() {
-    GraspProblem p;
-    p.start.position = {0, 4, 3};
-    p.start.yaw = -3 * M_PI / 4;
-    p.goal.position = {0, -4, 3};
-    p.goal.yaw = -3 * M_PI / 4;
-    p.target.position = {0, 0, 0.478};
-    p.target.velocity = {0, 1, 0};
-    return p;
-}
+using test::paper_example_a;  // default vehicle and gripper
 
 // The planner settings of the closed loop: 10 % of the rotor range kept for feedback
 // (README, "Simulation"), as the re-plans also use.
