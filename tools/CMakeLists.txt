@@ -1,26 +1,11 @@
-# Benchmarks, run on demand (not part of the test suite). Enable from the top level with
-#   option(AEROGRASP_BUILD_BENCHMARKS "Build the benchmarks in tools/" OFF)
-#   if(AEROGRASP_BUILD_BENCHMARKS)
-#       add_subdirectory(tools)
-#   endif()
-# then: cmake --build <dir> --target bench_transfer && <dir>/tools/bench_transfer
-add_executable(bench_transfer bench_transfer.cpp)
-target_link_libraries(bench_transfer PRIVATE aerograsp::aerograsp)
-set_target_properties(bench_transfer PROPERTIES CXX_EXTENSIONS OFF)
-if(COMMAND aerograsp_set_warnings)
-    aerograsp_set_warnings(bench_transfer)
-endif()
-
-add_executable(bench_planner bench_planner.cpp)
-target_link_libraries(bench_planner PRIVATE aerograsp::aerograsp)
-set_target_properties(bench_planner PROPERTIES CXX_EXTENSIONS OFF)
-if(COMMAND aerograsp_set_warnings)
-    aerograsp_set_warnings(bench_planner)
-endif()
-
-add_executable(bench_replan bench_replan.cpp)
-target_link_libraries(bench_replan PRIVATE aerograsp::aerograsp)
-set_target_properties(bench_replan PROPERTIES CXX_EXTENSIONS OFF)
-if(COMMAND aerograsp_set_warnings)
-    aerograsp_set_warnings(bench_replan)
-endif()
+# Benchmarks, run on demand (never part of the test suite): the top level adds this folder
+# with -DAEROGRASP_BUILD_BENCHMARKS=ON; tools/benchmark.py builds and runs them.
+#   cmake --build <dir> --target bench_transfer && <dir>/tools/bench_transfer
+foreach(benchmark bench_transfer bench_planner bench_replan)
+    add_executable(${benchmark} ${benchmark}.cpp)
+    target_link_libraries(${benchmark} PRIVATE aerograsp::aerograsp)
+    set_target_properties(${benchmark} PROPERTIES CXX_EXTENSIONS OFF)
+    if(COMMAND aerograsp_set_warnings)
+        aerograsp_set_warnings(${benchmark})
+    endif()
+endforeach()
