@@ -164,6 +164,16 @@ Evaluation CandidateEvaluator::assemble(const ManeuverParameters& q, const Targe
     return e;
 }
 
+std::optional<Evaluation> polished_evaluation(const GraspProblem& p, ManeuverKind kind, const ManeuverParameters& q,
+                                              const PlannerOptions& options) {
+    if (options.polish_extra_control_points <= 0) return std::nullopt;
+    TransferOptions richer = options.transfer;
+    richer.extra_position_control_points = options.polish_extra_control_points;
+    Evaluation e = CandidateEvaluator(p, kind, richer)(q);
+    if (!e.feasible) return std::nullopt;
+    return e;
+}
+
 GraspPlan build_plan(const GraspProblem& p, Evaluation& e) {
     std::optional<KnownTargetMotion> known;
     if (p.target.timing == TargetTiming::Fixed)

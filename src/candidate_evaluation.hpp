@@ -61,6 +61,13 @@ private:
     TransferOptions transfer_;
 };
 
+/// Richer transfers (PlannerOptions::polish_extra_control_points): the search runs on the
+/// paper's minimal splines, too slow otherwise for its inner loop; one re-solve of a winner
+/// with extra control points optimized together with T is cheap. Returns the polished
+/// evaluation of q when polishing is on and it is feasible, else nullopt.
+std::optional<Evaluation> polished_evaluation(const GraspProblem& p, ManeuverKind kind, const ManeuverParameters& q,
+                                              const PlannerOptions& options);
+
 /// The GraspPlan of a feasible evaluation, with the maneuver at its real start time.
 GraspPlan build_plan(const GraspProblem& p, Evaluation& e);
 

@@ -191,16 +191,11 @@ private:
         run_nlopt(opt, x0);
     }
 
-    // Richer transfers (PlannerOptions::polish_extra_control_points): the search runs on the
-    // paper's minimal splines, too slow otherwise for its inner loop; one re-solve of a
-    // winner with extra control points optimized together with T is cheap.
+    // Keeps q's polished evaluation (polished_evaluation) when it beats the best so far.
     void polish(const ManeuverParameters& q) {
-        if (o_.polish_extra_control_points <= 0) return;
-        TransferOptions richer = o_.transfer;
-        richer.extra_position_control_points = o_.polish_extra_control_points;
-        Evaluation e = CandidateEvaluator(problem_, search_.outcome.kind, richer)(q);
-        if (e.feasible && e.cost < search_.best.cost) {
-            search_.best = std::move(e);
+        std::optional<Evaluation> e = polished_evaluation(problem_, search_.outcome.kind, q, o_);
+        if (e && e->cost < search_.best.cost) {
+            search_.best = std::move(*e);
             search_.outcome.parameters = q;
         }
     }

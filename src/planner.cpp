@@ -170,11 +170,9 @@ PlanResult evaluate_candidate(const GraspProblem& original, ManeuverKind kind, c
     options.validate();
     const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
     Evaluation e = detail::CandidateEvaluator(problem, kind, options.transfer)(parameters);
-    if (e.feasible && options.polish_extra_control_points > 0) {  // as optimize_case polishes its winner
-        TransferOptions richer = options.transfer;
-        richer.extra_position_control_points = options.polish_extra_control_points;
-        Evaluation polished = detail::CandidateEvaluator(problem, kind, richer)(parameters);
-        if (polished.feasible && polished.cost < e.cost) e = std::move(polished);
+    if (e.feasible) {  // polished as optimize_case polishes its winners
+        std::optional<Evaluation> polished = detail::polished_evaluation(problem, kind, parameters, options);
+        if (polished && polished->cost < e.cost) e = std::move(*polished);
     }
     PlanResult result;
     result.kind = kind;
