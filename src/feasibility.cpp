@@ -63,9 +63,13 @@ void piece_jet(const PiecewisePolynomial& p, int k, int d, double tau, double (&
 
 // Brent's minimization (Brent 1973, "localmin") of f on [a, b], started from the known
 // point (x, fx). Golden-section steps guarantee progress, parabolic steps give the fast
-// convergence near a smooth extremum. Returns the best point found.
+// convergence near a smooth extremum. Returns the best point found and its value.
+struct BrentPoint {
+    double x, fx;
+};
+
 template <typename F>
-double brent_minimize(F&& f, double a, double b, double x, double fx, double tol, int max_iter) {
+BrentPoint brent_minimize(F&& f, double a, double b, double x, double fx, double tol, int max_iter) {
     constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt 5) / 2
     double w = x, v = x, fw = fx, fv = fx;
     double d = 0.0, e = 0.0;
@@ -112,7 +116,7 @@ double brent_minimize(F&& f, double a, double b, double x, double fx, double tol
             }
         }
     }
-    return x;
+    return {x, fx};
 }
 
 // One check: owns the running extrema and the early-exit flag.
@@ -308,6 +312,34 @@ Eigen::Vector4d rotor_speeds_on_pieces(const PiecewisePolynomial& position, int 
                                        int ky, double t, const VehicleParams& vehicle) {
     bool singular = false;
     return scored_rotor_speeds(position, kr, yaw, ky, t, vehicle, &singular);
+}
+
+RotorSpeedExtremum local_rotor_speed_extremum(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
+                                              const VehicleParams& vehicle, const RotorSpeedExtremum& near,
+                                              bool maximum, double relative_half_width, double relative_tolerance,
+                                              int* evaluations) {
+    const int kr = near.position_piece, ky = near.yaw_piece, rotor = near.rotor;
+    if (rotor < 0 || rotor > 3 || kr < 0 || kr >= position.num_pieces() || ky < 0 || ky >= yaw.num_pieces())
+        throw InvalidParameter("near", "needs a rotor in 0..3 and piece indices inside both polynomials");
+    const double a = std::max(position.breaks()(kr), yaw.breaks()(ky));
+    const double b = std::min(position.breaks()(kr + 1), yaw.breaks()(ky + 1));
+    const double length = b - a, h = relative_half_width * length;
+    const double x0 = std::clamp(near.time, a, b);
+    const double sign = maximum ? -1.0 : 1.0;  // Brent minimizes
+    int count = 0;
+    bool singular = false;
+    auto f = [&](double t) {
+        ++count;
+        return sign * scored_rotor_speeds(position, kr, yaw, ky, t, vehicle, &singular)(rotor);
+    };
+    const double f0 = f(x0);
+    const BrentPoint best =
+        brent_minimize(f, std::max(a, x0 - h), std::min(b, x0 + h), x0, f0, relative_tolerance * length, 60);
+    if (evaluations) *evaluations += count;
+    RotorSpeedExtremum out = near;
+    out.time = best.x;
+    out.speed = sign * best.fx;
+    return out;
 }
 
 FlatState flat_state_on_pieces(const PiecewisePolynomial& position, int kr, const PiecewisePolynomial& yaw,

@@ -34,11 +34,17 @@ struct SplineFamily {
     Eigen::MatrixXd start_inverse;   // c x c: first c points = start_inverse * start jet (in s)
     Eigen::MatrixXd end_inverse;     // c x c: last c points = end_inverse * end jet (in s)
     Eigen::MatrixXd free_reference;  // (n - 2c) x 2c: free points from both jets
-    std::vector<Eigen::MatrixXd> span_monomials;  // per span: (p+1) x (p+1), see BSplineBasis
     Eigen::VectorXd breaks;          // distinct knots in s
+    // The monomial coefficients in s of every span, laid out as the columns of a
+    // PiecewisePolynomial, straight from the jets and the free points' offsets: the
+    // composition of the boundary solve and the spans' basis-to-monomial matrices, so a
+    // new T costs one small product instead of a solve and a product per span.
+    Eigen::MatrixXd coefficients_from_jets;     // 2c x spans (p+1)
+    Eigen::MatrixXd coefficients_from_offsets;  // (n - 2c) x spans (p+1)
 
     SplineFamily(int degree_, int n_, int c_);
     int num_free() const { return n - 2 * c; }
+    int num_spans() const { return n - degree; }
 };
 
 // Rows k = 0..c-1 of the boundary system at s = end (0 or 1), restricted to the c columns
@@ -49,18 +55,12 @@ Eigen::MatrixXd end_system(const BSplineBasis& basis, double s, int first, int c
     return m;
 }
 
-SplineFamily::SplineFamily(int degree_, int n_, int c_) : degree(degree_), n(n_), c(c_) {
-    const BSplineBasis basis(degree, n, 1.0);
-    // Triangular (derivative k involves k+1 points) with non-zero diagonal: invertible.
-    start_inverse = end_system(basis, 0.0, 0, c).inverse();
-    end_inverse = end_system(basis, 1.0, n - c, c).inverse();
-    for (int s = degree; s < n; ++s) span_monomials.push_back(basis.span_monomial_matrix(s));
-    breaks = basis.knots().segment(degree, n - degree + 1);
-
-    if (num_free() == 0) return;
-    // Reference free points: least-squares fit (on a dense grid in s) of the minimal
-    // spline with the same boundary jets, so that zero offsets mean "the minimal
-    // trajectory, as well as this knot vector can represent it".
+// Reference free points: least-squares fit (on a dense grid in s) of the minimal spline
+// with the same boundary jets, so that zero offsets mean "the minimal trajectory, as well
+// as this knot vector can represent it".
+Eigen::MatrixXd fitted_free_reference(const BSplineBasis& basis, const Eigen::MatrixXd& start_inverse,
+                                      const Eigen::MatrixXd& end_inverse, int c) {
+    const int degree = basis.degree(), n = basis.num_control_points(), free = n - 2 * c;
     const BSplineBasis minimal(degree, 2 * c, 1.0);
     Eigen::MatrixXd minimal_system(2 * c, 2 * c);
     minimal_system.setZero();
@@ -69,7 +69,7 @@ SplineFamily::SplineFamily(int degree_, int n_, int c_) : degree(degree_), n(n_)
     const Eigen::MatrixXd minimal_inverse = minimal_system.inverse();  // points = inv * jets
 
     const int samples = 40 * n + 1;
-    Eigen::MatrixXd a_free(samples, num_free()), a_fixed(samples, 2 * c), target(samples, 2 * c);
+    Eigen::MatrixXd a_free(samples, free), a_fixed(samples, 2 * c), target(samples, 2 * c);
     Eigen::MatrixXd fixed_map = Eigen::MatrixXd::Zero(2 * c, 2 * c);  // jets -> fixed points
     fixed_map.topLeftCorner(c, c) = start_inverse;
     fixed_map.bottomRightCorner(c, c) = end_inverse;
@@ -77,10 +77,36 @@ SplineFamily::SplineFamily(int degree_, int n_, int c_) : degree(degree_), n(n_)
         const double s = static_cast<double>(k) / (samples - 1);
         const Eigen::RowVectorXd row = basis.basis_row(s, 0);
         a_fixed.row(k) << row.head(c), row.tail(c);
-        a_free.row(k) = row.segment(c, num_free());
+        a_free.row(k) = row.segment(c, free);
         target.row(k) = minimal.basis_row(s, 0) * minimal_inverse;
     }
-    free_reference = a_free.colPivHouseholderQr().solve(target - a_fixed * fixed_map);
+    return a_free.colPivHouseholderQr().solve(target - a_fixed * fixed_map);
+}
+
+SplineFamily::SplineFamily(int degree_, int n_, int c_) : degree(degree_), n(n_), c(c_) {
+    const BSplineBasis basis(degree, n, 1.0);
+    // Triangular (derivative k involves k+1 points) with non-zero diagonal: invertible.
+    start_inverse = end_system(basis, 0.0, 0, c).inverse();
+    end_inverse = end_system(basis, 1.0, n - c, c).inverse();
+    breaks = basis.knots().segment(degree, n - degree + 1);
+    free_reference = num_free() > 0 ? fitted_free_reference(basis, start_inverse, end_inverse, c)
+                                    : Eigen::MatrixXd(0, 2 * c);
+
+    Eigen::MatrixXd points_from_jets = Eigen::MatrixXd::Zero(n, 2 * c);
+    points_from_jets.topLeftCorner(c, c) = start_inverse;
+    points_from_jets.middleRows(c, num_free()) = free_reference;
+    points_from_jets.bottomRightCorner(c, c) = end_inverse;
+    Eigen::MatrixXd points_from_offsets = Eigen::MatrixXd::Zero(n, num_free());
+    points_from_offsets.middleRows(c, num_free()).setIdentity();
+    coefficients_from_jets.resize(2 * c, num_spans() * (degree + 1));
+    coefficients_from_offsets.resize(num_free(), num_spans() * (degree + 1));
+    for (int j = 0; j < num_spans(); ++j) {
+        const Eigen::MatrixXd monomials = basis.span_monomial_matrix(degree + j);  // span's points -> coefficients
+        coefficients_from_jets.middleCols(j * (degree + 1), degree + 1) =
+            (monomials * points_from_jets.middleRows(j, degree + 1)).transpose();
+        coefficients_from_offsets.middleCols(j * (degree + 1), degree + 1) =
+            (monomials * points_from_offsets.middleRows(j, degree + 1)).transpose();
+    }
 }
 
 // The families live as long as the thread: std::map never moves its elements, so the
@@ -105,30 +131,32 @@ void fill_jets(int c, double T, const Eigen::MatrixXd& start_jet, const Eigen::M
 }
 
 // Control points (n x dim) from the jets and the offsets (dim x free) of the free points.
-void fill_control_points(const SplineFamily& f, const Eigen::MatrixXd& jets, const Eigen::MatrixXd& offsets,
-                         Eigen::MatrixXd& points) {
+Eigen::MatrixXd control_points(const SplineFamily& f, const Eigen::MatrixXd& jets, const Eigen::MatrixXd& offsets) {
     const int c = f.c;
+    Eigen::MatrixXd points(f.n, jets.cols());
     points.topRows(c).noalias() = f.start_inverse * jets.topRows(c);
     points.bottomRows(c).noalias() = f.end_inverse * jets.bottomRows(c);
     if (f.num_free() > 0) {
         points.middleRows(c, f.num_free()).noalias() = f.free_reference * jets;
         if (offsets.size() > 0) points.middleRows(c, f.num_free()) += offsets.transpose();
     }
+    return points;
 }
 
 // Monomial coefficients in t of every span, written into a preallocated polynomial.
-void fill_piecewise(const SplineFamily& f, double T, const Eigen::MatrixXd& points, PiecewisePolynomial& pp) {
+// `offsets`: dim x free (empty = zero).
+void fill_piecewise(const SplineFamily& f, double T, const Eigen::MatrixXd& jets, const Eigen::MatrixXd& offsets,
+                    PiecewisePolynomial& pp) {
     const int p = f.degree;
     pp.mutable_breaks() = T * f.breaks;
-    for (size_t j = 0; j < f.span_monomials.size(); ++j) {
-        auto block = pp.piece_coefficients(static_cast<int>(j));  // dim x (p+1)
-        block.noalias() = (f.span_monomials[j] * points.middleRows(static_cast<int>(j), p + 1)).transpose();
-        double inv = 1.0;
-        for (int k = 0; k <= p; ++k) {  // d/dt = (1/T) d/ds: the tau^k coefficient gets T^-k
-            block.col(k) *= inv;
-            inv /= T;
-        }
-    }
+    Eigen::MatrixXd& coefficients = pp.mutable_coefficients();
+    coefficients.noalias() = jets.transpose().lazyProduct(f.coefficients_from_jets);
+    if (offsets.size() > 0) coefficients.noalias() += offsets.lazyProduct(f.coefficients_from_offsets);
+    double inverse_powers[8];  // d/dt = (1/T) d/ds: the tau^k coefficient gets T^-k
+    inverse_powers[0] = 1.0;
+    for (int k = 1; k <= p; ++k) inverse_powers[k] = inverse_powers[k - 1] / T;
+    for (int j = 0; j < f.num_spans(); ++j)
+        for (int k = 1; k <= p; ++k) coefficients.col(j * (p + 1) + k) *= inverse_powers[k];
 }
 
 Eigen::MatrixXd position_jet(const FlatState& s) {
@@ -167,17 +195,15 @@ public:
           pos_start_(position_jet(start)), pos_end_(position_jet(goal)),
           yaw_start_(yaw_jet(start)), yaw_end_(yaw_jet(goal)),
           pos_offsets_(shape.position_offsets), yaw_offsets_(shape.yaw_offsets.transpose()),
-          pos_jets_(8, 3), yaw_jets_(4, 1), pos_points_(pos_.n, 3), yaw_points_(yaw_.n, 1),
+          pos_jets_(8, 3), yaw_jets_(4, 1),
           pos_pp_(pos_.breaks, Eigen::MatrixXd::Zero(3, (pos_.n - pos_.degree) * (pos_.degree + 1)), pos_.degree),
           yaw_pp_(yaw_.breaks, Eigen::MatrixXd::Zero(1, (yaw_.n - yaw_.degree) * (yaw_.degree + 1)), yaw_.degree) {}
 
     void set_duration(double T) {
         fill_jets(4, T, pos_start_, pos_end_, pos_jets_);
         fill_jets(2, T, yaw_start_, yaw_end_, yaw_jets_);
-        fill_control_points(pos_, pos_jets_, pos_offsets_, pos_points_);
-        fill_control_points(yaw_, yaw_jets_, yaw_offsets_, yaw_points_);
-        fill_piecewise(pos_, T, pos_points_, pos_pp_);
-        fill_piecewise(yaw_, T, yaw_points_, yaw_pp_);
+        fill_piecewise(pos_, T, pos_jets_, pos_offsets_, pos_pp_);
+        fill_piecewise(yaw_, T, yaw_jets_, yaw_offsets_, yaw_pp_);
     }
     void set_offsets(const double* x) {  // 3 * free position values, then free yaw values
         for (int j = 0; j < pos_offsets_.cols(); ++j)
@@ -186,15 +212,16 @@ public:
     }
     const PiecewisePolynomial& position() const { return pos_pp_; }
     const PiecewisePolynomial& yaw() const { return yaw_pp_; }
-    const Eigen::MatrixXd& position_points() const { return pos_points_; }
-    const Eigen::MatrixXd& yaw_points() const { return yaw_points_; }
+    // Control points (n x dim) of the last set_duration: only the returned trajectory needs them.
+    Eigen::MatrixXd position_points() const { return control_points(pos_, pos_jets_, pos_offsets_); }
+    Eigen::MatrixXd yaw_points() const { return control_points(yaw_, yaw_jets_, yaw_offsets_); }
 
 private:
     const SplineFamily& pos_;
     const SplineFamily& yaw_;
     Eigen::MatrixXd pos_start_, pos_end_, yaw_start_, yaw_end_;
     Eigen::MatrixXd pos_offsets_, yaw_offsets_;  // dim x free
-    Eigen::MatrixXd pos_jets_, yaw_jets_, pos_points_, yaw_points_;
+    Eigen::MatrixXd pos_jets_, yaw_jets_;
     PiecewisePolynomial pos_pp_, yaw_pp_;
 };
 
@@ -211,6 +238,20 @@ struct MinimumDuration {
     int scanned = 0;
 };
 
+// An extremum of one side of Constraint 2 that the refinement follows as T changes; its
+// time is kept normalized (s = t / T), where the knots, hence the pieces, stay put.
+struct TrackedExtremum {
+    RotorSpeedExtremum at;  // at.time in normalized time
+    bool upper;             // w_max side (a maximum) or w_min side (a minimum)
+};
+
+// The two constraints of eq. (17) at one T, from the tracked extrema only.
+struct SideValues {
+    double upper = -1.0, lower = -1.0;  // c_up, c_lo (see side_value)
+    int upper_index = -1, lower_index = -1;
+    bool violated() const { return upper > 0.0 || lower > 0.0; }
+};
+
 class DurationSearch {
 public:
     // `samples_per_piece`: density of the search's checks (0: o.search_samples_per_piece).
@@ -224,17 +265,18 @@ public:
         // Locating an extremum to 1e-4 of a piece moves its value by ~1e-8 of its
         // curvature scale: ample inside a search whose answer is certified afterwards.
         fast_.refine_time_tolerance = std::max(o.feasibility.refine_time_tolerance, 1e-4);
-        value_ = fast_;
-        value_.stop_at_first_violation = false;
     }
 
     MinimumDuration minimum();
 
 private:
-    FeasibilityReport check(double T, const FeasibilityOptions& options);
+    FeasibilityReport check(double T);
+    void track(const FeasibilityReport& r, double T, bool both_sides);
+    SideValues local_values(double T);
+    void local_slopes(double T, const SideValues& c, double* grad);
     double refine(double lo, double hi);
+    void run_slsqp();
     double side_value(const RotorSpeedExtremum& e, bool upper) const;
-    double side_slope(double T, const RotorSpeedExtremum& e, bool upper);
     static double objective(unsigned, const double* x, double* grad, void*);
     static void constraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data);
 
@@ -242,31 +284,43 @@ private:
     const VehicleParams& v_;
     const TransferOptions& o_;
     Counters& counters_;
-    FeasibilityOptions fast_, value_;
+    FeasibilityOptions fast_;
+    std::vector<TrackedExtremum> tracked_;
     double hint_ = -1.0;       // normalized time of the last worst point
-    double best_ = 0.0;        // smallest certified-feasible T of the refinement
-    double infeasible_ = 0.0;  // largest T below best_ known to be infeasible
-    double cached_T_ = -1.0;   // T of the last complete check
-    FeasibilityReport cached_;
+    double best_ = 0.0;        // smallest T that passed a full check
+    double candidate_ = 0.0;   // smallest T the tracked extrema call feasible
+    double infeasible_ = 0.0;  // largest T below the others proven infeasible
 };
 
-FeasibilityReport DurationSearch::check(double T, const FeasibilityOptions& options) {
-    // A check that ran to completion is the same in both modes: reuse it (SLSQP starts at
-    // the grid point the scan has just certified).
-    if (T == cached_T_) return cached_;
+FeasibilityReport DurationSearch::check(double T) {
     ev_.set_duration(T);
-    const FeasibilityReport r = check_rotor_speeds(ev_.position(), ev_.yaw(), v_, options, hint_ >= 0.0 ? hint_ * T : -1.0);
+    const FeasibilityReport r = check_rotor_speeds(ev_.position(), ev_.yaw(), v_, fast_, hint_ >= 0.0 ? hint_ * T : -1.0);
     ++counters_.durations;
     counters_.rotor_speeds += r.evaluations;
     if (r.max_violation > 0.0) hint_ = r.worst(v_).time / T;  // where it failed: try there first
-    if (!r.stopped_early) {
-        cached_T_ = T;
-        cached_ = r;
-    }
     return r;
 }
 
-// The two constraints of eq. (17) in squared rotor speeds, normalized by the bound:
+// Follows the extrema of a full check from now on: its worst point (a failed check stops
+// there), or both sides' extrema (a completed check has them).
+void DurationSearch::track(const FeasibilityReport& r, double T, bool both_sides) {
+    constexpr size_t kMaxTracked = 8;  // each costs a few evaluations per refinement step
+    const auto add = [&](const RotorSpeedExtremum& e, bool upper) {
+        if (e.rotor < 0 || tracked_.size() >= kMaxTracked) return;
+        TrackedExtremum k{e, upper};
+        k.at.time = e.time / T;
+        tracked_.push_back(k);
+    };
+    if (both_sides) {
+        add(r.highest, true);
+        add(r.lowest, false);
+    } else {
+        const RotorSpeedExtremum& worst = r.worst(v_);
+        add(worst, &worst == &r.highest);
+    }
+}
+
+// The constraints of eq. (17) in squared rotor speeds, normalized by the bound:
 // c_up = (w_hi|w_hi| - w_max^2) / w_max^2 and c_lo = (w_min^2 - w_lo|w_lo|) / w_min^2. The
 // squared speeds are affine in thrust and torques, so these are much closer to linear in T
 // than the speeds themselves (sqrt is infinitely steep where a rotor speed crosses 0), and
@@ -278,38 +332,63 @@ double DurationSearch::side_value(const RotorSpeedExtremum& e, bool upper) const
     return upper ? (signed_square(e.speed) - b * b) / (b * b) : (b * b - signed_square(e.speed)) / (b * b);
 }
 
-double DurationSearch::side_slope(double T, const RotorSpeedExtremum& e, bool upper) {
-    // Danskin: the derivative of c(T) = max_s c(s, T) is the partial derivative at the
-    // maximizer s* = time / T, on the same pieces (the knots sit at fixed s, so the pieces
-    // do not change with T). Central difference, two evaluations.
-    if (e.rotor < 0) return 0.0;
-    const double s = e.time / T, h = 1e-6 * T;
-    double c[2];
-    for (int side = 0; side < 2; ++side) {
-        const double Ts = T + (side == 0 ? -h : h);
-        ev_.set_duration(Ts);
-        const Eigen::Vector4d w =
-            rotor_speeds_on_pieces(ev_.position(), e.position_piece, ev_.yaw(), e.yaw_piece, s * Ts, v_);
-        RotorSpeedExtremum moved = e;
-        moved.speed = w(e.rotor);
-        c[side] = side_value(moved, upper);
+// Each tracked extremum is followed to its local extremum at this T (Brent over one
+// sample spacing of the full checks around where it was): a few evaluations instead of a
+// full check. A violation found this way is real, so it proves T infeasible; the absence
+// of one only makes T a candidate, which a full check must confirm.
+SideValues DurationSearch::local_values(double T) {
+    constexpr double kTimeTolerance = 1e-4;  // relative to the piece, as the full checks
+    ev_.set_duration(T);
+    ++counters_.durations;
+    SideValues c;
+    c.upper = c.lower = -std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < tracked_.size(); ++i) {
+        TrackedExtremum& k = tracked_[i];
+        RotorSpeedExtremum near = k.at;
+        near.time *= T;
+        k.at = local_rotor_speed_extremum(ev_.position(), ev_.yaw(), v_, near, k.upper, 1.0 / fast_.samples_per_piece,
+                                          kTimeTolerance, &counters_.rotor_speeds);
+        k.at.time /= T;
+        const double value = side_value(k.at, k.upper);
+        double& side = k.upper ? c.upper : c.lower;
+        if (value > side) {
+            side = value;
+            (k.upper ? c.upper_index : c.lower_index) = static_cast<int>(i);
+        }
     }
-    counters_.rotor_speeds += 2;
-    return (c[1] - c[0]) / (2.0 * h);
+    if (c.upper_index < 0) c.upper = -1.0;  // nothing tracked on that side: inactive
+    if (c.lower_index < 0) c.lower = -1.0;
+    return c;
+}
+
+// Danskin: the derivative of c(T) = max_s c(s, T) is the partial derivative at the
+// maximizer s* (normalized time, on the same pieces: the knots sit at fixed s). Forward
+// difference, one refilled trajectory for both sides.
+void DurationSearch::local_slopes(double T, const SideValues& c, double* grad) {
+    const double h = 1e-6 * T;
+    ev_.set_duration(T + h);
+    const int index[2] = {c.upper_index, c.lower_index};
+    const double value[2] = {c.upper, c.lower};
+    for (int side = 0; side < 2; ++side) {
+        grad[side] = 0.0;
+        if (index[side] < 0) continue;
+        RotorSpeedExtremum moved = tracked_[index[side]].at;
+        moved.speed = rotor_speeds_on_pieces(ev_.position(), moved.position_piece, ev_.yaw(), moved.yaw_piece,
+                                             moved.time * (T + h), v_)(moved.rotor);
+        grad[side] = (side_value(moved, side == 0) - value[side]) / h;
+        ++counters_.rotor_speeds;
+    }
 }
 
 void DurationSearch::constraints(unsigned, double* result, unsigned, const double* x, double* grad, void* data) {
     auto* self = static_cast<DurationSearch*>(data);
     const double T = x[0];
-    const FeasibilityReport r = self->check(T, self->value_);
-    if (r.feasible && T < self->best_) self->best_ = T;
-    if (!r.feasible && T > self->infeasible_ && T < self->best_) self->infeasible_ = T;
-    result[0] = self->side_value(r.highest, true);
-    result[1] = self->side_value(r.lowest, false);
-    if (grad) {
-        grad[0] = self->side_slope(T, r.highest, true);
-        grad[1] = self->side_slope(T, r.lowest, false);
-    }
+    const SideValues c = self->local_values(T);
+    if (c.violated()) self->infeasible_ = std::max(self->infeasible_, std::min(T, self->candidate_));
+    else self->candidate_ = std::min(self->candidate_, T);
+    result[0] = c.upper;
+    result[1] = c.lower;
+    if (grad) self->local_slopes(T, c, grad);
 }
 
 double DurationSearch::objective(unsigned, const double* x, double* grad, void*) {
@@ -317,34 +396,58 @@ double DurationSearch::objective(unsigned, const double* x, double* grad, void*)
     return x[0];
 }
 
-double DurationSearch::refine(double lo, double hi) {
-    // min T s.t. c_up(T) <= 0, c_lo(T) <= 0 on [lo, hi] (eq. 17), hi known feasible, lo
-    // known infeasible. SLSQP with the Danskin slopes takes Newton steps on the active
-    // constraint: a handful of full checks. Only certified points count (best_).
-    best_ = hi;
-    infeasible_ = lo;
+// min T s.t. c_up(T) <= 0, c_lo(T) <= 0 on [infeasible_, candidate_] (eq. 17). SLSQP
+// with the Danskin slopes takes Newton steps on the active constraint.
+void DurationSearch::run_slsqp() {
     nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, 1);
-    nlopt_set_lower_bounds1(opt, lo);
-    nlopt_set_upper_bounds1(opt, hi);
+    nlopt_set_lower_bounds1(opt, infeasible_);
+    nlopt_set_upper_bounds1(opt, candidate_);
     nlopt_set_min_objective(opt, &DurationSearch::objective, nullptr);
     const double tolerances[2] = {0.0, 0.0};
     nlopt_add_inequality_mconstraint(opt, 2, &DurationSearch::constraints, this, tolerances);
     nlopt_set_xtol_rel(opt, 0.25 * o_.duration_tolerance);
     nlopt_set_maxeval(opt, o_.max_refine_evaluations);
-    double x = hi, f = 0.0;
-    nlopt_optimize(opt, &x, &f);  // any status: the bracket [infeasible_, best_] is what counts
+    double x = candidate_, f = 0.0;
+    nlopt_optimize(opt, &x, &f);  // any status: the bracket [infeasible_, candidate_] is what counts
     nlopt_destroy(opt);
-    // Safeguard. SLSQP's Newton steps usually end just on the infeasible side of the
-    // boundary, so first probe just above the largest infeasible T; then bisect whatever
-    // remains (a kink, or a stop at maxeval) down to the tolerance.
+}
+
+// The minimum T in [lo, hi], hi known feasible, lo known infeasible. The expensive part,
+// full checks, is kept to the end: SLSQP and a bisection safeguard run on the tracked
+// extrema alone (every violation they find is real, so the lower end stays proven), and
+// a full check then confirms the candidate. If it finds a violation elsewhere, that
+// extremum is tracked too and the bracket shrinks from above. Only T that passed a full
+// check are returned, so the result is as trustworthy as a search of full checks.
+double DurationSearch::refine(double lo, double hi) {
+    constexpr int kMaxConfirmations = 4;
     const double tol = o_.duration_tolerance;
-    if (best_ - infeasible_ > tol * best_) {
-        const double probe = infeasible_ * (1.0 + 0.1 * tol);
-        (check(probe, fast_).feasible ? best_ : infeasible_) = probe;
+    best_ = hi;
+    infeasible_ = lo;
+    for (int round = 0; round < kMaxConfirmations && best_ - infeasible_ > tol * best_; ++round) {
+        candidate_ = best_;
+        run_slsqp();
+        // SLSQP's Newton steps usually end just on the infeasible side of the boundary:
+        // probe just above it, then bisect what remains (a kink, or a stop at maxeval).
+        if (candidate_ - infeasible_ > tol * candidate_) {
+            const double probe = infeasible_ * (1.0 + 0.1 * tol);
+            (local_values(probe).violated() ? infeasible_ : candidate_) = probe;
+        }
+        while (candidate_ - infeasible_ > tol * candidate_) {
+            const double mid = 0.5 * (infeasible_ + candidate_);
+            (local_values(mid).violated() ? infeasible_ : candidate_) = mid;
+        }
+        if (!(candidate_ < best_)) break;
+        const FeasibilityReport r = check(candidate_);
+        if (r.feasible) {
+            best_ = candidate_;
+            break;
+        }
+        infeasible_ = candidate_;
+        track(r, candidate_, false);  // the violation the tracked extrema did not see
     }
-    while (best_ - infeasible_ > tol * best_) {
+    while (best_ - infeasible_ > tol * best_) {  // full checks, should the rounds run out
         const double mid = 0.5 * (infeasible_ + best_);
-        (check(mid, fast_).feasible ? best_ : infeasible_) = mid;
+        (check(mid).feasible ? best_ : infeasible_) = mid;
     }
     return best_;
 }
@@ -352,16 +455,23 @@ double DurationSearch::refine(double lo, double hi) {
 MinimumDuration DurationSearch::minimum() {
     MinimumDuration out;
     double previous = -1.0;
+    FeasibilityReport failed;
     for (int k = 0;; ++k) {
         const double T = std::min(o_.duration_min * std::pow(o_.grid_ratio, k), o_.duration_max);
         ++out.scanned;
-        if (check(T, fast_).feasible) {
+        const FeasibilityReport r = check(T);
+        if (r.feasible) {
             out.found = true;
+            if (previous > 0.0) {
+                track(failed, previous, false);
+                track(r, T, true);
+            }
             out.duration = previous < 0.0 ? T : refine(previous, T);
             return out;
         }
         if (T >= o_.duration_max) return out;
         previous = T;
+        failed = r;
     }
 }
 

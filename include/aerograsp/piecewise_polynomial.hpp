@@ -46,6 +46,8 @@ public:
     const Eigen::MatrixXd& coefficients() const { return coefficients_; }
     /// Writable breaks, for refilling in place (the caller keeps them increasing).
     Eigen::VectorXd& mutable_breaks() { return breaks_; }
+    /// Writable coefficients, for refilling in place (the caller keeps their size).
+    Eigen::MatrixXd& mutable_coefficients() { return coefficients_; }
 
     /// Index of the piece containing t (t clamped to the domain).
     int piece_index(double t) const;
