@@ -86,6 +86,11 @@ target_link_libraries(aerograsp
     PUBLIC Eigen3::Eigen
     PRIVATE aerograsp::nlopt Boost::headers)
 aerograsp_set_warnings(aerograsp)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    # The library never reads errno; without this, every sqrt of the rotor-speed checks
+    # keeps a branch to libm for setting it, and no sqrt is vectorized.
+    target_compile_options(aerograsp PRIVATE -fno-math-errno)
+endif()
 
 # --- install and CMake package -------------------------------------------------------------
 if(AEROGRASP_INSTALL)

@@ -20,8 +20,8 @@ struct UnitVectorJet {
     double norm, dnorm;
 };
 
-UnitVectorJet normalize_jet(const Eigen::Vector3d& n, double norm, const Eigen::Vector3d& dn,
-                            const Eigen::Vector3d& ddn) {
+inline UnitVectorJet normalize_jet(const Eigen::Vector3d& n, double norm, const Eigen::Vector3d& dn,
+                                   const Eigen::Vector3d& ddn) {
     UnitVectorJet j;
     const double inverse = 1.0 / norm;  // one division: this runs in every feasibility check
     j.norm = norm;
@@ -34,10 +34,16 @@ UnitVectorJet normalize_jet(const Eigen::Vector3d& n, double norm, const Eigen::
 }
 
 struct AttitudeJet {
-    Eigen::Matrix3d R;
+    Eigen::Matrix3d R;  // only when asked for (attitude_jet<true>)
     Eigen::Vector3d omega, omega_dot;
     double specific_thrust, specific_thrust_rate;  // |a + g e3| and its rate
 };
+
+// p x u for a horizontal p = (p0, p1, 0): y_C and its derivatives are horizontal, and
+// skipping their zero component saves a third of each product on the hot path.
+inline Eigen::Vector3d horizontal_cross(double p0, double p1, const Eigen::Vector3d& u) {
+    return {p1 * u.z(), -p0 * u.z(), p0 * u.y() - p1 * u.x()};
+}
 
 // The body frame and its derivatives from the flat outputs. z_B follows the specific
 // thrust a + g e3 (eq. 2); x_B = y_C x z_B / |y_C x z_B| with y_C = (-sin psi, cos psi, 0)
@@ -45,6 +51,7 @@ struct AttitudeJet {
 // [omega]x = R^T R': omega = (-y.z', x.z', y.x'), and their derivatives follow by the
 // product rule, omega' = (-y'.z' - y.z'', x'.z' + x.z'', y'.x' + y.x''): a few dot
 // products instead of 3x3 products (this is the hot path of every feasibility check).
+template <bool WithAttitude>
 AttitudeJet attitude_jet(const FlatState& s, double gravity) {
     const Eigen::Vector3d thrust = s.acceleration + gravity * Eigen::Vector3d::UnitZ();
     const double thrust_norm = thrust.norm();
@@ -52,26 +59,31 @@ AttitudeJet attitude_jet(const FlatState& s, double gravity) {
         throw SingularConfiguration("flatness: the thrust vanishes (acceleration is free fall, a = -g e3)");
     const UnitVectorJet z = normalize_jet(thrust, thrust_norm, s.jerk, s.snap);
 
+    // y_C = (-sin psi, cos psi, 0), y_C' = -psi' x_C, y_C'' = -psi'' x_C - psi'^2 y_C.
     const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
-    const Eigen::Vector3d x_c(c, sn, 0.0), y_c(-sn, c, 0.0);
-    const Eigen::Vector3d dy_c = -s.yaw_rate * x_c;
-    const Eigen::Vector3d ddy_c = -s.yaw_acc * x_c - s.yaw_rate * s.yaw_rate * y_c;
+    const double r = s.yaw_rate, r2 = r * r, ra = s.yaw_acc;
+    const double y0 = -sn, y1 = c;
+    const double dy0 = -r * c, dy1 = -r * sn;
+    const double ddy0 = -ra * c - r2 * y0, ddy1 = -ra * sn - r2 * y1;
 
-    const Eigen::Vector3d n = y_c.cross(z.u);
+    const Eigen::Vector3d n = horizontal_cross(y0, y1, z.u);
     const double n_norm = n.norm();
     if (!(n_norm > kMinNormOfXb))
         throw SingularConfiguration("flatness: the thrust direction is parallel to the yaw reference y_C");
-    const Eigen::Vector3d dn = dy_c.cross(z.u) + y_c.cross(z.du);
-    const Eigen::Vector3d ddn = ddy_c.cross(z.u) + 2.0 * dy_c.cross(z.du) + y_c.cross(z.ddu);
+    const Eigen::Vector3d dn = horizontal_cross(dy0, dy1, z.u) + horizontal_cross(y0, y1, z.du);
+    const Eigen::Vector3d ddn = horizontal_cross(ddy0, ddy1, z.u) + horizontal_cross(2.0 * dy0, 2.0 * dy1, z.du) +
+                                horizontal_cross(y0, y1, z.ddu);
     const UnitVectorJet x = normalize_jet(n, n_norm, dn, ddn);
 
     const Eigen::Vector3d y = z.u.cross(x.u);
     const Eigen::Vector3d dy = z.du.cross(x.u) + z.u.cross(x.du);
 
     AttitudeJet a;
-    a.R.col(0) = x.u;
-    a.R.col(1) = y;
-    a.R.col(2) = z.u;
+    if constexpr (WithAttitude) {
+        a.R.col(0) = x.u;
+        a.R.col(1) = y;
+        a.R.col(2) = z.u;
+    }
     a.omega = {-y.dot(z.du), x.u.dot(z.du), y.dot(x.du)};
     a.omega_dot = {-dy.dot(z.du) - y.dot(z.ddu), x.du.dot(z.du) + x.u.dot(z.ddu), dy.dot(x.du) + y.dot(x.ddu)};
     a.specific_thrust = z.norm;
@@ -86,7 +98,7 @@ Eigen::Vector3d euler_torque(const VehicleParams& v, const Eigen::Vector3d& w, c
 }  // namespace
 
 FullState flat_to_full_state(const FlatState& sigma, const VehicleParams& v) {
-    const AttitudeJet a = attitude_jet(sigma, v.gravity);
+    const AttitudeJet a = attitude_jet<true>(sigma, v.gravity);
     FullState x;
     x.position = sigma.position;
     x.velocity = sigma.velocity;
@@ -102,7 +114,7 @@ FullState flat_to_full_state(const FlatState& sigma, const VehicleParams& v) {
 }
 
 Eigen::Vector4d flat_to_rotor_speeds(const FlatState& sigma, const VehicleParams& v) {
-    const AttitudeJet a = attitude_jet(sigma, v.gravity);
+    const AttitudeJet a = attitude_jet<false>(sigma, v.gravity);
     return rotor_speeds_from_wrench(v, v.mass * a.specific_thrust, euler_torque(v, a.omega, a.omega_dot));
 }
 

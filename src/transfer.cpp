@@ -119,46 +119,6 @@ const SplineFamily& spline_family(int degree, int n, int c) {
     return it->second;
 }
 
-// Boundary jets in normalized time: row k = T^k d^k y / dt^k (start rows, then end rows).
-void fill_jets(int c, double T, const Eigen::MatrixXd& start_jet, const Eigen::MatrixXd& end_jet,
-               Eigen::MatrixXd& jets) {
-    double scale = 1.0;
-    for (int k = 0; k < c; ++k) {
-        jets.row(k) = scale * start_jet.row(k);
-        jets.row(c + k) = scale * end_jet.row(k);
-        scale *= T;
-    }
-}
-
-// Control points (n x dim) from the jets and the offsets (dim x free) of the free points.
-Eigen::MatrixXd control_points(const SplineFamily& f, const Eigen::MatrixXd& jets, const Eigen::MatrixXd& offsets) {
-    const int c = f.c;
-    Eigen::MatrixXd points(f.n, jets.cols());
-    points.topRows(c).noalias() = f.start_inverse * jets.topRows(c);
-    points.bottomRows(c).noalias() = f.end_inverse * jets.bottomRows(c);
-    if (f.num_free() > 0) {
-        points.middleRows(c, f.num_free()).noalias() = f.free_reference * jets;
-        if (offsets.size() > 0) points.middleRows(c, f.num_free()) += offsets.transpose();
-    }
-    return points;
-}
-
-// Monomial coefficients in t of every span, written into a preallocated polynomial.
-// `offsets`: dim x free (empty = zero).
-void fill_piecewise(const SplineFamily& f, double T, const Eigen::MatrixXd& jets, const Eigen::MatrixXd& offsets,
-                    PiecewisePolynomial& pp) {
-    const int p = f.degree;
-    pp.mutable_breaks() = T * f.breaks;
-    Eigen::MatrixXd& coefficients = pp.mutable_coefficients();
-    coefficients.noalias() = jets.transpose().lazyProduct(f.coefficients_from_jets);
-    if (offsets.size() > 0) coefficients.noalias() += offsets.lazyProduct(f.coefficients_from_offsets);
-    double inverse_powers[8];  // d/dt = (1/T) d/ds: the tau^k coefficient gets T^-k
-    inverse_powers[0] = 1.0;
-    for (int k = 1; k <= p; ++k) inverse_powers[k] = inverse_powers[k - 1] / T;
-    for (int j = 0; j < f.num_spans(); ++j)
-        for (int k = 1; k <= p; ++k) coefficients.col(j * (p + 1) + k) *= inverse_powers[k];
-}
-
 Eigen::MatrixXd position_jet(const FlatState& s) {
     Eigen::MatrixXd jet(4, 3);
     jet << s.position.transpose(), s.velocity.transpose(), s.acceleration.transpose(), s.jerk.transpose();
@@ -187,42 +147,113 @@ const SplineFamily& position_family(int n) { return spline_family(kTransferPosit
 const SplineFamily& yaw_family(int n) { return spline_family(kTransferYawDegree, n, 2); }
 
 // ------------------------------------------------------------------------------------------
+// One curve of a transfer (position or yaw) for any T. The jets in normalized time scale
+// as T^k (row k), so each monomial coefficient in s of each span is a polynomial of degree
+// c - 1 in T, plus a constant from the free points' offsets. Those polynomials are formed
+// once per boundary pair; a new T then costs a Horner step per coefficient and the
+// rescaling to t (the tau^k coefficient gets T^-k), instead of products per span.
+class ScaledCurve {
+public:
+    ScaledCurve(const SplineFamily& f, const Eigen::MatrixXd& start_jet, const Eigen::MatrixXd& end_jet,
+                const Eigen::MatrixXd& offsets)
+        : f_(f), start_(start_jet), end_(end_jet), offsets_(offsets) {
+        const int dim = static_cast<int>(start_jet.cols()), columns = f.num_spans() * (f.degree + 1);
+        powers_.resize(f.c);
+        for (int k = 0; k < f.c; ++k)  // outer products: jet row k meets map rows k and c + k
+            powers_[k] = start_.row(k).transpose() * f.coefficients_from_jets.row(k) +
+                         end_.row(k).transpose() * f.coefficients_from_jets.row(f.c + k);
+        constant_ = Eigen::MatrixXd::Zero(dim, columns);
+        set_offsets(offsets);
+    }
+
+    Eigen::MatrixXd& offsets() { return offsets_; }  // dim x free; call set_offsets after a change
+    void set_offsets(const Eigen::MatrixXd& offsets) {
+        offsets_ = offsets;
+        if (offsets_.size() > 0) constant_.noalias() = offsets_ * f_.coefficients_from_offsets;
+        else constant_.setZero();
+    }
+
+    PiecewisePolynomial polynomial() const {
+        return PiecewisePolynomial(f_.breaks, Eigen::MatrixXd::Zero(constant_.rows(), constant_.cols()), f_.degree);
+    }
+
+    // Monomial coefficients in t of every span of duration T, into a polynomial made by
+    // polynomial() (same sizes: no allocation).
+    void fill(double T, PiecewisePolynomial& pp) const {
+        pp.mutable_breaks() = T * f_.breaks;
+        Eigen::MatrixXd& c = pp.mutable_coefficients();
+        c = powers_[f_.c - 1];
+        for (int k = f_.c - 2; k >= 0; --k) c = c * T + powers_[k];
+        c += constant_;
+        const int order = f_.degree + 1;
+        double scale = 1.0;
+        for (int k = 1; k < order; ++k) {
+            scale /= T;
+            for (int j = 0; j < f_.num_spans(); ++j) c.col(j * order + k) *= scale;
+        }
+    }
+
+    // Control points (n x dim) of duration T.
+    Eigen::MatrixXd control_points(double T) const {
+        const int c = f_.c;
+        Eigen::MatrixXd jets(2 * c, start_.cols());  // row k = T^k d^k y / dt^k
+        double scale = 1.0;
+        for (int k = 0; k < c; ++k) {
+            jets.row(k) = scale * start_.row(k);
+            jets.row(c + k) = scale * end_.row(k);
+            scale *= T;
+        }
+        Eigen::MatrixXd points(f_.n, jets.cols());
+        points.topRows(c).noalias() = f_.start_inverse * jets.topRows(c);
+        points.bottomRows(c).noalias() = f_.end_inverse * jets.bottomRows(c);
+        if (f_.num_free() > 0) {
+            points.middleRows(c, f_.num_free()).noalias() = f_.free_reference * jets;
+            if (offsets_.size() > 0) points.middleRows(c, f_.num_free()) += offsets_.transpose();
+        }
+        return points;
+    }
+
+private:
+    const SplineFamily& f_;
+    Eigen::MatrixXd start_, end_, offsets_;  // jets in t (c x dim) and offsets (dim x free)
+    std::vector<Eigen::MatrixXd> powers_;     // dim x columns: coefficient of T^k
+    Eigen::MatrixXd constant_;                // dim x columns: the offsets' share
+};
+
 // Trajectories of one shape for any T, refilled in place (the search's hot loop).
 class TransferEvaluator {
 public:
     TransferEvaluator(const FlatState& start, const FlatState& goal, const TransferShape& shape)
-        : pos_(position_family(shape.position_control_points)), yaw_(yaw_family(shape.yaw_control_points)),
-          pos_start_(position_jet(start)), pos_end_(position_jet(goal)),
-          yaw_start_(yaw_jet(start)), yaw_end_(yaw_jet(goal)),
-          pos_offsets_(shape.position_offsets), yaw_offsets_(shape.yaw_offsets.transpose()),
-          pos_jets_(8, 3), yaw_jets_(4, 1),
-          pos_pp_(pos_.breaks, Eigen::MatrixXd::Zero(3, (pos_.n - pos_.degree) * (pos_.degree + 1)), pos_.degree),
-          yaw_pp_(yaw_.breaks, Eigen::MatrixXd::Zero(1, (yaw_.n - yaw_.degree) * (yaw_.degree + 1)), yaw_.degree) {}
+        : pos_(position_family(shape.position_control_points), position_jet(start), position_jet(goal),
+               shape.position_offsets),
+          yaw_(yaw_family(shape.yaw_control_points), yaw_jet(start), yaw_jet(goal), shape.yaw_offsets.transpose()),
+          pos_pp_(pos_.polynomial()), yaw_pp_(yaw_.polynomial()) {}
 
     void set_duration(double T) {
-        fill_jets(4, T, pos_start_, pos_end_, pos_jets_);
-        fill_jets(2, T, yaw_start_, yaw_end_, yaw_jets_);
-        fill_piecewise(pos_, T, pos_jets_, pos_offsets_, pos_pp_);
-        fill_piecewise(yaw_, T, yaw_jets_, yaw_offsets_, yaw_pp_);
+        pos_.fill(T, pos_pp_);
+        yaw_.fill(T, yaw_pp_);
+        T_ = T;
     }
     void set_offsets(const double* x) {  // 3 * free position values, then free yaw values
-        for (int j = 0; j < pos_offsets_.cols(); ++j)
-            for (int d = 0; d < 3; ++d) pos_offsets_(d, j) = *x++;
-        for (int j = 0; j < yaw_offsets_.cols(); ++j) yaw_offsets_(0, j) = *x++;
+        Eigen::MatrixXd pos = pos_.offsets(), yaw = yaw_.offsets();
+        for (int j = 0; j < pos.cols(); ++j)
+            for (int d = 0; d < 3; ++d) pos(d, j) = *x++;
+        for (int j = 0; j < yaw.cols(); ++j) yaw(0, j) = *x++;
+        pos_.set_offsets(pos);
+        yaw_.set_offsets(yaw);
     }
     const PiecewisePolynomial& position() const { return pos_pp_; }
     const PiecewisePolynomial& yaw() const { return yaw_pp_; }
-    // Control points (n x dim) of the last set_duration: only the returned trajectory needs them.
-    Eigen::MatrixXd position_points() const { return control_points(pos_, pos_jets_, pos_offsets_); }
-    Eigen::MatrixXd yaw_points() const { return control_points(yaw_, yaw_jets_, yaw_offsets_); }
+    // The splines of the last set_duration: only a returned trajectory needs them.
+    std::pair<BSpline, BSpline> splines() const {
+        return {BSpline(kTransferPositionDegree, T_, pos_.control_points(T_).transpose()),
+                BSpline(kTransferYawDegree, T_, yaw_.control_points(T_).transpose())};
+    }
 
 private:
-    const SplineFamily& pos_;
-    const SplineFamily& yaw_;
-    Eigen::MatrixXd pos_start_, pos_end_, yaw_start_, yaw_end_;
-    Eigen::MatrixXd pos_offsets_, yaw_offsets_;  // dim x free
-    Eigen::MatrixXd pos_jets_, yaw_jets_;
+    ScaledCurve pos_, yaw_;
     PiecewisePolynomial pos_pp_, yaw_pp_;
+    double T_ = 0.0;
 };
 
 // ------------------------------------------------------------------------------------------
@@ -236,6 +267,10 @@ struct MinimumDuration {
     bool found = false;
     double duration = 0.0;
     int scanned = 0;
+    // The trajectory of `duration` and its report, when the check that confirmed it was
+    // already the certification (exact extrema at feasibility.samples_per_piece).
+    std::optional<TransferTrajectory> certified;
+    FeasibilityReport certified_report;
 };
 
 // An extremum of one side of Constraint 2 that the refinement follows as T changes; its
@@ -243,6 +278,7 @@ struct MinimumDuration {
 struct TrackedExtremum {
     RotorSpeedExtremum at;  // at.time in normalized time
     bool upper;             // w_max side (a maximum) or w_min side (a minimum)
+    double value = 0.0;     // its constraint value (side_value) when last evaluated
 };
 
 // The two constraints of eq. (17) at one T, from the tracked extrema only.
@@ -255,9 +291,12 @@ struct SideValues {
 class DurationSearch {
 public:
     // `samples_per_piece`: density of the search's checks (0: o.search_samples_per_piece).
+    // `certify`: confirm the refined minimum with the certification itself (exact
+    // extrema at o.feasibility's density, on the trajectory object that is returned), so
+    // that the answer needs no second check; a shape search's inner minima skip it.
     DurationSearch(TransferEvaluator& ev, const VehicleParams& v, const TransferOptions& o, Counters& counters,
-                   int samples_per_piece = 0)
-        : ev_(ev), v_(v), o_(o), counters_(counters) {
+                   int samples_per_piece = 0, bool certify = false)
+        : ev_(ev), v_(v), o_(o), counters_(counters), certify_(certify) {
         fast_ = o.feasibility;
         fast_.samples_per_piece = samples_per_piece > 0 ? samples_per_piece : o.search_samples_per_piece;
         fast_.stop_at_first_violation = true;
@@ -265,14 +304,20 @@ public:
         // Locating an extremum to 1e-4 of a piece moves its value by ~1e-8 of its
         // curvature scale: ample inside a search whose answer is certified afterwards.
         fast_.refine_time_tolerance = std::max(o.feasibility.refine_time_tolerance, 1e-4);
+        exact_ = o.feasibility;
+        exact_.stop_at_first_violation = true;  // a completed check still has the exact range
+        exact_.exact_range = true;
     }
 
     MinimumDuration minimum();
 
 private:
     FeasibilityReport check(double T);
+    FeasibilityReport confirm(double T);
     void track(const FeasibilityReport& r, double T, bool both_sides);
     SideValues local_values(double T);
+    SideValues classify(double T);  // local_values, and the bracket updated with its verdict
+    double secant_start();
     void local_slopes(double T, const SideValues& c, double* grad);
     double refine(double lo, double hi);
     void run_slsqp();
@@ -284,8 +329,13 @@ private:
     const VehicleParams& v_;
     const TransferOptions& o_;
     Counters& counters_;
-    FeasibilityOptions fast_;
+    bool certify_;
+    FeasibilityOptions fast_, exact_;
+    std::optional<TransferTrajectory> certified_;  // the last trajectory that passed confirm()
+    FeasibilityReport certified_report_;
     std::vector<TrackedExtremum> tracked_;
+    double local_T_ = -1.0;    // T of the last local_values, and its result
+    SideValues local_;
     double hint_ = -1.0;       // normalized time of the last worst point
     double best_ = 0.0;        // smallest T that passed a full check
     double candidate_ = 0.0;   // smallest T the tracked extrema call feasible
@@ -301,14 +351,32 @@ FeasibilityReport DurationSearch::check(double T) {
     return r;
 }
 
+// A full check of the refined candidate: the certification itself when certify_ is set.
+FeasibilityReport DurationSearch::confirm(double T) {
+    if (!certify_) return check(T);
+    ev_.set_duration(T);
+    auto [position, yaw] = ev_.splines();
+    TransferTrajectory trajectory(std::move(position), std::move(yaw));
+    const FeasibilityReport r = trajectory.check_rotor_speeds(v_, exact_);
+    ++counters_.durations;
+    counters_.rotor_speeds += r.evaluations;
+    if (r.max_violation > 0.0) hint_ = r.worst(v_).time / T;
+    if (r.feasible) {
+        certified_.emplace(std::move(trajectory));
+        certified_report_ = r;
+    }
+    return r;
+}
+
 // Follows the extrema of a full check from now on: its worst point (a failed check stops
 // there), or both sides' extrema (a completed check has them).
 void DurationSearch::track(const FeasibilityReport& r, double T, bool both_sides) {
     constexpr size_t kMaxTracked = 8;  // each costs a few evaluations per refinement step
     const auto add = [&](const RotorSpeedExtremum& e, bool upper) {
         if (e.rotor < 0 || tracked_.size() >= kMaxTracked) return;
-        TrackedExtremum k{e, upper};
+        TrackedExtremum k{e, upper, 0.0};
         k.at.time = e.time / T;
+        k.value = side_value(e, upper);
         tracked_.push_back(k);
     };
     if (both_sides) {
@@ -338,6 +406,12 @@ double DurationSearch::side_value(const RotorSpeedExtremum& e, bool upper) const
 // of one only makes T a candidate, which a full check must confirm.
 SideValues DurationSearch::local_values(double T) {
     constexpr double kTimeTolerance = 1e-4;  // relative to the piece, as the full checks
+    // An extremum whose last value was this far inside its bound (squared speeds 10 %
+    // below w_max^2 or above w_min^2) is not the active constraint; following it exactly
+    // would only cost evaluations. Should it become active, its value rises past this and
+    // it is followed again; should it be missed, the confirming full check finds it.
+    constexpr double kInactive = -0.1;
+    if (T == local_T_) return local_;  // SLSQP asks again for the point it stands on
     ev_.set_duration(T);
     ++counters_.durations;
     SideValues c;
@@ -346,10 +420,17 @@ SideValues DurationSearch::local_values(double T) {
         TrackedExtremum& k = tracked_[i];
         RotorSpeedExtremum near = k.at;
         near.time *= T;
-        k.at = local_rotor_speed_extremum(ev_.position(), ev_.yaw(), v_, near, k.upper, 1.0 / fast_.samples_per_piece,
-                                          kTimeTolerance, &counters_.rotor_speeds);
+        if (k.value < kInactive) {  // far from its bound: where it was is good enough
+            near.speed = rotor_speeds_on_pieces(ev_.position(), near.position_piece, ev_.yaw(), near.yaw_piece,
+                                                near.time, v_)(near.rotor);
+            ++counters_.rotor_speeds;
+        } else {
+            near = local_rotor_speed_extremum(ev_.position(), ev_.yaw(), v_, near, k.upper,
+                                              1.0 / fast_.samples_per_piece, kTimeTolerance, &counters_.rotor_speeds);
+        }
+        k.at = near;
         k.at.time /= T;
-        const double value = side_value(k.at, k.upper);
+        const double value = k.value = side_value(k.at, k.upper);
         double& side = k.upper ? c.upper : c.lower;
         if (value > side) {
             side = value;
@@ -358,6 +439,8 @@ SideValues DurationSearch::local_values(double T) {
     }
     if (c.upper_index < 0) c.upper = -1.0;  // nothing tracked on that side: inactive
     if (c.lower_index < 0) c.lower = -1.0;
+    local_T_ = T;
+    local_ = c;
     return c;
 }
 
@@ -380,12 +463,17 @@ void DurationSearch::local_slopes(double T, const SideValues& c, double* grad) {
     }
 }
 
+SideValues DurationSearch::classify(double T) {
+    const SideValues c = local_values(T);
+    if (c.violated()) infeasible_ = std::max(infeasible_, std::min(T, candidate_));
+    else candidate_ = std::min(candidate_, T);
+    return c;
+}
+
 void DurationSearch::constraints(unsigned, double* result, unsigned, const double* x, double* grad, void* data) {
     auto* self = static_cast<DurationSearch*>(data);
     const double T = x[0];
-    const SideValues c = self->local_values(T);
-    if (c.violated()) self->infeasible_ = std::max(self->infeasible_, std::min(T, self->candidate_));
-    else self->candidate_ = std::min(self->candidate_, T);
+    const SideValues c = self->classify(T);
     result[0] = c.upper;
     result[1] = c.lower;
     if (grad) self->local_slopes(T, c, grad);
@@ -394,6 +482,20 @@ void DurationSearch::constraints(unsigned, double* result, unsigned, const doubl
 double DurationSearch::objective(unsigned, const double* x, double* grad, void*) {
     if (grad) grad[0] = 1.0;
     return x[0];
+}
+
+// Where each side's constraint, interpolated linearly between the ends of the bracket,
+// crosses zero; the later crossing (both sides must hold) starts SLSQP near the root
+// instead of at the far end of the bracket.
+double DurationSearch::secant_start() {
+    const double lo = infeasible_, hi = candidate_;
+    const SideValues a = local_values(lo);  // lo is proven infeasible already
+    const SideValues b = classify(hi);
+    double start = lo;
+    const double sides[2][2] = {{a.upper, b.upper}, {a.lower, b.lower}};
+    for (const auto& side : sides)
+        if (side[0] > 0.0 && side[1] <= 0.0) start = std::max(start, lo + (hi - lo) * side[0] / (side[0] - side[1]));
+    return std::clamp(start, infeasible_, candidate_);
 }
 
 // min T s.t. c_up(T) <= 0, c_lo(T) <= 0 on [infeasible_, candidate_] (eq. 17). SLSQP
@@ -407,7 +509,7 @@ void DurationSearch::run_slsqp() {
     nlopt_add_inequality_mconstraint(opt, 2, &DurationSearch::constraints, this, tolerances);
     nlopt_set_xtol_rel(opt, 0.25 * o_.duration_tolerance);
     nlopt_set_maxeval(opt, o_.max_refine_evaluations);
-    double x = candidate_, f = 0.0;
+    double x = secant_start(), f = 0.0;
     nlopt_optimize(opt, &x, &f);  // any status: the bracket [infeasible_, candidate_] is what counts
     nlopt_destroy(opt);
 }
@@ -437,7 +539,7 @@ double DurationSearch::refine(double lo, double hi) {
             (local_values(mid).violated() ? infeasible_ : candidate_) = mid;
         }
         if (!(candidate_ < best_)) break;
-        const FeasibilityReport r = check(candidate_);
+        const FeasibilityReport r = confirm(candidate_);
         if (r.feasible) {
             best_ = candidate_;
             break;
@@ -467,6 +569,10 @@ MinimumDuration DurationSearch::minimum() {
                 track(r, T, true);
             }
             out.duration = previous < 0.0 ? T : refine(previous, T);
+            if (certified_ && certified_->duration() == out.duration) {
+                out.certified = std::move(certified_);
+                out.certified_report = certified_report_;
+            }
             return out;
         }
         if (T >= o_.duration_max) return out;
@@ -540,6 +646,18 @@ std::pair<TransferShape, double> optimize_shape(const FlatState& start, const Fl
     return {shape, problem.best_duration};
 }
 
+// A certified trajectory becomes the feasible result.
+void accept(TransferTrajectory trajectory, const FeasibilityReport& r, const TransferShape& shape,
+            TransferResult& result) {
+    result.status = TransferStatus::Feasible;
+    result.duration = trajectory.duration();
+    result.trajectory.emplace(std::move(trajectory));
+    result.shape = shape;
+    result.rotor_speed_min = r.rotor_speed_min();
+    result.rotor_speed_max = r.rotor_speed_max();
+    result.max_violation = r.max_violation;
+}
+
 // The returned trajectory itself is checked with exact extrema; if round-off or a
 // marginal refinement point makes it fail, T grows by multiples of the tolerance.
 bool certify(const FlatState& start, const FlatState& goal, const TransferShape& shape, double T,
@@ -556,13 +674,7 @@ bool certify(const FlatState& start, const FlatState& goal, const TransferShape&
         ++counters.durations;
         counters.rotor_speeds += r.evaluations;
         if (r.feasible) {
-            result.status = TransferStatus::Feasible;
-            result.duration = trial;
-            result.trajectory.emplace(std::move(trajectory));
-            result.shape = shape;
-            result.rotor_speed_min = r.rotor_speed_min();
-            result.rotor_speed_max = r.rotor_speed_max();
-            result.max_violation = r.max_violation;
+            accept(std::move(trajectory), r, shape, result);
             return true;
         }
     }
@@ -602,8 +714,7 @@ std::pair<BSpline, BSpline> interpolating_splines(const FlatState& start, const 
     unwrapped.yaw = unwrap_yaw_near(goal.yaw, start.yaw);
     TransferEvaluator ev(start, unwrapped, shape);
     ev.set_duration(duration);
-    return {BSpline(kTransferPositionDegree, duration, ev.position_points().transpose()),
-            BSpline(kTransferYawDegree, duration, ev.yaw_points().transpose())};
+    return ev.splines();
 }
 
 }  // namespace
@@ -694,7 +805,7 @@ TransferResult plan_transfer(const FlatState& start, const FlatState& goal_in, c
     Counters counters;
     TransferShape shape;  // minimal: 8 and 4 control points
     TransferEvaluator ev(start, goal, shape);
-    const MinimumDuration minimal = DurationSearch(ev, vehicle, options, counters).minimum();
+    MinimumDuration minimal = DurationSearch(ev, vehicle, options, counters, 0, true).minimum();
     const auto finish = [&](TransferResult& r) -> TransferResult& {
         r.duration_evaluations = counters.durations;
         r.rotor_speed_evaluations = counters.rotor_speeds;
@@ -714,12 +825,20 @@ TransferResult plan_transfer(const FlatState& start, const FlatState& goal_in, c
             return finish(result);
         result = TransferResult{};
     }
+    if (minimal.certified) {
+        accept(std::move(*minimal.certified), minimal.certified_report, shape, result);
+        return finish(result);
+    }
     if (certify(start, goal, shape, T, vehicle, options, counters, result, 1)) return finish(result);
     // The search's sparser checks missed a violation the certification found (a narrow
     // dip of one rotor): search again at the certification's density, then certify.
-    const MinimumDuration dense =
-        DurationSearch(ev, vehicle, options, counters, options.feasibility.samples_per_piece).minimum();
+    MinimumDuration dense =
+        DurationSearch(ev, vehicle, options, counters, options.feasibility.samples_per_piece, true).minimum();
     result = TransferResult{};
+    if (dense.certified) {
+        accept(std::move(*dense.certified), dense.certified_report, shape, result);
+        return finish(result);
+    }
     if (dense.found && certify(start, goal, shape, dense.duration, vehicle, options, counters, result))
         return finish(result);
     result = TransferResult{};
