@@ -314,31 +314,67 @@ Eigen::Vector4d rotor_speeds_on_pieces(const PiecewisePolynomial& position, int 
     return scored_rotor_speeds(position, kr, yaw, ky, t, vehicle, &singular);
 }
 
+// Vertex of the parabola through (x0, f0), (x1, f1), (x2, f2), x0 < x1 < x2; `curvature`
+// gets its second derivative (its sign says maximum or minimum).
+double parabola_vertex(double x0, double f0, double x1, double f1, double x2, double f2, double* curvature) {
+    const double d01 = (f1 - f0) / (x1 - x0), d12 = (f2 - f1) / (x2 - x1);
+    *curvature = 2.0 * (d12 - d01) / (x2 - x0);
+    // f'(x) = d01 + (curvature / 2) (2x - x0 - x1) = 0
+    return 0.5 * (x0 + x1) - d01 / *curvature;
+}
+
 RotorSpeedExtremum local_rotor_speed_extremum(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
                                               const VehicleParams& vehicle, const RotorSpeedExtremum& near,
-                                              bool maximum, double relative_half_width, double relative_tolerance,
+                                              bool maximum, double relative_half_width, double relative_spacing,
                                               int* evaluations) {
+    constexpr int kMaxSteps = 6;
     const int kr = near.position_piece, ky = near.yaw_piece, rotor = near.rotor;
     if (rotor < 0 || rotor > 3 || kr < 0 || kr >= position.num_pieces() || ky < 0 || ky >= yaw.num_pieces())
         throw InvalidParameter("near", "needs a rotor in 0..3 and piece indices inside both polynomials");
-    const double a = std::max(position.breaks()(kr), yaw.breaks()(ky));
-    const double b = std::min(position.breaks()(kr + 1), yaw.breaks()(ky + 1));
-    const double length = b - a, h = relative_half_width * length;
-    const double x0 = std::clamp(near.time, a, b);
-    const double sign = maximum ? -1.0 : 1.0;  // Brent minimizes
+    const double piece_a = std::max(position.breaks()(kr), yaw.breaks()(ky));
+    const double piece_b = std::min(position.breaks()(kr + 1), yaw.breaks()(ky + 1));
+    const double length = piece_b - piece_a;
+    const double a = std::max(piece_a, near.time - relative_half_width * length);
+    const double b = std::min(piece_b, near.time + relative_half_width * length);
+    const double delta = std::min(relative_spacing * length, 0.25 * (b - a));
+    const double sign = maximum ? 1.0 : -1.0;  // maximize sign * w
     int count = 0;
     bool singular = false;
     auto f = [&](double t) {
         ++count;
         return sign * scored_rotor_speeds(position, kr, yaw, ky, t, vehicle, &singular)(rotor);
     };
-    const double f0 = f(x0);
-    const BrentPoint best =
-        brent_minimize(f, std::max(a, x0 - h), std::min(b, x0 + h), x0, f0, relative_tolerance * length, 60);
+    // Parabolic steps: three points `delta` apart around the current one, then its
+    // vertex. An extremum that moved a little since `near` was found is reached in one or
+    // two steps; a maximum at an end of the window stays there.
+    double x = std::clamp(near.time, a, b), fx = f(x);
+    double best_x = x, best_f = fx;
+    for (int step = 0; step < kMaxSteps && delta > 0.0; ++step) {
+        const double x0 = std::clamp(x - delta, a, b - 2.0 * delta);  // keep three distinct points
+        const double x1 = x0 + delta, x2 = x0 + 2.0 * delta;
+        const double f0 = x0 == x ? fx : f(x0), f1 = x1 == x ? fx : f(x1), f2 = x2 == x ? fx : f(x2);
+        for (const auto& [xi, fi] : {std::pair{x0, f0}, std::pair{x1, f1}, std::pair{x2, f2}})
+            if (fi > best_f) best_x = xi, best_f = fi;
+        double curvature = 0.0;
+        const double vertex = parabola_vertex(x0, f0, x1, f1, x2, f2, &curvature);
+        // Not concave here: go uphill by a few spacings instead.
+        const double next = curvature < 0.0 ? vertex : (f2 > f0 ? x2 + 2.0 * delta : x0 - 2.0 * delta);
+        const double clamped = std::clamp(next, a, b);
+        if (std::abs(clamped - best_x) < 0.5 * delta && curvature < 0.0) {
+            const double fv = f(clamped);
+            if (fv > best_f) best_x = clamped, best_f = fv;
+            break;
+        }
+        if (clamped == best_x) break;  // at an end of the window, uphill beyond it
+        x = clamped;
+        fx = f(x);
+        if (fx > best_f) best_x = x, best_f = fx;
+        else if (curvature < 0.0) break;  // the vertex did not improve: converged to delta
+    }
     if (evaluations) *evaluations += count;
     RotorSpeedExtremum out = near;
-    out.time = best.x;
-    out.speed = sign * best.fx;
+    out.time = best_x;
+    out.speed = sign * best_f;
     return out;
 }
 

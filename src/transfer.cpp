@@ -400,12 +400,12 @@ double DurationSearch::side_value(const RotorSpeedExtremum& e, bool upper) const
     return upper ? (signed_square(e.speed) - b * b) / (b * b) : (b * b - signed_square(e.speed)) / (b * b);
 }
 
-// Each tracked extremum is followed to its local extremum at this T (Brent over one
-// sample spacing of the full checks around where it was): a few evaluations instead of a
+// Each tracked extremum is followed to its local extremum at this T (parabolic steps
+// within one sample spacing of the full checks around where it was): a few evaluations instead of a
 // full check. A violation found this way is real, so it proves T infeasible; the absence
 // of one only makes T a candidate, which a full check must confirm.
 SideValues DurationSearch::local_values(double T) {
-    constexpr double kTimeTolerance = 1e-4;  // relative to the piece, as the full checks
+    constexpr double kSpacing = 1e-3;  // of the piece, for the parabolic steps (feasibility.hpp)
     // An extremum whose last value was this far inside its bound (squared speeds 10 %
     // below w_max^2 or above w_min^2) is not the active constraint; following it exactly
     // would only cost evaluations. Should it become active, its value rises past this and
@@ -426,7 +426,7 @@ SideValues DurationSearch::local_values(double T) {
             ++counters_.rotor_speeds;
         } else {
             near = local_rotor_speed_extremum(ev_.position(), ev_.yaw(), v_, near, k.upper,
-                                              1.0 / fast_.samples_per_piece, kTimeTolerance, &counters_.rotor_speeds);
+                                              1.0 / fast_.samples_per_piece, kSpacing, &counters_.rotor_speeds);
         }
         k.at = near;
         k.at.time /= T;
@@ -464,9 +464,14 @@ void DurationSearch::local_slopes(double T, const SideValues& c, double* grad) {
 }
 
 SideValues DurationSearch::classify(double T) {
+    // A candidate must clear its bound by a little more than the tracked extrema's own
+    // error (parabolic steps, against the certification's Brent to 1e-6 of a piece), or
+    // the confirming check would find the same extremum a hair over the bound.
+    constexpr double kCandidateMargin = 1e-6;
     const SideValues c = local_values(T);
     if (c.violated()) infeasible_ = std::max(infeasible_, std::min(T, candidate_));
-    else candidate_ = std::min(candidate_, T);
+    else if (T > infeasible_ && c.upper < -kCandidateMargin && c.lower < -kCandidateMargin)
+        candidate_ = std::min(candidate_, T);
     return c;
 }
 
@@ -532,11 +537,14 @@ double DurationSearch::refine(double lo, double hi) {
         // probe just above it, then bisect what remains (a kink, or a stop at maxeval).
         if (candidate_ - infeasible_ > tol * candidate_) {
             const double probe = infeasible_ * (1.0 + 0.1 * tol);
-            (local_values(probe).violated() ? infeasible_ : candidate_) = probe;
+            classify(probe);
         }
         while (candidate_ - infeasible_ > tol * candidate_) {
             const double mid = 0.5 * (infeasible_ + candidate_);
-            (local_values(mid).violated() ? infeasible_ : candidate_) = mid;
+            classify(mid);
+            // Neither verdict (feasible, but within the candidate margin): mid is the
+            // boundary to within that margin, and counts as the lower end.
+            if (infeasible_ < mid && mid < candidate_) infeasible_ = mid;
         }
         if (!(candidate_ < best_)) break;
         const FeasibilityReport r = confirm(candidate_);

@@ -98,15 +98,17 @@ Eigen::Vector4d rotor_speeds_on_pieces(const PiecewisePolynomial& position, int 
 
 /// The local extremum of one rotor's speed near a known point, for searches that follow
 /// an extremum while the trajectory changes a little (Algorithm 2's refinement in T).
-/// Brent's method maximizes (or minimizes) rotor `near.rotor` on the pieces
-/// near.position_piece and near.yaw_piece, over [near.time - h, near.time + h] clipped to
-/// where both pieces overlap, with h = relative_half_width times that overlap's length.
-/// Every point it evaluates is a true rotor speed of the trajectory, so a returned value
-/// outside the bounds proves infeasibility; one inside proves nothing about elsewhere.
-/// `evaluations` (if not null) is increased by the rotor-speed evaluations spent.
+/// Maximizes (or minimizes) rotor `near.rotor` on the pieces near.position_piece and
+/// near.yaw_piece, over [near.time - h, near.time + h] clipped to where both pieces
+/// overlap, h = relative_half_width times that overlap's length, by parabolic steps
+/// through three points relative_spacing times the overlap apart: an extremum that moved
+/// a little since `near` costs three to five evaluations. Every point it evaluates is a
+/// true rotor speed of the trajectory, so a returned value outside the bounds proves
+/// infeasibility; one inside proves nothing about elsewhere. `evaluations` (if not null)
+/// is increased by the rotor-speed evaluations spent.
 RotorSpeedExtremum local_rotor_speed_extremum(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
                                               const VehicleParams& vehicle, const RotorSpeedExtremum& near,
-                                              bool maximum, double relative_half_width, double relative_tolerance,
+                                              bool maximum, double relative_half_width, double relative_spacing,
                                               int* evaluations = nullptr);
 
 /// Flat state of (position, yaw) on the explicit pieces kr and ky at time t (s): the

@@ -109,7 +109,7 @@ struct TransferOptions {
     /// missed (feasibility is not monotonic in T for non-hovering states).
     double grid_ratio = 1.25;
     double duration_tolerance = 1e-3;   ///< relative tolerance on the minimum T
-    int max_refine_evaluations = 60;    ///< NLopt evaluations of the 1-D refinement
+    int max_refine_evaluations = 16;    ///< NLopt evaluations of the 1-D refinement (per round)
     int max_shape_evaluations = 200;    ///< NLopt evaluations of the extra-point stage
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;

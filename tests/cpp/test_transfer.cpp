@@ -246,6 +246,48 @@ TEST_CASE("the rotor-speed check finds the true extrema (vs 200 kHz sampling)", 
     }
 }
 
+TEST_CASE("the local extremum follower reaches the extremum a dense scan of its window finds", "[transfer][feasibility]") {
+    std::mt19937 rng(57);
+    const VehicleParams v = default_vehicle();
+    int checked = 0;
+    for (int trial = 0; trial < 20; ++trial) {
+        const FlatState a = random_state(rng, 2.0, 3.0, 3.0), b = random_state(rng, 2.0, 3.0, 3.0);
+        const TransferTrajectory tr(a, b, uniform(rng, 1.5, 5.0));
+        const FeasibilityReport r = tr.check_rotor_speeds(v);
+        const PiecewisePolynomial& pos = tr.position_polynomial();
+        const PiecewisePolynomial& yaw = tr.yaw_polynomial();
+        for (const bool maximum : {true, false}) {
+            // Start a little off the true extremum, as after a small change of T.
+            RotorSpeedExtremum near = maximum ? r.highest : r.lowest;
+            const double piece_a = std::max(pos.breaks()(near.position_piece), yaw.breaks()(near.yaw_piece));
+            const double piece_b = std::min(pos.breaks()(near.position_piece + 1), yaw.breaks()(near.yaw_piece + 1));
+            const double length = piece_b - piece_a, half_width = 0.125 * length;
+            near.time = std::clamp(near.time + uniform(rng, -0.03, 0.03) * length, piece_a, piece_b);
+            int evaluations = 0;
+            const RotorSpeedExtremum found =
+                local_rotor_speed_extremum(pos, yaw, v, near, maximum, half_width / length, 1e-3, &evaluations);
+            // Dense scan of the same window, on the same pieces (one-sided at the breaks).
+            const double lo = std::max(piece_a, near.time - half_width), hi = std::min(piece_b, near.time + half_width);
+            double dense = maximum ? -1e9 : 1e9;
+            for (int k = 0; k <= 20000; ++k) {
+                const double t = lo + (hi - lo) * k / 20000.0;
+                const double w = rotor_speeds_on_pieces(pos, near.position_piece, yaw, near.yaw_piece, t, v)(near.rotor);
+                dense = maximum ? std::max(dense, w) : std::min(dense, w);
+            }
+            // The value returned is attained at the time returned...
+            CHECK(found.speed == Approx(rotor_speeds_on_pieces(pos, near.position_piece, yaw, near.yaw_piece, found.time,
+                                                               v)(near.rotor)).epsilon(1e-12));
+            CHECK(found.time >= lo - 1e-12);
+            CHECK(found.time <= hi + 1e-12);
+            // ...and is the window's extremum to well within the search's margins.
+            CHECK(std::abs(found.speed - dense) <= 1e-5 * v.rotor_speed_max);
+            CHECK(evaluations <= 20);
+            ++checked;
+        }
+    }
+    CHECK(checked == 40);
+}
+
 TEST_CASE("a trajectory through free fall is infeasible, never NaN", "[transfer][feasibility]") {
     const VehicleParams v = default_vehicle();
     const TransferTrajectory drop(hover(0, 0, 5, 0), hover(0, 0, 0, 0), 0.6);  // needs a < -g
