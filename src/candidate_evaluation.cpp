@@ -32,54 +32,6 @@ double maneuver_violation(const GraspManeuver& m) {
     return std::max((r[1] - v.rotor_speed_max) / v.rotor_speed_max, (v.rotor_speed_min - r[0]) / v.rotor_speed_min);
 }
 
-// Fixed timing: the smallest transfer-in duration T in [lo, hi] whose fixed-duration
-// transfer to the maneuver start (which moves with the target, so depends on T) passes
-// Constraint 2. Geometric scan for the first feasible T, then bisection against the
-// last infeasible one; the result is certified by an exact check.
-struct FixedTimingLeg {
-    bool found = false;
-    double duration = 0.0;
-    double violation = 0.0;
-};
-
-FixedTimingLeg fixed_time_transfer(const GraspProblem& p, const FlatState& start_at_reference, double lo, double hi,
-                                   const TransferOptions& options) {
-    FeasibilityOptions fast = options.feasibility;
-    fast.stop_at_first_violation = true;
-    fast.exact_range = false;
-    const Eigen::Vector3d v = p.target.velocity;
-    auto violation_at = [&](double T, const FeasibilityOptions& o) {
-        const double t_g = p.start_time + T;
-        const FlatState goal = shifted(start_at_reference, v * (t_g - p.target.reference_time));
-        return TransferTrajectory(p.start, goal, T).check_rotor_speeds(p.vehicle, o).max_violation;
-    };
-    FixedTimingLeg leg;
-    leg.violation = std::numeric_limits<double>::infinity();
-    double previous = -1.0;
-    for (double T = lo; T <= hi * (1.0 + 1e-12); T = (T >= hi ? hi * 2.0 : std::min(T * options.grid_ratio, hi))) {
-        const double violation = violation_at(T, fast);
-        leg.violation = std::min(leg.violation, violation);
-        if (violation <= 0.0) {
-            double bad = previous, good = T;
-            while (bad > 0.0 && good - bad > options.duration_tolerance * good) {
-                const double mid = 0.5 * (bad + good);
-                (violation_at(mid, fast) <= 0.0 ? good : bad) = mid;
-            }
-            // Certify with the exact check, stepping up within the bracket if needed.
-            for (int k = 0; k < 20 && good <= hi; ++k, good *= 1.0 + options.duration_tolerance) {
-                if (violation_at(good, options.feasibility) <= 0.0) {
-                    leg.found = true;
-                    leg.duration = good;
-                    return leg;
-                }
-            }
-        }
-        previous = T;
-        if (T >= hi) break;
-    }
-    return leg;
-}
-
 }  // namespace
 
 bool is_horizontal(ManeuverKind kind) { return kind != ManeuverKind::Vertical; }
@@ -132,20 +84,24 @@ Evaluation CandidateEvaluator::evaluate_fixed(const ManeuverParameters& q) const
         return infeasible("maneuver: rotor speeds leave [w_min, w_max] during the grasp", mv);
     const double lo = std::max(tg.window_start - p_.start_time, transfer_.duration_min);
     const double hi = std::min(tg.window_end - q.grasp_duration - p_.start_time, transfer_.duration_max);
-    if (lo > hi)
+    if (!(lo < hi))
         return infeasible("timing: the grasp of " + format_seconds(q.grasp_duration) +
                               " does not fit in the target window after the start",
                           (lo - hi) / std::max(q.grasp_duration, 1e-3));
-    const FixedTimingLeg leg = fixed_time_transfer(p_, m0->start_flat_state(), lo, hi, transfer_);
-    if (!leg.found)
+    // The maneuver starts where the target is at t_g = t_0 + T: a goal drifting with T.
+    TransferOptions window = transfer_;
+    window.duration_min = lo;
+    window.duration_max = hi;
+    const FlatState goal_at_zero = shifted(m0->start_flat_state(), tg.velocity * (p_.start_time - tg.reference_time));
+    TransferResult in = plan_transfer_to_drifting_goal(p_.start, goal_at_zero, tg.velocity, p_.vehicle, window);
+    if (!in.feasible())
         return infeasible("transfer in: no duration reaches the target inside its window within the rotor bounds",
-                          leg.violation);
-    const Eigen::Vector3d shift = tg.velocity * (p_.start_time + leg.duration - tg.reference_time);
+                          in.max_violation > 0.0 ? in.max_violation : 1.0);
+    const Eigen::Vector3d shift = tg.velocity * (p_.start_time + in.duration - tg.reference_time);
     const TargetMotion target{tg.position + shift, tg.velocity};
-    TransferTrajectory in(p_.start, shifted(m0->start_flat_state(), shift), leg.duration);
     TransferResult out = plan_transfer(shifted(m0->end_flat_state(), shift), p_.goal, p_.vehicle, transfer_);
     if (!out.feasible()) return infeasible("transfer out: " + out.reason, 1.0);
-    return assemble(q, target, *m0, std::move(in), std::move(*out.trajectory), out.shape, leg.duration);
+    return assemble(q, target, *m0, std::move(*in.trajectory), std::move(*out.trajectory), out.shape, in.duration);
 }
 
 Evaluation CandidateEvaluator::assemble(const ManeuverParameters& q, const TargetMotion& target,

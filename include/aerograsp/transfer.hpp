@@ -132,7 +132,9 @@ struct TransferResult {
     TransferShape shape;          ///< control point counts and offsets of `trajectory`
     double rotor_speed_min = 0.0; ///< rad/s over the returned trajectory (certified check)
     double rotor_speed_max = 0.0; ///< rad/s
-    double max_violation = 0.0;   ///< normalized (feasibility.hpp), <= 0 when feasible
+    /// Normalized (feasibility.hpp): <= 0 when feasible. When no duration of the range is
+    /// feasible, the smallest violation the scan met (how far from feasible it stays).
+    double max_violation = 0.0;
     int duration_evaluations = 0; ///< trajectories checked (Algorithm 2 iterations)
     int rotor_speed_evaluations = 0;  ///< flatness-map evaluations spent
     bool feasible() const { return status == TransferStatus::Feasible; }
@@ -149,17 +151,23 @@ struct TransferResult {
 ///    with the previous (infeasible) one. No feasible grid point: infeasible.
 /// 3. NLopt SLSQP solves min T s.t. c_up(T) <= 0, c_lo(T) <= 0 inside the bracket, the two
 ///    sides of Constraint 2 in squared rotor speeds (nearly linear in T), with slopes from
-///    Danskin's theorem (the derivative at the worst point). Every evaluation is a full
-///    check; only T that passed one count. A bisection safeguard then closes the bracket
-///    [largest infeasible T, smallest feasible T] to duration_tolerance. So the answer is
-///    the smallest feasible T of the grid, refined down to the nearest infeasible T below
-///    it: feasibility is not monotonic in T for non-hovering states (long transfers also
-///    fail when the boundary jerk is non-zero), and a feasible window narrower than one
-///    grid step below the first feasible grid point can be missed.
-/// 4. The returned trajectory is checked once more as it is returned, with
-///    feasibility.samples_per_piece and exact extrema. Should that fail (the search's
-///    sparser checks missed a narrow dip), the search is repeated at the certification's
-///    density, and T is increased by multiples of the tolerance until the check passes.
+///    Danskin's theorem (the derivative at the worst point). The constraints are evaluated
+///    on the rotor-speed extrema that decide them: the extremes of the bracket's feasible
+///    end and the violation of its infeasible end, each followed to its local extremum at
+///    every T (a few evaluations instead of a full check). Any violation found so is real,
+///    so the bracket's lower end stays proven infeasible; a bisection safeguard closes the
+///    bracket to duration_tolerance; the candidate at its upper end is then confirmed by
+///    step 4's full check, and should that find a violation elsewhere, the violation is
+///    followed too and the bracket shrinks from above. So the answer is the smallest
+///    feasible T of the grid, refined down to the nearest infeasible T below it:
+///    feasibility is not monotonic in T for non-hovering states (long transfers also fail
+///    when the boundary jerk is non-zero), and a feasible window narrower than one grid
+///    step below the first feasible grid point can be missed.
+/// 4. The confirming check is the certification of the returned trajectory object itself:
+///    feasibility.samples_per_piece and exact extrema. Should no candidate pass (the
+///    search's sparser scan missed a narrow dip), the search is repeated at the
+///    certification's density, and T is increased by multiples of the tolerance until the
+///    check passes.
 /// 5. With extra control points, NLopt Subplex minimizes the minimum T over the free
 ///    points' offsets (each objective value is one full search); the result replaces the
 ///    minimal spline's only when strictly shorter and certified.
@@ -167,6 +175,18 @@ struct TransferResult {
 /// on invalid vehicle, options or non-finite states.
 TransferResult plan_transfer(const FlatState& start, const FlatState& goal, const VehicleParams& vehicle,
                              const TransferOptions& options = {});
+
+/// Algorithm 2 towards a goal that drifts with the duration: the transfer of duration T
+/// ends at `goal` with its position moved by goal_drift * T (m/s; its velocity and the
+/// rest unchanged). This is the transfer in of a grasp at a fixed time: a target moving at
+/// constant velocity v is met at t_g = t_0 + T, so the maneuver's start moves by v T. The
+/// minimum T in [options.duration_min, options.duration_max] such that Constraint 2 holds,
+/// found and certified exactly as by plan_transfer (the drift only changes which
+/// trajectory each T stands for). Throws InvalidParameter as plan_transfer, and
+/// "goal_drift" when it is not finite.
+TransferResult plan_transfer_to_drifting_goal(const FlatState& start, const FlatState& goal,
+                                              const Eigen::Vector3d& goal_drift, const VehicleParams& vehicle,
+                                              const TransferOptions& options = {});
 
 /// Why a boundary state cannot be flown by any trajectory (thrust outside what the rotors
 /// produce, or a singular attitude), or an empty string. `name` prefixes the reason.

@@ -210,6 +210,10 @@ void bind_planning(py::module_& m) {
     m.def("plan_transfer", &plan_transfer, "start"_a, "goal"_a, "vehicle"_a, "options"_a = TransferOptions(),
           "Algorithm 2: the minimum T in [duration_min, duration_max] (s) such that the transfer from start to "
           "goal (FlatStates) keeps every rotor speed in [w_min, w_max]; an infeasible result carries its reason.");
+    m.def("plan_transfer_to_drifting_goal", &plan_transfer_to_drifting_goal, "start"_a, "goal"_a, "goal_drift"_a,
+          "vehicle"_a, "options"_a = TransferOptions(),
+          "Algorithm 2 towards a goal whose position moves by goal_drift * T (m/s, 3-vector) with the duration T: "
+          "the transfer in of a grasp at a fixed time of a target moving at constant velocity.");
     m.def("unwrap_yaw_near", &unwrap_yaw_near, "yaw"_a, "reference"_a,
           "yaw + 2 pi k closest to reference (rad)");
     m.def("boundary_state_infeasibility", &boundary_state_infeasibility, "state"_a, "vehicle"_a, "name"_a,

@@ -388,6 +388,42 @@ TEST_CASE("Algorithm 2: extra control points never give a longer transfer", "[tr
     CHECK(m.duration <= plan_transfer(hover(0, 0, 2, 0), maneuver_start(), v).duration);
 }
 
+TEST_CASE("Algorithm 2 towards a drifting goal meets the goal where it has moved to", "[transfer][algorithm2]") {
+    std::mt19937 rng(77);
+    const VehicleParams v = default_vehicle();
+    int feasible = 0;
+    for (int trial = 0; trial < 10; ++trial) {
+        const FlatState a = random_state(rng, 1.0, 2.0, 1.0), b = random_state(rng, 1.0, 2.0, 1.0);
+        const Eigen::Vector3d drift(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.2, 0.2));
+        TransferOptions window;
+        window.duration_min = 0.5;
+        window.duration_max = 8.0;
+        const TransferResult r = plan_transfer_to_drifting_goal(a, b, drift, v, window);
+        if (!r.feasible()) {
+            CHECK(r.max_violation > 0.0);  // how far the closest scanned duration was
+            continue;
+        }
+        ++feasible;
+        CHECK(r.duration >= window.duration_min);
+        CHECK(r.duration <= window.duration_max);
+        FlatState moved = b;
+        moved.position += drift * r.duration;
+        // The properties of Algorithm 2, towards the goal of the returned duration; the
+        // shorter trajectory ends where the goal is at its own duration.
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(moved, r.trajectory->evaluate(r.duration), 1e-6);
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        FlatState moved_shorter = b;
+        moved_shorter.position += drift * 0.99 * r.duration;
+        CHECK(independent_violation_1khz(TransferTrajectory(a, moved_shorter, 0.99 * r.duration), v) > 0.0);
+    }
+    CHECK(feasible >= 7);
+    // Without drift it is plan_transfer.
+    const FlatState a = hover(0, 0, 2, 0), b = maneuver_start();
+    CHECK(plan_transfer_to_drifting_goal(a, b, Eigen::Vector3d::Zero(), v).duration == plan_transfer(a, b, v).duration);
+    CHECK_THROWS_AS(plan_transfer_to_drifting_goal(a, b, Eigen::Vector3d(0, NAN, 0), v), InvalidParameter);
+}
+
 TEST_CASE("transfer options are validated", "[transfer]") {
     const FlatState a = hover(0, 0, 2, 0), b = hover(1, 0, 2, 0);
     const VehicleParams v = default_vehicle();

@@ -38,8 +38,12 @@ def free_udp_port() -> int:
 
 @pytest.fixture(scope="module")
 def plan_dir(tmp_path_factory) -> Path:
+    # Example (a) planned to be flown: 10 % of the rotor-speed range kept for feedback
+    # (paper_a_robust.yaml). The minimum-time plan of paper_a.yaml runs the rotors at their
+    # bounds, and the test vehicle, which follows setpoints without the plan's snap, has
+    # been seen to fall behind it in the dive and hit the ground (5.3 m tracking error).
     out = tmp_path_factory.mktemp("fly") / "paper_a"
-    assert cli.main(["plan", str(ROOT / "examples" / "paper_a.yaml"), "-o", str(out), "-q"]) == 0
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a_robust.yaml"), "-o", str(out), "-q"]) == 0
     return out
 
 
