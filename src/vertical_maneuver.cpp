@@ -87,6 +87,21 @@ OdeState advance(const Eq13& ode, OdeState x, double from, double to) {
     return x;
 }
 
+// When the thrust stops being positive between the checkpoint `from` = (t, xi, xi'),
+// where it is positive, and the time `to`, where it is not: bisection, each trial
+// integrating from the checkpoint (less than one step).
+double thrust_loss_time(const Eq13& ode, const VehicleParams& v, const GripperParams& gr, const Eigen::Vector3d& axis,
+                        const Eigen::Vector3d& from, double to) {
+    const OdeState x{from[1], from[2]};
+    double lo = 0.0, hi = to - from[0];
+    for (int i = 0; i < 60 && hi - lo > 1e-13; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        const OdeState y = advance(ode, x, from[0], from[0] + mid);
+        (class_ii_inputs(v, gr, axis, y[0], y[1], ode.xi_ddot(y[0], y[1])).thrust > 0.0 ? lo : hi) = mid;
+    }
+    return from[0] + lo;
+}
+
 }  // namespace
 
 VerticalCircularManeuver::VerticalCircularManeuver(const VehicleParams& vehicle, const GripperParams& gripper,
@@ -103,28 +118,33 @@ VerticalCircularManeuver::VerticalCircularManeuver(const VehicleParams& vehicle,
     if (std::abs(std::cos(gripper.beta)) < 1e-9)
         throw InvalidParameter("gripper.beta", "Class II needs beta != pi/2: eq. (13) is then not an ODE");
     // One pass of the controlled stepper over [0, T_g]: every accepted step becomes a
-    // checkpoint, and the thrust and rotor speeds are checked there.
+    // checkpoint, and the thrust and rotor speeds are checked there. The pass stops at the
+    // first checkpoint without thrust: past it the maneuver is rejected anyway, and for
+    // xi' of the wrong sign eq. (13) blows up in finite time, where the stepper would
+    // shrink its steps to nothing (milliseconds of work for a planner's rejected guess).
+    struct ThrustLost {};
     const Eq13 ode(vehicle, gripper);
-    OdeState x{xi_g, xi_dot_g};
-    checkpoints_.emplace_back(0.0, xi_g, xi_dot_g);
-    odeint::integrate_adaptive(make_stepper(), ode, x, 0.0, duration, kInitialStep,
-                               [this](const OdeState& s, double t) {
-                                   if (t > checkpoints_.back()[0]) checkpoints_.emplace_back(t, s[0], s[1]);
-                               });
     const Eigen::Vector3d axis = rotation_axis_body(gripper_, zeta_g_, xi_g_, yaw_if_free_);
-    double thrust_min = std::numeric_limits<double>::infinity();
     rotor_speed_range_ << std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity();
-    for (const Eigen::Vector3d& c : checkpoints_) {
-        const ManeuverInputs in = class_ii_inputs(vehicle_, gripper_, axis, c[1], c[2], ode.xi_ddot(c[1], c[2]));
-        thrust_min = std::min(thrust_min, in.thrust);
+    const auto visit = [&](const OdeState& s, double t) {
+        if (!checkpoints_.empty() && !(t > checkpoints_.back()[0])) return;
+        checkpoints_.emplace_back(t, s[0], s[1]);
+        const ManeuverInputs in = class_ii_inputs(vehicle_, gripper_, axis, s[0], s[1], ode.xi_ddot(s[0], s[1]));
+        if (!(in.thrust > 0.0)) throw ThrustLost{};
         rotor_speed_range_[0] = std::min(rotor_speed_range_[0], in.rotor_speeds.minCoeff());
         rotor_speed_range_[1] = std::max(rotor_speed_range_[1], in.rotor_speeds.maxCoeff());
-    }
-    if (!(thrust_min > 0.0)) {
+    };
+    OdeState x{xi_g, xi_dot_g};
+    try {
+        visit(x, 0.0);
+        odeint::integrate_adaptive(make_stepper(), ode, x, 0.0, duration, kInitialStep, visit);
+    } catch (const ThrustLost&) {
+        const size_t k = checkpoints_.size() - 1;
+        const double until =
+            k == 0 ? 0.0 : thrust_loss_time(ode, vehicle_, gripper_, axis, checkpoints_[k - 1], checkpoints_[k][0]);
         std::ostringstream msg;
-        msg << "the thrust of this vertical maneuver stays positive for "
-            << max_admissible_duration(vehicle, gripper, xi_g, xi_dot_g, false, duration)
-            << " s only, got a duration of " << duration << " s";
+        msg << "the thrust of this vertical maneuver stays positive for " << until << " s only, got a duration of "
+            << duration << " s";
         throw InvalidParameter("duration", msg.str());
     }
 }

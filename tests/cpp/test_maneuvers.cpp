@@ -212,6 +212,21 @@ TEST_CASE("Class II: hovering start stays hovering; longest admissible duration"
         REQUIRE_FALSE(past.respects_rotor_bounds());
     }
     REQUIRE_THROWS_AS(VerticalCircularManeuver(v, g, 0.0, xi, xid, Tthrust + 0.1, 0.0, TargetMotion{}), InvalidParameter);
+    // The rejection names how long the thrust stays positive: the instant the admissible-
+    // duration scan finds too (a separate integration from the start, on its own grid).
+    for (const double xid_start : {xid, 2.0}) {  // 2 rad/s: eq. (13) blows up in finite time
+        const double until = VerticalCircularManeuver::max_admissible_duration(v, g, xi, xid_start, false, 10.0);
+        try {
+            VerticalCircularManeuver(v, g, 0.0, xi, xid_start, std::max(until, g.grasp_time_min) + 0.1, 0.0,
+                                     TargetMotion{});
+            FAIL("a maneuver past its thrust loss was accepted");
+        } catch (const InvalidParameter& e) {
+            const std::string message = e.what();
+            const std::string key = "stays positive for ";
+            REQUIRE(message.find(key) != std::string::npos);
+            CHECK(std::stod(message.substr(message.find(key) + key.size())) == Approx(until).epsilon(1e-5));
+        }
+    }
     g.beta = M_PI / 2;
     REQUIRE_THROWS_AS(VerticalCircularManeuver(v, g, 0.0, 0.5, 0.0, 0.5, 0.0, TargetMotion{}), InvalidParameter);
 }
