@@ -235,23 +235,57 @@ MinimumDuration DurationSearch::minimum() {
         ++out.scanned;
         const FeasibilityReport r = check(T);
         out.least_violation = std::min(out.least_violation, r.max_violation);
-        if (r.feasible) {
-            out.found = true;
-            if (previous > 0.0) {
-                track(failed, previous, false);
-                track(r, T, true);
-            }
-            out.duration = previous < 0.0 ? T : refine(previous, T);
-            if (certified_ && certified_->duration() == out.duration) {
-                out.certified = std::move(certified_);
-                out.certified_report = certified_report_;
-            }
-            return out;
-        }
+        if (r.feasible) return finish(out, previous, failed, T, r);
         if (T >= o_.duration_max) return out;
         previous = T;
         failed = r;
     }
+}
+
+MinimumDuration DurationSearch::minimum_near(double reference) {
+    MinimumDuration out;
+    const double ratio = std::sqrt(o_.grid_ratio);  // the minimum is expected close by
+    double T = std::clamp(reference, o_.duration_min, o_.duration_max);
+    FeasibilityReport r = check(T);
+    ++out.scanned;
+    out.least_violation = std::min(out.least_violation, r.max_violation);
+    if (r.feasible) {  // step down to the first infeasible T
+        for (;;) {
+            if (T <= o_.duration_min) return finish(out, -1.0, r, T, r);
+            const double lower = std::max(T / ratio, o_.duration_min);
+            FeasibilityReport below = check(lower);
+            ++out.scanned;
+            if (!below.feasible) return finish(out, lower, below, T, r);
+            T = lower;
+            r = below;
+        }
+    }
+    for (;;) {  // step up to the first feasible T
+        if (T >= o_.duration_max) return out;
+        const double upper = std::min(T * ratio, o_.duration_max);
+        FeasibilityReport above = check(upper);
+        ++out.scanned;
+        out.least_violation = std::min(out.least_violation, above.max_violation);
+        if (above.feasible) return finish(out, T, r, upper, above);
+        T = upper;
+        r = above;
+    }
+}
+
+// The bracket [lo, hi] found (lo < 0: hi is the lower end of the range), refined.
+MinimumDuration& DurationSearch::finish(MinimumDuration& out, double lo, const FeasibilityReport& failed, double hi,
+                                        const FeasibilityReport& passed) {
+    out.found = true;
+    if (lo > 0.0) {
+        track(failed, lo, false);
+        track(passed, hi, true);
+    }
+    out.duration = lo < 0.0 ? hi : refine(lo, hi);
+    if (certified_ && certified_->duration() == out.duration) {
+        out.certified = std::move(certified_);
+        out.certified_report = certified_report_;
+    }
+    return out;
 }
 
 }  // namespace aerograsp::detail

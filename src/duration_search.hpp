@@ -69,10 +69,17 @@ public:
         exact_.exact_range = true;
     }
 
+    /// The scan from duration_min up (plan_transfer's step 2), then the refinement.
     MinimumDuration minimum();
+    /// A local minimum near `reference`: steps of sqrt(grid_ratio) down from it while
+    /// feasible, or up while not, then the refinement. For the shape search, whose
+    /// objective changes little between nearby shapes and is certified afterwards.
+    MinimumDuration minimum_near(double reference);
 
 private:
     FeasibilityReport check(double T);
+    MinimumDuration& finish(MinimumDuration& out, double lo, const FeasibilityReport& failed, double hi,
+                            const FeasibilityReport& passed);
     FeasibilityReport confirm(double T);
     void track(const FeasibilityReport& r, double T, bool both_sides);
     SideValues local_values(double T);

@@ -53,6 +53,7 @@ struct ShapeProblem {
     const VehicleParams* v;
     const TransferOptions* o;
     Counters* counters;
+    double reference_duration;  // the minimal spline's minimum T
     double best_duration;
     std::vector<double> best_x;
 };
@@ -61,7 +62,10 @@ double shape_objective(unsigned n, const double* x, double*, void* data) {
     auto* p = static_cast<ShapeProblem*>(data);
     p->ev->set_offsets(x);
     DurationSearch search(*p->ev, *p->v, *p->o, *p->counters);
-    const MinimumDuration m = search.minimum();
+    // Started from the best minimum so far: nearby shapes have nearby minima, and the
+    // scan from duration_min would repeat the same infeasible short durations each time.
+    const double reference = std::isfinite(p->best_duration) ? p->best_duration : p->reference_duration;
+    const MinimumDuration m = search.minimum_near(reference);
     // No feasible T: a value above every feasible one keeps the simplex away.
     const double value = m.found ? m.duration : 2.0 * p->o->duration_max;
     if (m.found && value < p->best_duration) {
@@ -94,7 +98,7 @@ std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double
     for (unsigned i = 0; i < n; ++i)
         step[i] = i < 3u * o.extra_position_control_points ? 0.05 * travel + 0.01 : 0.05 * turn + 0.01;
 
-    ShapeProblem problem{&ev, &v, &o, &counters, std::numeric_limits<double>::infinity(), {}};
+    ShapeProblem problem{&ev, &v, &o, &counters, reference_T, std::numeric_limits<double>::infinity(), {}};
     nlopt_opt opt = nlopt_create(NLOPT_LN_SBPLX, n);
     nlopt_set_min_objective(opt, &shape_objective, &problem);
     nlopt_set_initial_step(opt, step.data());
