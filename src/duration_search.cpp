@@ -226,6 +226,23 @@ double DurationSearch::refine(double lo, double hi) {
     return best_;
 }
 
+// Whether any trajectory of duration T between the ends could keep the rotors within
+// w_max: the specific thrust |a + g e3| is then at most a_max = 4 k_f w_max^2 / m, so the
+// double integrals of a from either end are bounded by a_max T^2 / 2, and the change of
+// velocity by a_max T. A T that fails this is infeasible for every trajectory, so the scan
+// skips it without a check (and finds the same bracket).
+bool DurationSearch::reachable(double T) const {
+    const TransferEnds& e = ev_.ends();
+    const double a_max = 4.0 * v_.k_f * v_.rotor_speed_max * v_.rotor_speed_max / v_.mass;
+    const Eigen::Vector3d g = v_.gravity * Eigen::Vector3d::UnitZ();
+    const FlatState goal = e.goal_at(T);
+    const double reach = 0.5 * a_max * T * T;
+    // r(T) = r0 + v0 T + int (T - t) a dt and r(0) = r(T) - v(T) T + int t a dt.
+    return (goal.velocity - e.start.velocity + g * T).norm() <= a_max * T &&
+           (goal.position - e.start.position - e.start.velocity * T + 0.5 * g * T * T).norm() <= reach &&
+           (e.start.position - goal.position + goal.velocity * T + 0.5 * g * T * T).norm() <= reach;
+}
+
 MinimumDuration DurationSearch::minimum() {
     MinimumDuration out;
     double previous = -1.0;
@@ -233,6 +250,7 @@ MinimumDuration DurationSearch::minimum() {
     for (int k = 0;; ++k) {
         const double T = std::min(o_.duration_min * std::pow(o_.grid_ratio, k), o_.duration_max);
         ++out.scanned;
+        if (T < o_.duration_max && !reachable(T)) continue;  // provably infeasible: no check
         const FeasibilityReport r = check(T);
         out.least_violation = std::min(out.least_violation, r.max_violation);
         if (r.feasible) return finish(out, previous, failed, T, r);

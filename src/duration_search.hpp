@@ -77,6 +77,7 @@ public:
     MinimumDuration minimum_near(double reference);
 
 private:
+    bool reachable(double T) const;
     FeasibilityReport check(double T);
     MinimumDuration& finish(MinimumDuration& out, double lo, const FeasibilityReport& failed, double hi,
                             const FeasibilityReport& passed);

@@ -147,7 +147,9 @@ public:
                shape.position_offsets, ends.goal_drift.transpose()),
           yaw_(yaw_family(shape.yaw_control_points), yaw_jet(ends.start), yaw_jet(ends.goal),
                shape.yaw_offsets.transpose()),
-          pos_pp_(pos_.polynomial()), yaw_pp_(yaw_.polynomial()) {}
+          pos_pp_(pos_.polynomial()), yaw_pp_(yaw_.polynomial()), ends_(ends) {}
+
+    const TransferEnds& ends() const { return ends_; }
 
     void set_duration(double T) {
         pos_.fill(T, pos_pp_);
@@ -173,6 +175,7 @@ public:
 private:
     ScaledCurve pos_, yaw_;
     PiecewisePolynomial pos_pp_, yaw_pp_;
+    TransferEnds ends_;
     double T_ = 0.0;
 };
 
