@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
     std::printf("flatness map share of a solve: %.0f %% (%d x %.3f us of %.1f us)\n",
                 100.0 * r.rotor_speed_evaluations * f.median / s.median, r.rotor_speed_evaluations, f.median,
                 s.median);
-    std::printf("target <= 200 us: %s\n", s.median <= 200.0 ? "met" : "missed");
+    std::printf("targets: <= 200 us (issue 3) %s, <= 50 us (issue 6) %s\n", s.median <= 200.0 ? "met" : "missed",
+                s.median <= 50.0 ? "met" : "missed");
     return sink == 12345.0;  // keeps the optimizer from dropping the work
 }

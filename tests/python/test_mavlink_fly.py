@@ -89,7 +89,7 @@ def test_fly_paper_example_a_on_the_test_vehicle(plan_dir, sitl, tmp_path):
     summary = json.loads((tmp_path / "out" / "flight.json").read_text())
     assert summary["status"] == "completed"
     overall, grasp = summary["tracking_error_m"], summary["grasp_tracking_error_m"]
-    assert overall["samples"] > 100 and overall["max"] <= 0.3, overall
+    assert overall["samples"] > 100 and overall["max"] <= 0.1, overall  # 6-8 mm measured
     assert grasp["samples"] > 5 and grasp["max"] is not None and grasp["rms"] <= grasp["max"]
     plan = json.loads((plan_dir / "plan.json").read_text())
     assert summary["grasp_window"] == pytest.approx([plan["t_grasp"], plan["t_grasp"] + plan["grasp_duration"]])
@@ -118,7 +118,7 @@ def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
         assert any(want in line for line in lines), (want, done.stderr)
     assert not any("takeoff" in line for line in lines)
     summary = json.loads((tmp_path / "out" / "flight.json").read_text())
-    assert summary["tracking_error_m"]["max"] <= 0.3, summary
+    assert summary["tracking_error_m"]["max"] <= 0.1, summary
     with open(tmp_path / "out" / "flight.csv", newline="") as fh:
         stages = {r["stage"] for r in csv.DictReader(fh)}
     assert {"prestream", "approach", "settle", "plan", "hold"} <= stages
