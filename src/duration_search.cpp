@@ -64,9 +64,9 @@ double DurationSearch::side_value(const RotorSpeedExtremum& e, bool upper) const
     return upper ? (signed_square(e.speed) - b * b) / (b * b) : (b * b - signed_square(e.speed)) / (b * b);
 }
 
-// Each tracked extremum is followed to its local extremum at this T (parabolic steps
-// within one sample spacing of the full checks around where it was): a few evaluations instead of a
-// full check. A violation found this way is real, so it proves T infeasible; the absence
+// Each tracked extremum is followed to its local extremum at this T (parabolic steps within
+// one sample spacing of the full checks around where it was): a few evaluations instead of
+// a full check. A violation found this way is real, so it proves T infeasible; the absence
 // of one only makes T a candidate, which a full check must confirm.
 SideValues DurationSearch::local_values(double T) {
     constexpr double kSpacing = 1e-3;  // of the piece, for the parabolic steps (feasibility.hpp)
@@ -133,8 +133,9 @@ SideValues DurationSearch::classify(double T) {
     // the confirming check would find the same extremum a hair over the bound.
     constexpr double kCandidateMargin = 1e-6;
     const SideValues c = local_values(T);
-    if (c.violated()) infeasible_ = std::max(infeasible_, std::min(T, candidate_));
-    else if (T > infeasible_ && c.upper < -kCandidateMargin && c.lower < -kCandidateMargin)
+    if (c.violated()) {
+        if (T > infeasible_ && T < candidate_) infeasible_ = T;  // above the candidate: not monotonic there
+    } else if (T > infeasible_ && c.upper < -kCandidateMargin && c.lower < -kCandidateMargin)
         candidate_ = std::min(candidate_, T);
     return c;
 }
@@ -250,7 +251,11 @@ MinimumDuration DurationSearch::minimum() {
     for (int k = 0;; ++k) {
         const double T = std::min(o_.duration_min * std::pow(o_.grid_ratio, k), o_.duration_max);
         ++out.scanned;
-        if (T < o_.duration_max && !reachable(T)) continue;  // provably infeasible: no check
+        if (T < o_.duration_max && !reachable(T)) {  // provably infeasible: no check, nothing to track
+            previous = T;
+            failed = FeasibilityReport{};
+            continue;
+        }
         const FeasibilityReport r = check(T);
         out.least_violation = std::min(out.least_violation, r.max_violation);
         if (r.feasible) return finish(out, previous, failed, T, r);
