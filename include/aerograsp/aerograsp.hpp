@@ -10,6 +10,7 @@
 #include "aerograsp/gripper.hpp"
 #include "aerograsp/horizontal_maneuver.hpp"
 #include "aerograsp/maneuver.hpp"
+#include "aerograsp/paper_examples.hpp"
 #include "aerograsp/piecewise_polynomial.hpp"
 #include "aerograsp/plan.hpp"
 #include "aerograsp/planner.hpp"

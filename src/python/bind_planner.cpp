@@ -1,5 +1,6 @@
 // plan.hpp, planner.hpp, sampling.hpp: Algorithm 1, the compound plan and its sampling
 // into the columns of trajectory.csv (numpy arrays).
+#include "aerograsp/paper_examples.hpp"
 #include "aerograsp/plan.hpp"
 #include "aerograsp/planner.hpp"
 #include "aerograsp/sampling.hpp"
@@ -176,6 +177,10 @@ void bind_planner_api(py::module_& m) {
         .def_readonly("candidates", &PlanResult::candidates)
         .def_readonly("solve_time_s", &PlanResult::solve_time_s);
 
+    m.def("paper_example_a", &paper_example_a,
+          "The paper's Fig. 6 scenario (Sec. V) with the default vehicle and gripper: examples/paper_a.yaml.");
+    m.def("paper_example_b", &paper_example_b,
+          "The paper's Fig. 7 scenario (Sec. V) with the default vehicle and gripper: examples/paper_b.yaml.");
     m.def("plan_grasp", &plan_grasp, "problem"_a, "options"_a = PlannerOptions{},
           py::call_guard<py::gil_scoped_release>(),
           "Algorithm 1 over options.maneuvers: the minimum-time plan, never slower than the initial "

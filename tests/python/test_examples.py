@@ -1,9 +1,17 @@
-"""The numbered Python example runs and reports a successful closed-loop grasp."""
+"""The shipped examples: the numbered Python example runs and reports a successful closed-loop
+grasp, and the paper scenario files are the library's paper_example_a/b."""
 import subprocess
 import sys
 from pathlib import Path
 
-EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "01_plan.py"
+import numpy as np
+import pytest
+
+import aerograsp
+from aerograsp import planning, scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "examples" / "01_plan.py"
 
 
 def test_example_01_plans_and_grasps():
@@ -12,3 +20,35 @@ def test_example_01_plans_and_grasps():
     assert "grasp succeeded" in proc.stdout
     total = float(proc.stdout.split(" s in all")[0].split()[-1])
     assert 3.0 < total < 10.0
+
+
+def _fields(problem):
+    """Every number of a GraspProblem that a scenario file sets, by name."""
+    v, g = problem.vehicle, problem.gripper
+    out = {f"vehicle.{k}": getattr(v, k) for k in ("mass", "arm_length", "k_f", "k_m", "rotor_speed_min",
+                                                    "rotor_speed_max", "gravity")}
+    out["vehicle.inertia"] = np.asarray(v.inertia)
+    out.update({f"gripper.{k}": getattr(g, k) for k in ("alpha", "beta", "rho", "grasp_time_min")})
+    for end in ("start", "goal"):
+        s = getattr(problem, end)
+        out.update({f"{end}.{k}": np.asarray(getattr(s, k)) for k in ("position", "velocity", "acceleration",
+                                                                        "jerk", "yaw", "yaw_rate")})
+    t = problem.target
+    out.update({"target.position": np.asarray(t.position), "target.velocity": np.asarray(t.velocity),
+                "target.timing": str(t.timing), "start_time": problem.start_time, "action": str(problem.action)})
+    return out
+
+
+@pytest.mark.parametrize("name", ["a", "b"])
+def test_shipped_paper_scenarios_are_the_librarys(name):
+    # The C++ tests and benchmarks use aerograsp::paper_example_a/b; the CLI and the README
+    # use examples/paper_a.yaml and paper_b.yaml. They must describe the same problem.
+    problem, _ = planning.problem_from_scenario(scenario.load_scenario(ROOT / "examples" / f"paper_{name}.yaml"))
+    library = getattr(aerograsp, f"paper_example_{name}")()
+    got, want = _fields(problem), _fields(library)
+    assert got.keys() == want.keys()
+    for key in want:
+        if isinstance(want[key], str):
+            assert got[key] == want[key], key
+        else:
+            np.testing.assert_allclose(got[key], want[key], rtol=1e-12, atol=1e-12, err_msg=key)
