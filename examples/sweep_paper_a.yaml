@@ -12,6 +12,5 @@ parameters:
   vehicle.mass: {values: [0.9, 1.0, 1.1]}
   target.speed: {values: [0.5, 1.0, 1.5]}   # target.velocity rescaled to this norm (m/s)
 simulate: true
-planner: {max_evaluations: 60}
-global_search: {max_evaluations: 60}
+planner: {max_evaluations: 60, global_max_evaluations: 60}
 simulation: {record_rate: 50}

@@ -43,9 +43,8 @@ SPEC = {
         "target.window[1]": {"values": [1.5, 20.0]},     # a 1.5 s window: infeasible
     },
     "simulate": True,
-    "planner": {"max_evaluations": 15},
+    "planner": {"max_evaluations": 15, "global_max_evaluations": 20},
     "simulation": {"record_rate": 10},
-    "global_search": {"max_evaluations": 20},
 }
 POINTS = 3 * 3 * 2 * 2
 NAMES = list(SPEC["parameters"])
@@ -179,7 +178,7 @@ def test_every_feasible_plan_passes_the_independent_checker(reference, tmp_path)
         variant = apply_point(spec.base, {name: row[name] for name in NAMES})
         variant["planner"]["sample_rate"] = 1000  # the 1 kHz independent check
         scenario = parse_scenario(variant)
-        result = plan_point(scenario, spec.global_search)
+        result = plan_point(scenario)
         assert result.plan.total_time == pytest.approx(row["total_time"], abs=1e-12)  # the sweep's plan
         samples = planning.sample(result, scenario)
         outdir = tmp_path / row["key"]
@@ -215,7 +214,7 @@ def _mutated(path: str, value) -> dict:
     ("base/gripper/bta", 2.0, "base.gripper.bta"),
     ("samples", 10, "samples"),
     ("mode", "latin", "mode"),
-    ("global_search/strategy", "annealing", "global_search.strategy"),
+    ("planner/global_strategy", "annealing", "planner.global_strategy"),
 ])
 def test_bad_spec_keys_exit_2_naming_the_key(tmp_path, capsys, path, value, field):
     spec_path = write_spec(tmp_path, _mutated(path, value))
@@ -223,6 +222,14 @@ def test_bad_spec_keys_exit_2_naming_the_key(tmp_path, capsys, path, value, fiel
     err = capsys.readouterr().err
     assert err.startswith(f"error: {field}: ") and err.count("\n") == 1, err
     assert not (tmp_path / "out").exists()
+
+
+def test_the_first_formats_global_search_block_points_to_the_planner_block(tmp_path, capsys):
+    spec = copy.deepcopy(SPEC)
+    spec["global_search"] = {"max_evaluations": 20}
+    assert sweep(write_spec(tmp_path, spec), tmp_path / "out") == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: global_search: ") and "planner:" in err and "global_max_evaluations" in err, err
 
 
 def test_random_mode_is_seeded_and_computes_each_point_once():

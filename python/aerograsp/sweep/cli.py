@@ -97,7 +97,7 @@ def _tasks(spec: SweepSpec, points: List[Point], store: SweepStore, limit: Optio
     todo = [p for p in points if p.key not in store.finished]
     if limit is not None:
         todo = todo[:limit]
-    return [PointTask(p.index, p.key, p.parameters, spec.base, spec.simulate, spec.global_search) for p in todo]
+    return [PointTask(p.index, p.key, p.parameters, spec.base, spec.simulate) for p in todo]
 
 
 def run(args: argparse.Namespace) -> int:

@@ -5,9 +5,9 @@ format refuses is a row with status ``invalid``, an unplannable one ``infeasible
 library error (a singular configuration, ...) ``error``, each with its ``reason``. Only a
 bug (an exception that is not an :class:`aerograsp.AerograspError`) propagates.
 
-A point is planned with the scenario's planner settings and the spec's ``global_search``,
+A point is planned with the scenario's planner settings (the spec's ``planner`` block laid over them),
 except that the global stage's wall-clock budget (``PlannerOptions.global_time_budget_s``,
-1 s by default) is lifted: that budget makes a plan depend on the machine's load and on how
+10 s by default) is lifted: that budget makes a plan depend on the machine's load and on how
 many points run beside it, so the sweep bounds the global stage by its evaluation budget
 alone, and a point's row is the same on a laptop, a loaded pool or a cluster.
 
@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
-from typing import Any, Dict, Mapping, Optional, Tuple, Union
+from dataclasses import dataclass
+from typing import Any, Dict, Optional, Tuple, Union
 
 from .. import _core, planning
 from ..scenario import Scenario, parse_scenario
@@ -57,18 +57,12 @@ class PointTask:
     parameters: Dict[str, Number]
     base: Dict[str, Any]
     simulate: bool
-    #: ``strategy`` / ``max_evaluations`` of the planner's global stage (absent: the core's).
-    global_search: Dict[str, Any] = field(default_factory=dict)
 
 
-def plan_point(scenario: Scenario, global_search: Mapping[str, Any]) -> _core.PlanResult:
+def plan_point(scenario: Scenario) -> _core.PlanResult:
     """Algorithm 1 on a point's scenario, reproducibly (see the module doc)."""
     problem, options = planning.problem_from_scenario(scenario)
     options.global_time_budget_s = UNBOUNDED_TIME_BUDGET_S
-    if "strategy" in global_search:
-        options.global_strategy = _core.GlobalStrategy.__members__[global_search["strategy"]]
-    if "max_evaluations" in global_search:
-        options.global_max_evaluations = int(global_search["max_evaluations"])
     options.validate()
     return _core.plan_grasp(problem, options)
 
@@ -126,7 +120,7 @@ def run_point(task: PointTask) -> Row:
     row = _empty_row(task)
     try:
         scenario = parse_scenario(apply_point(task.base, task.parameters))
-        result = plan_point(scenario, task.global_search)
+        result = plan_point(scenario)
     except _core.InvalidParameterError as exc:  # a combination of values the format refuses
         return _failure(row, "invalid", exc)
     except _core.InfeasibleError as exc:

@@ -3,8 +3,8 @@
 Keys (README, "Sweeps"): ``base`` (a scenario file, relative to the spec, or an inline
 scenario mapping), ``name``, ``mode`` (``grid`` | ``random``), ``samples`` and ``seed``
 (random only), ``parameters`` (one axis per dotted scenario key or named design parameter),
-``simulate``, ``planner`` / ``simulation`` blocks laid over the scenario's own, key by key, and
-``global_search`` (the planner's global stage, which the scenario format does not set).
+``simulate``, and ``planner`` / ``simulation`` blocks laid over the scenario's own, key by key
+(the planner's global stage included: ``planner.global_strategy``, ``global_max_evaluations``).
 
 As for scenarios, every problem raises :class:`aerograsp.InvalidParameterError` whose
 ``field`` is the key path inside the spec (``parameters.gripper.beta.count``); problems of
@@ -16,7 +16,7 @@ import copy
 import hashlib
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
@@ -28,12 +28,8 @@ from ..scenario import parse_scenario
 from .variant import apply_point, split_name
 
 MODES = ("grid", "random")
-TOP_KEYS = ("name", "base", "mode", "samples", "seed", "parameters", "simulate", "planner", "simulation",
-            "global_search")
+TOP_KEYS = ("name", "base", "mode", "samples", "seed", "parameters", "simulate", "planner", "simulation")
 AXIS_KEYS = ("values", "min", "max", "count")
-GLOBAL_SEARCH_KEYS = ("strategy", "max_evaluations")
-#: The global-stage strategies of the core (PlannerOptions.global_strategy).
-GLOBAL_STRATEGIES = tuple(_core.GlobalStrategy.__members__)
 MAX_SEED = 2**32 - 1
 #: Bound on the number of points of one spec: a typo like ``count: 10000`` must not allocate forever.
 MAX_POINTS = 1_000_000
@@ -68,8 +64,6 @@ class SweepSpec:
     simulate: bool = True
     samples: Optional[int] = None
     seed: Optional[int] = None
-    #: ``strategy`` and/or ``max_evaluations`` of the planner's global stage (omitted: the core's).
-    global_search: Dict[str, Any] = field(default_factory=dict)
 
     @property
     def parameter_names(self) -> List[str]:
@@ -83,7 +77,7 @@ class SweepSpec:
         another base scenario. The axes are left out on purpose: refining a grid (more
         values) keeps the points already computed.
         """
-        doc = {"base": self.base, "simulate": self.simulate, "global_search": self.global_search}
+        doc = {"base": self.base, "simulate": self.simulate}
         text = json.dumps(doc, sort_keys=True, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
@@ -222,19 +216,6 @@ def _parse_axes(block: Any, mode: str, base: Dict[str, Any]) -> Tuple[Axis, ...]
     return axes
 
 
-def _parse_global_search(block: Any) -> Dict[str, Any]:
-    check_keys(block, "global_search", GLOBAL_SEARCH_KEYS)
-    out: Dict[str, Any] = {}
-    if "strategy" in block:
-        if block["strategy"] not in GLOBAL_STRATEGIES:
-            fail("global_search.strategy", f"must be one of {', '.join(GLOBAL_STRATEGIES)}, got {block['strategy']!r}")
-        out["strategy"] = block["strategy"]
-    if "max_evaluations" in block:
-        out["max_evaluations"] = integer(block["max_evaluations"], "global_search.max_evaluations",
-                                         minimum=1, maximum=10**9)
-    return out
-
-
 def _grid_size(axes: Tuple[Axis, ...]) -> int:
     return math.prod(len(a.values) if a.values is not None else int(a.count or 0) for a in axes)
 
@@ -255,6 +236,8 @@ def _parse_sampling(data: Mapping[str, Any], mode: str) -> Tuple[Optional[int], 
 
 def parse_spec(data: Any, spec_dir: Path, default_name: str = "sweep") -> SweepSpec:
     """Validate a decoded spec mapping; ``spec_dir`` resolves a relative ``base`` file."""
+    if isinstance(data, Mapping) and "global_search" in data:  # the block of the first sweep format
+        fail("global_search", "is gone: set planner: {global_strategy: ..., global_max_evaluations: ...} instead")
     check_keys(data, "", TOP_KEYS, required=("base", "parameters"))
     name = data.get("name", default_name)
     if not isinstance(name, str):
@@ -269,9 +252,8 @@ def parse_spec(data: Any, spec_dir: Path, default_name: str = "sweep") -> SweepS
     axes = _parse_axes(data["parameters"], mode, base)
     if mode == "grid" and _grid_size(axes) > MAX_POINTS:
         fail("parameters", f"the grid has {_grid_size(axes)} points, more than {MAX_POINTS}")
-    search = _parse_global_search(data["global_search"]) if "global_search" in data else {}
     return SweepSpec(name=name, base=base, base_source=source, mode=mode, axes=axes, simulate=simulate,
-                     samples=samples, seed=seed, global_search=search)
+                     samples=samples, seed=seed)
 
 
 def load_spec(path: "str | Path") -> SweepSpec:
