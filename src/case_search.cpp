@@ -88,8 +88,9 @@ using Clock = std::chrono::steady_clock;
 // best feasible evaluation, reports progress and enforces the global stage's budgets.
 class CaseOptimizer {
 public:
-    CaseOptimizer(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index)
-        : problem_(p), o_(o), case_index_(case_index), guess_(o.initial_guess.resolve(p.gripper)),
+    CaseOptimizer(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index,
+                  Clock::time_point deadline)
+        : problem_(p), o_(o), case_index_(case_index), deadline_(deadline), guess_(o.initial_guess.resolve(p.gripper)),
           vars_(p, kind, guess_, o.max_grasp_duration_factor), evaluate_(p, kind, o.transfer) {
         search_.outcome.kind = kind;
     }
@@ -112,11 +113,12 @@ public:
                                             : std::nullopt;
         run_global_stage();
         if (error_) std::rethrow_exception(error_);
-        if (search_.best.feasible) {
+        if (search_.best.feasible && !out_of_time()) {
             const ManeuverParameters global_best = search_.outcome.parameters;
             polish(global_best);
             if (local_best) polish(*local_best);
         }
+        search_.out_of_time = out_of_time();
 
         search_.outcome.feasible = search_.best.feasible;
         if (search_.best.feasible)
@@ -139,9 +141,11 @@ private:
             search_.outcome.parameters = q;
         }
         report_progress();
-        if (in_global_stage_ && global_budget_spent() && current_) current_->force_stop();
+        if (current_ && (out_of_time() || (in_global_stage_ && global_budget_spent()))) current_->force_stop();
         return cost;
     }
+
+    bool out_of_time() const { return Clock::now() >= deadline_; }
 
     static double objective(unsigned, const double* x, double*, void* self) {
         return static_cast<CaseOptimizer*>(self)->evaluate(x);
@@ -167,7 +171,7 @@ private:
     // Runs `opt` from x; NLopt's "stopped" outcomes (forced, roundoff, limits) all leave the
     // best point recorded by the objective, which is all that counts.
     void run_nlopt(nlopt::opt& opt, std::vector<double> x) {
-        if (error_) return;
+        if (error_ || out_of_time()) return;
         opt.set_lower_bounds(vars_.lower());
         opt.set_upper_bounds(vars_.upper());
         opt.set_min_objective(&CaseOptimizer::objective, this);
@@ -202,7 +206,7 @@ private:
 
     // ---- the global stage ----------------------------------------------------------------
     bool global_budget_spent() const {
-        return global_evaluations_ >= o_.global_max_evaluations ||
+        return out_of_time() || global_evaluations_ >= o_.global_max_evaluations ||
                std::chrono::duration<double>(Clock::now() - global_start_).count() >= o_.global_time_budget_s;
     }
 
@@ -268,6 +272,7 @@ private:
     const GraspProblem& problem_;
     const PlannerOptions& o_;
     int case_index_;
+    Clock::time_point deadline_;
     ManeuverParameters guess_;
     CaseVariables vars_;
     CandidateEvaluator evaluate_;
@@ -281,8 +286,9 @@ private:
 
 }  // namespace
 
-CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index) {
-    return CaseOptimizer(p, kind, o, case_index).run();
+CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index,
+                         Clock::time_point deadline) {
+    return CaseOptimizer(p, kind, o, case_index, deadline).run();
 }
 
 }  // namespace aerograsp::detail

@@ -110,6 +110,7 @@ void PlannerOptions::validate() const {
     if (global_max_evaluations < 1) throw InvalidParameter("planner.global_max_evaluations", "must be >= 1");
     require_finite(global_time_budget_s, "planner.global_time_budget_s");
     if (!(global_time_budget_s > 0.0)) throw InvalidParameter("planner.global_time_budget_s", "must be > 0");
+    if (!(time_budget_s > 0.0)) throw InvalidParameter("planner.time_budget_s", "must be > 0 (infinity: none)");
     if (global_samples < 1) throw InvalidParameter("planner.global_samples", "must be >= 1");
     if (global_starts < 1) throw InvalidParameter("planner.global_starts", "must be >= 1");
     transfer.validate();
@@ -141,9 +142,15 @@ PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& option
     const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
     PlanResult result;
     std::optional<Evaluation> best;
+    const auto deadline = std::isfinite(options.time_budget_s)
+                              ? t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                         std::chrono::duration<double>(options.time_budget_s))
+                              : std::chrono::steady_clock::time_point::max();
     for (std::size_t i = 0; i < options.maneuvers.size(); ++i) {
-        detail::CaseSearch s = detail::optimize_case(problem, options.maneuvers[i], options, static_cast<int>(i));
+        detail::CaseSearch s =
+            detail::optimize_case(problem, options.maneuvers[i], options, static_cast<int>(i), deadline);
         result.candidates.push_back(s.outcome);
+        result.time_budget_spent = result.time_budget_spent || s.out_of_time;
         if (s.best.feasible && (!best || s.best.cost < best->cost)) {
             best = std::move(s.best);
             result.kind = s.outcome.kind;

@@ -12,10 +12,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Thrown from the planner's progress callback at the deadline; plan_grasp stops NLopt and
-// rethrows it (its documented behaviour for callback exceptions).
-struct DeadlineReached {};
-
 void require_positive(double value, const std::string& field) {
     require_finite(value, field);
     if (!(value > 0.0)) throw InvalidParameter(field, "must be > 0");
@@ -43,7 +39,6 @@ std::string to_string(ReplanDecision decision) {
         case ReplanDecision::Adopted: return "adopted";
         case ReplanDecision::NotFaster: return "not_faster";
         case ReplanDecision::Infeasible: return "infeasible";
-        case ReplanDecision::DeadlineExceeded: return "deadline_exceeded";
         case ReplanDecision::Committed: return "committed";
     }
     return "unknown";
@@ -82,7 +77,7 @@ GraspProblem Replanner::replanning_problem(double t, const TargetEstimate& estim
     return p;
 }
 
-PlannerOptions Replanner::replan_options(double t, double deadline_s) const {
+PlannerOptions Replanner::replan_options(double t) const {
     PlannerOptions o = options_.planner;
     const double remaining = std::min(plan_->grasp_start_time() - t, plan_->transfer_out_duration());
     const double floor = std::min(options_.scan_start_fraction * remaining, 0.5 * o.transfer.duration_max);
@@ -97,12 +92,7 @@ PlannerOptions Replanner::replan_options(double t, double deadline_s) const {
     // stage and the richer-transfer polish would each cost tens of milliseconds or more.
     o.global_strategy = GlobalStrategy::None;
     o.polish_extra_control_points = 0;
-    const auto user_progress = options_.planner.progress;
-    const Clock::time_point t0 = Clock::now();
-    o.progress = [user_progress, t0, deadline_s](const PlannerProgress& progress) {
-        if (user_progress) user_progress(progress);
-        if (seconds_since(t0) > deadline_s) throw DeadlineReached{};
-    };
+    o.time_budget_s = options_.deadline;  // at the deadline: the best plan found by then
     return o;
 }
 
@@ -131,14 +121,9 @@ ReplanOutcome Replanner::replan(double t, const TargetEstimate& estimate) {
 
     const Clock::time_point t0 = Clock::now();
     const GraspProblem problem = replanning_problem(t, estimate);
-    PlanResult result;
-    try {
-        result = plan_grasp(problem, replan_options(t, options_.deadline));
-    } catch (const DeadlineReached&) {
-        out.solve_time_s = seconds_since(t0);
-        return finish(ReplanDecision::DeadlineExceeded);
-    }
+    const PlanResult result = plan_grasp(problem, replan_options(t));
     out.solve_time_s = seconds_since(t0);
+    out.deadline_reached = result.time_budget_spent;
     out.evaluations = result.candidates.empty() ? 0 : result.candidates.front().evaluations;
     if (!result.feasible) {
         out.reason = result.reason;

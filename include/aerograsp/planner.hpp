@@ -109,6 +109,12 @@ struct PlannerOptions {
     /// ... and its wall-clock cap per case, s (whichever ends the stage first). The default
     /// is a safety net only, so that by default a plan does not depend on machine load.
     double global_time_budget_s = 10.0;
+    /// Wall-clock budget of the whole solve, s (> 0; infinity: none). When it is spent, the
+    /// searches stop at their next objective evaluation (remaining cases keep their initial
+    /// guess, the polish is skipped) and the best plan found by then is returned. It makes
+    /// a plan depend on the machine's speed and load: for real-time re-planning, not for
+    /// reproducible plans.
+    double time_budget_s = std::numeric_limits<double>::infinity();
     int global_samples = 48;   ///< Multistart: Latin-hypercube samples per case
     int global_starts = 3;     ///< Multistart: local searches from the best samples
     unsigned seed = 1;         ///< of the Multistart samples
@@ -148,6 +154,7 @@ struct PlanResult {
     ManeuverParameters parameters;      ///< its maneuver parameters
     std::vector<CandidateOutcome> candidates;  ///< one per case tried, in order
     double solve_time_s = 0.0;          ///< wall-clock time of the whole solve
+    bool time_budget_spent = false;     ///< the search was cut short by options.time_budget_s
 };
 
 /// Algorithm 1 over the cases of `options.maneuvers`. Never returns a plan violating the

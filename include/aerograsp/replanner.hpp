@@ -30,7 +30,8 @@
 //     two end-point distances) and their velocities differ by at most velocity_tolerance.
 //  3. Re-plan: the same maneuver kind only (a switch of class mid-flight would throw away
 //     the warm start), initial guess = the current parameters, max_evaluations objective
-//     evaluations, abandoned at the wall-clock deadline (DeadlineExceeded).
+//     evaluations, cut short at the wall-clock deadline (the best plan found by then is
+//     judged as any other; ReplanOutcome::deadline_reached says so).
 //  4. An infeasible re-plan keeps the current plan (Infeasible). A consistent current
 //     plan is replaced only by a plan ending at least min_improvement earlier (otherwise
 //     NotFaster); an inconsistent one by any feasible plan (Adopted), since continuing it
@@ -55,8 +56,9 @@ struct ReplannerOptions {
     /// refinement on a millisecond budget); its progress callback, if any, is still called.
     PlannerOptions planner;
     int max_evaluations = 8;         ///< objective evaluations per re-plan, >= 1
-    /// s of wall-clock time after which a re-plan is abandoned (the current plan is kept),
-    /// > 0. Checked after every objective evaluation, so one evaluation may overrun it.
+    /// s of wall-clock time after which a re-plan stops with the best plan it has found
+    /// (PlannerOptions::time_budget_s), > 0. Checked after every objective evaluation, so
+    /// one evaluation may overrun it; the first (the current parameters) is always made.
     double deadline = 0.01;
     double position_tolerance = 0.005;  ///< m, > 0: see "consistent" above
     double velocity_tolerance = 0.02;   ///< m/s, > 0
@@ -79,7 +81,6 @@ enum class ReplanDecision {
     Adopted,          ///< the new plan replaced the current one
     NotFaster,        ///< the current plan still grasps and the new one does not end earlier
     Infeasible,       ///< no feasible plan was found: the current plan is kept
-    DeadlineExceeded, ///< the search was abandoned at the deadline: the current plan is kept
     Committed,        ///< the grasp has started (or is within freeze_time): no re-plan
 };
 std::string to_string(ReplanDecision decision);
@@ -91,6 +92,7 @@ struct ReplanOutcome {
     std::string reason;           ///< why the re-plan was infeasible (empty otherwise)
     double solve_time_s = 0.0;    ///< s of wall-clock time spent (0 when Committed)
     int evaluations = 0;          ///< objective evaluations spent
+    bool deadline_reached = false;  ///< the deadline cut the search short (see deadline)
     /// m: largest |O_T the current plan grasps - the estimate's prediction| over the current
     /// plan's closure [t_g, t_g + T_g^min], before the decision (what continuing the current
     /// plan would miss the estimated target by).
@@ -125,7 +127,7 @@ public:
     int adopted_count() const { return adopted_; }  ///< plans adopted since construction
 
 private:
-    PlannerOptions replan_options(double t, double deadline_s) const;
+    PlannerOptions replan_options(double t) const;
 
     GraspProblem problem_;
     ReplannerOptions options_;

@@ -453,6 +453,7 @@ class PlannerOptions:
     global_strategy: GlobalStrategy
     global_max_evaluations: int
     global_time_budget_s: float
+    time_budget_s: float
     global_samples: int
     global_starts: int
     seed: int
@@ -500,6 +501,8 @@ class PlanResult:
     def candidates(self) -> List[CandidateOutcome]: ...
     @property
     def solve_time_s(self) -> float: ...
+    @property
+    def time_budget_spent(self) -> bool: ...
 
 def paper_example_a() -> GraspProblem: ...
 def paper_example_b() -> GraspProblem: ...
@@ -871,7 +874,6 @@ class ReplanDecision:
     adopted: ClassVar[ReplanDecision]
     not_faster: ClassVar[ReplanDecision]
     infeasible: ClassVar[ReplanDecision]
-    deadline_exceeded: ClassVar[ReplanDecision]
     committed: ClassVar[ReplanDecision]
     __members__: ClassVar[Dict[str, ReplanDecision]]
     def __init__(self, value: int) -> None: ...
@@ -898,6 +900,8 @@ class ReplanOutcome:
     def solve_time_s(self) -> float: ...
     @property
     def evaluations(self) -> int: ...
+    @property
+    def deadline_reached(self) -> bool: ...
     @property
     def predicted_miss(self) -> float: ...
     @property

@@ -145,6 +145,8 @@ void bind_planner_api(py::module_& m) {
                        "objective evaluations of the global stage per case")
         .def_readwrite("global_time_budget_s", &PlannerOptions::global_time_budget_s,
                        "wall-clock cap of the global stage per case, s")
+        .def_readwrite("time_budget_s", &PlannerOptions::time_budget_s,
+                       "wall-clock budget of the whole solve, s (inf: none); then the best plan so far")
         .def_readwrite("global_samples", &PlannerOptions::global_samples, "Multistart samples per case")
         .def_readwrite("global_starts", &PlannerOptions::global_starts, "Multistart local searches per case")
         .def_readwrite("seed", &PlannerOptions::seed, "seed of the Multistart samples")
@@ -175,7 +177,9 @@ void bind_planner_api(py::module_& m) {
         .def_readonly("kind", &PlanResult::kind)
         .def_readonly("parameters", &PlanResult::parameters)
         .def_readonly("candidates", &PlanResult::candidates)
-        .def_readonly("solve_time_s", &PlanResult::solve_time_s);
+        .def_readonly("solve_time_s", &PlanResult::solve_time_s)
+        .def_readonly("time_budget_spent", &PlanResult::time_budget_spent,
+                      "the search was cut short by options.time_budget_s");
 
     m.def("paper_example_a", &paper_example_a,
           "The paper's Fig. 6 scenario (Sec. V) with the default vehicle and gripper: examples/paper_a.yaml.");

@@ -78,7 +78,6 @@ void bind_replanner(py::module_& m) {
         .value("adopted", ReplanDecision::Adopted)
         .value("not_faster", ReplanDecision::NotFaster)
         .value("infeasible", ReplanDecision::Infeasible)
-        .value("deadline_exceeded", ReplanDecision::DeadlineExceeded)
         .value("committed", ReplanDecision::Committed);
     m.def("replan_decision_name", py::overload_cast<ReplanDecision>(&aerograsp::to_string), "decision"_a);
 
@@ -88,6 +87,8 @@ void bind_replanner(py::module_& m) {
         .def_readonly("reason", &ReplanOutcome::reason)
         .def_readonly("solve_time_s", &ReplanOutcome::solve_time_s, "s of wall-clock time")
         .def_readonly("evaluations", &ReplanOutcome::evaluations)
+        .def_readonly("deadline_reached", &ReplanOutcome::deadline_reached,
+                      "the deadline cut the search short (its best plan was judged)")
         .def_readonly("predicted_miss", &ReplanOutcome::predicted_miss, "m, of the plan held before")
         .def_readonly("predicted_velocity_miss", &ReplanOutcome::predicted_velocity_miss, "m/s")
         .def_readonly("end_time", &ReplanOutcome::end_time, "s, of the plan held after")

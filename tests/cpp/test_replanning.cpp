@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <functional>
 #include <string>
 #include <random>
@@ -252,7 +253,7 @@ TEST_CASE("replanner: warm-started re-plans keep the rotor bounds (1 kHz check)"
         e.velocity = current.maneuver().target().velocity + errors[i];
         const ReplanOutcome out = replanner.replan(t, e);
         INFO("re-plan " << i << ": " << to_string(out.decision) << " " << out.reason);
-        REQUIRE(out.decision != ReplanDecision::DeadlineExceeded);
+        REQUIRE_FALSE(out.deadline_reached);
         if (out.decision != ReplanDecision::Adopted) continue;
         ++adopted;
         require_rotor_bounds_at_1khz(replanner.plan(), p.vehicle, margin);
@@ -297,19 +298,48 @@ TEST_CASE("replanner: keeps a plan that still grasps unless faster, and commits 
     CHECK(field_of([&] { Replanner(p, infeasible, replanner_options()); }) == "initial");
 }
 
-TEST_CASE("replanner: a deadline abandons the re-plan and keeps the plan", "[replanning]") {
+TEST_CASE("replanner: at the deadline the best plan found so far is judged", "[replanning]") {
     const GraspProblem p = paper_example_a();
     const PlanResult& r0 = initial_plan_a();
     ReplannerOptions o = replanner_options();
-    o.deadline = 1e-9;  // exceeded after the first evaluation
+    o.deadline = 1e-9;  // spent by the first evaluation: the current parameters, re-evaluated
     Replanner replanner(p, r0, o);
     const double t = r0.plan->start_time() + 0.5 * r0.plan->transfer_in_duration();
-    TargetEstimate e;
+    TargetEstimate e;  // the target is elsewhere: the current plan would miss it
     e.time = t;
     e.position = {0.2, -1.0, 0.5};
     e.velocity = {0.5, 1.0, 0.0};
-    REQUIRE(replanner.replan(t, e).decision == ReplanDecision::DeadlineExceeded);
-    REQUIRE(replanner.plan().end_time() == r0.plan->end_time());
+    const ReplanOutcome out = replanner.replan(t, e);
+    REQUIRE(out.deadline_reached);
+    REQUIRE(out.evaluations == 1);
+    // That one evaluation is the current maneuver re-timed for the estimate; if it is
+    // feasible it is adopted (continuing would miss), and it grasps the estimated target.
+    REQUIRE(out.predicted_miss > o.position_tolerance);
+    if (out.decision == ReplanDecision::Adopted) {
+        const GraspPlan& adopted = replanner.plan();
+        const double tg = adopted.grasp_start_time();
+        CHECK((adopted.maneuver().target().position - e.position_at(tg)).norm() < 1e-9);
+        CHECK(replanner.parameters().zeta_g == r0.parameters.zeta_g);
+    } else {
+        CHECK(out.decision == ReplanDecision::Infeasible);
+        CHECK(replanner.plan().end_time() == r0.plan->end_time());
+    }
+    // The planner's own budget: spent at once, the initial guess's plan is returned.
+    PlannerOptions po;
+    po.maneuvers = {ManeuverKind::Vertical};
+    po.time_budget_s = 1e-9;
+    const PlanResult cut = plan_grasp(p, po);
+    CHECK(cut.time_budget_spent);
+    REQUIRE(cut.candidates.size() == 1);
+    CHECK(cut.candidates[0].evaluations == 1);
+    po.time_budget_s = std::numeric_limits<double>::infinity();  // the default: no budget
+    po.global_strategy = GlobalStrategy::None;
+    po.polish_extra_control_points = 0;
+    const PlanResult full = plan_grasp(p, po);
+    CHECK_FALSE(full.time_budget_spent);
+    CHECK(full.candidates[0].evaluations > 1);
+    po.time_budget_s = 0.0;
+    CHECK(field_of([&] { plan_grasp(p, po); }) == "planner.time_budget_s");
 }
 
 namespace {
