@@ -63,13 +63,9 @@ void piece_jet(const PiecewisePolynomial& p, int k, int d, double tau, double (&
 
 // Brent's minimization (Brent 1973, "localmin") of f on [a, b], started from the known
 // point (x, fx). Golden-section steps guarantee progress, parabolic steps give the fast
-// convergence near a smooth extremum. Returns the best point found and its value.
-struct BrentPoint {
-    double x, fx;
-};
-
+// convergence near a smooth extremum. Returns the best point found.
 template <typename F>
-BrentPoint brent_minimize(F&& f, double a, double b, double x, double fx, double tol, int max_iter) {
+double brent_minimize(F&& f, double a, double b, double x, double fx, double tol, int max_iter) {
     constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt 5) / 2
     double w = x, v = x, fw = fx, fv = fx;
     double d = 0.0, e = 0.0;
@@ -116,7 +112,7 @@ BrentPoint brent_minimize(F&& f, double a, double b, double x, double fx, double
             }
         }
     }
-    return {x, fx};
+    return x;
 }
 
 // One check: owns the running extrema and the early-exit flag.

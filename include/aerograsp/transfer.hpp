@@ -148,7 +148,10 @@ struct TransferResult {
 ///    yaw_acc that the spline chooses). Otherwise: infeasible at once, with the reason.
 /// 2. Scan T over the geometric grid duration_min * grid_ratio^k with a fast check that
 ///    stops at the first violation; the first feasible grid point brackets the minimum
-///    with the previous (infeasible) one. No feasible grid point: infeasible.
+///    with the previous (infeasible) one. No feasible grid point: infeasible. A grid T that
+///    no trajectory can fly (with every rotor at most w_max, |a + g e3| <= 4 k_f w_max^2 / m
+///    bounds the change of velocity and the double integrals of a over T) is skipped
+///    without a check.
 /// 3. NLopt SLSQP solves min T s.t. c_up(T) <= 0, c_lo(T) <= 0 inside the bracket, the two
 ///    sides of Constraint 2 in squared rotor speeds (nearly linear in T), with slopes from
 ///    Danskin's theorem (the derivative at the worst point). The constraints are evaluated
@@ -169,8 +172,9 @@ struct TransferResult {
 ///    certification's density, and T is increased by multiples of the tolerance until the
 ///    check passes.
 /// 5. With extra control points, NLopt Subplex minimizes the minimum T over the free
-///    points' offsets (each objective value is one full search); the result replaces the
-///    minimal spline's only when strictly shorter and certified.
+///    points' offsets (each objective value is a search of steps 3-4 bracketed from the
+///    best minimum so far, not certified); the result replaces the minimal spline's only
+///    when strictly shorter and certified.
 /// Never returns a trajectory violating the bounds as feasible. Throws InvalidParameter
 /// on invalid vehicle, options or non-finite states.
 TransferResult plan_transfer(const FlatState& start, const FlatState& goal, const VehicleParams& vehicle,
