@@ -29,8 +29,8 @@ struct SplineFamily {
     Eigen::VectorXd breaks;          // distinct knots in s
     // The monomial coefficients in s of every span, laid out as the columns of a
     // PiecewisePolynomial, straight from the jets and the free points' offsets: the
-    // composition of the boundary solve and the spans' basis-to-monomial matrices, so a
-    // new T costs one small product instead of a solve and a product per span.
+    // composition of the boundary solve and the spans' basis-to-monomial matrices, from
+    // which ScaledCurve forms each coefficient as a polynomial in T.
     Eigen::MatrixXd coefficients_from_jets;     // 2c x spans (p+1)
     Eigen::MatrixXd coefficients_from_offsets;  // (n - 2c) x spans (p+1)
 
@@ -70,7 +70,7 @@ public:
         set_offsets(offsets);
     }
 
-    Eigen::MatrixXd& offsets() { return offsets_; }  // dim x free; call set_offsets after a change
+    const Eigen::MatrixXd& offsets() const { return offsets_; }  // dim x free
     void set_offsets(const Eigen::MatrixXd& offsets) {
         offsets_ = offsets;
         if (offsets_.size() > 0) constant_.noalias() = offsets_ * f_.coefficients_from_offsets;
