@@ -229,3 +229,26 @@ def test_leaving_guided_aborts_the_flight(plan_dir, sitl, tmp_path):
             fly.kill()
     assert code == 5, err
     assert "left GUIDED (now in BRAKE)" in err
+
+
+def _headroom(plan: Path) -> float:
+    """Fraction of the rotor-speed range the plan's CSV leaves free (computed here, not by the gate)."""
+    vehicle = json.loads((plan / "plan.json").read_text())["vehicle"]
+    with open(plan / "trajectory.csv", newline="") as fh:
+        speeds = [float(row[f"w{i}"]) for row in csv.DictReader(fh) for i in range(1, 5)]
+    lo, hi = vehicle["rotor_speed_min"], vehicle["rotor_speed_max"]
+    return min(hi - max(speeds), min(speeds) - lo) / (hi - lo)
+
+
+def test_fly_warns_about_a_plan_without_rotor_headroom(plan_dir, tmp_path):
+    minimum_time = tmp_path / "paper_a"
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a.yaml"), "-o", str(minimum_time), "-q"]) == 0
+    for plan, warned in ((minimum_time, True), (plan_dir, False)):
+        assert (_headroom(plan) < 0.05) == warned, _headroom(plan)
+        done = subprocess.run(aerograsp("fly", plan, "--autopilot", "ardupilot", "--dry-run", "-q"),
+                              capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0, done.stderr  # a warning, not a refusal
+        warnings = [line for line in done.stderr.splitlines() if line.startswith("warning: ")]
+        assert len(warnings) == int(warned), done.stderr
+        if warned:
+            assert "rotor-speed range free" in warnings[0] and "rotor_speed_margin" in warnings[0]

@@ -80,6 +80,9 @@ def run(args: argparse.Namespace) -> int:
     except MavlinkToolError as exc:
         print(f"{exc.prefix}: plan refused: {exc}", file=sys.stderr)
         return exc.exit_code
+    warning = gate.headroom_warning(plan)
+    if warning:  # shown with -q too: it is about the vehicle, not about progress
+        print(f"warning: {warning}", file=sys.stderr)
     trajectory = PlanTrajectory(plan)
     if args.dry_run:
         dry_run(trajectory, profile, config, encoder)

@@ -17,6 +17,10 @@ bad one is dangerous, so ``aerograsp fly`` (and ``export``) check it first:
 
 Failures of 1, 3, 4 and 5 raise :class:`PlanRefusedError` (exit 3) naming the first
 offending column, row and time.
+
+A plan that passes may still be a poor one to fly: :func:`headroom_warning` says when it
+leaves the rotors (almost) no authority for feedback, as a minimum-time plan planned
+without ``planner.rotor_speed_margin`` does.
 """
 from __future__ import annotations
 
@@ -38,6 +42,9 @@ ROTOR_BOUND_TOLERANCE = 0.005
 ROTOR_CONSISTENCY_TOLERANCE = 1e-3
 #: Columns allowed to be empty (NaN): the target is unknown outside a known motion.
 OPTIONAL_COLUMNS = ("target_x", "target_y", "target_z")
+
+#: Below this fraction of the rotor-speed range kept free, fly warns (README, "Flying a plan").
+FEEDBACK_HEADROOM = 0.05
 
 _CHAINS = [("x y z", "vx vy vz", "ax ay az", "jx jy jz", "sx sy sz"), ("yaw", "yaw_rate", "yaw_acc")]
 
@@ -151,6 +158,25 @@ def check_plan(plan: PlanFiles) -> None:
     _check_consistency(plan)
 
 
+def rotor_headroom(plan: PlanFiles) -> float:
+    """The smallest fraction of the rotor-speed range [w_min, w_max] the plan leaves free,
+    above its fastest rotor or below its slowest (0 when some rotor reaches a bound)."""
+    lo, hi = float(plan.vehicle["rotor_speed_min"]), float(plan.vehicle["rotor_speed_max"])
+    speeds = plan.vector("w1 w2 w3 w4")
+    return max(0.0, min(hi - float(speeds.max()), float(speeds.min()) - lo) / (hi - lo))
+
+
+def headroom_warning(plan: PlanFiles) -> "str | None":
+    """A one-line warning when the plan leaves less than FEEDBACK_HEADROOM of the rotor
+    range free, else None."""
+    free = rotor_headroom(plan)
+    if free >= FEEDBACK_HEADROOM:
+        return None
+    return (f"the plan keeps only {100 * free:.1f} % of the rotor-speed range free: a vehicle off its "
+            f"reference has no authority left to correct with; for flight, plan with "
+            f"planner.rotor_speed_margin (e.g. 0.1)")
+
+
 def problems(plan: PlanFiles) -> List[str]:
     """The gate's verdict as a list (empty: the plan passes); for reports and tests."""
     try:
@@ -160,5 +186,5 @@ def problems(plan: PlanFiles) -> List[str]:
     return []
 
 
-__all__ = ["check_plan", "check_finite", "check_rotor_bounds", "problems", "ROTOR_BOUND_TOLERANCE",
-           "ROTOR_CONSISTENCY_TOLERANCE", "OPTIONAL_COLUMNS"]
+__all__ = ["check_plan", "check_finite", "check_rotor_bounds", "problems", "rotor_headroom", "headroom_warning",
+           "ROTOR_BOUND_TOLERANCE", "ROTOR_CONSISTENCY_TOLERANCE", "OPTIONAL_COLUMNS", "FEEDBACK_HEADROOM"]
