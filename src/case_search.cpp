@@ -113,12 +113,11 @@ public:
                                             : std::nullopt;
         run_global_stage();
         if (error_) std::rethrow_exception(error_);
-        if (search_.best.feasible && !out_of_time()) {
+        if (search_.best.feasible && !time_is_up()) {
             const ManeuverParameters global_best = search_.outcome.parameters;
             polish(global_best);
             if (local_best) polish(*local_best);
         }
-        search_.out_of_time = out_of_time();
 
         search_.outcome.feasible = search_.best.feasible;
         if (search_.best.feasible)
@@ -141,11 +140,16 @@ private:
             search_.outcome.parameters = q;
         }
         report_progress();
-        if (current_ && (out_of_time() || (in_global_stage_ && global_budget_spent()))) current_->force_stop();
+        if (current_ && (time_is_up() || (in_global_stage_ && global_budget_spent()))) current_->force_stop();
         return cost;
     }
 
-    bool out_of_time() const { return Clock::now() >= deadline_; }
+    // Whether the deadline has passed; when it has, the search is marked as cut short.
+    bool time_is_up() {
+        if (Clock::now() < deadline_) return false;
+        search_.out_of_time = true;
+        return true;
+    }
 
     static double objective(unsigned, const double* x, double*, void* self) {
         return static_cast<CaseOptimizer*>(self)->evaluate(x);
@@ -171,7 +175,7 @@ private:
     // Runs `opt` from x; NLopt's "stopped" outcomes (forced, roundoff, limits) all leave the
     // best point recorded by the objective, which is all that counts.
     void run_nlopt(nlopt::opt& opt, std::vector<double> x) {
-        if (error_ || out_of_time()) return;
+        if (error_ || time_is_up()) return;
         opt.set_lower_bounds(vars_.lower());
         opt.set_upper_bounds(vars_.upper());
         opt.set_min_objective(&CaseOptimizer::objective, this);
@@ -205,8 +209,8 @@ private:
     }
 
     // ---- the global stage ----------------------------------------------------------------
-    bool global_budget_spent() const {
-        return out_of_time() || global_evaluations_ >= o_.global_max_evaluations ||
+    bool global_budget_spent() {
+        return time_is_up() || global_evaluations_ >= o_.global_max_evaluations ||
                std::chrono::duration<double>(Clock::now() - global_start_).count() >= o_.global_time_budget_s;
     }
 

@@ -142,7 +142,7 @@ PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& option
     const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
     PlanResult result;
     std::optional<Evaluation> best;
-    const auto deadline = std::isfinite(options.time_budget_s)
+    const auto deadline = options.time_budget_s < 1e9  // beyond that (infinity included): no deadline
                               ? t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                          std::chrono::duration<double>(options.time_budget_s))
                               : std::chrono::steady_clock::time_point::max();
