@@ -109,7 +109,7 @@ struct PlannerOptions {
     /// ... and its wall-clock cap per case, s (whichever ends the stage first). The default
     /// is a safety net only, so that by default a plan does not depend on machine load.
     double global_time_budget_s = 10.0;
-    /// Wall-clock budget of the whole solve, s (> 0; infinity: none). When it is spent, the
+    /// Wall-clock budget of the whole solve, s (> 0; infinity, or >= 1e9: none). When spent, the
     /// searches stop at their next objective evaluation (remaining cases keep their initial
     /// guess, the polish is skipped) and the best plan found by then is returned. It makes
     /// a plan depend on the machine's speed and load: for real-time re-planning, not for
