@@ -14,7 +14,9 @@
 // for each tested velocity error, over several noise seeds.
 //
 //   bench_replan [runs]                 (default 200; run pinned to one core: taskset -c 0)
-//   bench_replan --closed-loop [seeds]  (default 5)
+//   bench_replan --closed-loop [seeds] [--mismatch] [--freeze S] [--min-improvement S]
+//       (default 5 seeds; --mismatch: a 5 % heavier vehicle with 20 ms motor lag and sensor
+//       noise; --freeze, --min-improvement: those ReplannerOptions instead of the defaults)
 #include <algorithm>
 #include <cmath>
 #include <chrono>
@@ -150,6 +152,13 @@ void profile_evaluation(const GraspProblem& p, const PlanResult& initial, double
                 w.median - o2.median);
 }
 
+// Replanner settings of the closed-loop table that differ from the defaults (command line).
+struct ClosedLoopReplanner {
+    double freeze_time = ReplannerOptions{}.freeze_time;
+    double min_improvement = ReplannerOptions{}.min_improvement;
+};
+ClosedLoopReplanner g_closed_loop_replanner;
+
 struct ClosedLoopCase {
     std::string label;
     Eigen::Vector3d dv;
@@ -158,13 +167,17 @@ struct ClosedLoopCase {
 
 // One row of the README table: the worst case over the seeds.
 void closed_loop_row(const GraspProblem& p, const PlanResult& initial, const ClosedLoopCase& c, int seeds,
-                     std::vector<double>& solve_ms) {
+                     const SimulationOptions& vehicle, std::vector<double>& solve_ms) {
     int ok = 0, replans = 0, adopted = 0;
     double worst_p = 0.0, worst_v = 0.0, worst_end = 0.0;
     for (int seed = 1; seed <= seeds; ++seed) {
         ReplanningSimulationOptions o;
+        o.simulation = vehicle;
+        o.simulation.seed = static_cast<unsigned>(seed);
         o.replanner.planner = closed_loop_planner();
         o.replanner.deadline = 10.0;  // reproducible: no wall-clock dependence
+        o.replanner.freeze_time = g_closed_loop_replanner.freeze_time;
+        o.replanner.min_improvement = g_closed_loop_replanner.min_improvement;
         o.seed = static_cast<unsigned>(seed);
         const Eigen::Vector3d initial_error = c.change ? Eigen::Vector3d::Zero() : c.dv;
         TargetTruth truth = target_truth_from_plan(*initial.plan, p.target.velocity + initial_error);
@@ -188,21 +201,30 @@ void closed_loop_row(const GraspProblem& p, const PlanResult& initial, const Clo
                 static_cast<double>(replans) / seeds, static_cast<double>(adopted) / seeds);
 }
 
-void closed_loop_table(const GraspProblem& p, const PlanResult& initial, int seeds) {
+// `mismatch`: the true vehicle is 5 % heavier, its rotors lag by 20 ms and the controller
+// sees noisy sensors (the README's simulation mismatch), on top of the target's errors.
+void closed_loop_table(const GraspProblem& p, const PlanResult& initial, int seeds, bool mismatch) {
+    SimulationOptions vehicle;
+    if (mismatch) {
+        vehicle.model.mass_scale = 1.05;
+        vehicle.model.motor_time_constant = 0.02;
+        vehicle.sensor_noise = true;
+    }
     const double d = 0.5 / std::sqrt(2.0), e = 0.5 / std::sqrt(3.0);
     const std::vector<std::pair<std::string, Eigen::Vector3d>> dirs = {
         {"+x", {0.5, 0, 0}}, {"-x", {-0.5, 0, 0}}, {"+y", {0, 0.5, 0}}, {"-y", {0, -0.5, 0}},
         {"+z", {0, 0, 0.5}}, {"-z", {0, 0, -0.5}}, {"+x+y", {d, d, 0}}, {"-x-y", {-d, -d, 0}},
         {"+x-y+z", {e, -e, e}}};
-    std::printf("closed loop, paper (a), initial plan %s ending at %.3f s; worst case over seeds 1..%d\n\n",
-                to_string(initial.kind).c_str(), initial.plan->end_time(), seeds);
+    std::printf("closed loop, paper (a), initial plan %s ending at %.3f s; worst case over seeds 1..%d%s\n\n",
+                to_string(initial.kind).c_str(), initial.plan->end_time(), seeds,
+                mismatch ? "; vehicle mass +5 %, 20 ms motor lag, sensor noise" : "");
     std::printf("| velocity error | dv [m/s] | grasps | grasp position error [mm] | grasp velocity error [mm/s] "
                 "| plan end [s] | re-plans | adopted |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n");
     std::vector<double> solve_ms;
     for (const bool change : {false, true})
         for (const auto& [name, dv] : dirs)
             closed_loop_row(p, initial, {(change ? "change at 1 s, " : "from the start, ") + name, dv, change}, seeds,
-                            solve_ms);
+                            vehicle, solve_ms);
     const Stats s = stats(solve_ms);
     std::printf("\nre-plan solve time in these runs (%zu re-plans): median %.3f ms, q1 %.3f, q3 %.3f, p90 %.3f, "
                 "max %.3f ms\n", solve_ms.size(), s.median, s.q1, s.q3, s.p90, s.max);
@@ -221,7 +243,18 @@ int main(int argc, char** argv) {
         return 1;
     }
     if (closed_loop) {
-        closed_loop_table(p, initial, argc > 2 ? std::max(1, std::atoi(argv[2])) : 5);
+        bool mismatch = false;
+        int seeds = 5;
+        for (int i = 2; i < argc; ++i) {
+            const std::string a = argv[i];
+            if (a == "--mismatch") mismatch = true;
+            else if (a == "--freeze" && i + 1 < argc) g_closed_loop_replanner.freeze_time = std::atof(argv[++i]);
+            else if (a == "--min-improvement" && i + 1 < argc) g_closed_loop_replanner.min_improvement = std::atof(argv[++i]);
+            else seeds = std::max(1, std::atoi(a.c_str()));
+        }
+        std::printf("replanner: freeze_time %g s, min_improvement %g s\n", g_closed_loop_replanner.freeze_time,
+                    g_closed_loop_replanner.min_improvement);
+        closed_loop_table(p, initial, seeds, mismatch);
         return 0;
     }
     const GraspPlan& plan = *initial.plan;
