@@ -87,19 +87,17 @@ OdeState advance(const Eq13& ode, OdeState x, double from, double to) {
     return x;
 }
 
-// When the thrust stops being positive between the checkpoint `from` = (t, xi, xi'),
-// where it is positive, and the time `to`, where it is not: bisection, each trial
-// integrating from the checkpoint (less than one step).
-double thrust_loss_time(const Eq13& ode, const VehicleParams& v, const GripperParams& gr, const Eigen::Vector3d& axis,
-                        const Eigen::Vector3d& from, double to) {
-    const OdeState x{from[1], from[2]};
-    double lo = 0.0, hi = to - from[0];
+// The last admissible time in [from, to) of the solution of eq. (13) that is x at `from`,
+// where it is admissible, given that it is not at `to`: bisection to 1e-13 s, each trial
+// integrating from `from` (a step or less).
+template <typename Admissible>
+double last_admissible_time(const Eq13& ode, const OdeState& x, double from, double to, Admissible&& admissible) {
+    double lo = 0.0, hi = to - from;
     for (int i = 0; i < 60 && hi - lo > 1e-13; ++i) {
         const double mid = 0.5 * (lo + hi);
-        const OdeState y = advance(ode, x, from[0], from[0] + mid);
-        (class_ii_inputs(v, gr, axis, y[0], y[1], ode.xi_ddot(y[0], y[1])).thrust > 0.0 ? lo : hi) = mid;
+        (admissible(advance(ode, x, from, from + mid)) ? lo : hi) = mid;
     }
-    return from[0] + lo;
+    return from + lo;
 }
 
 }  // namespace
@@ -140,8 +138,14 @@ VerticalCircularManeuver::VerticalCircularManeuver(const VehicleParams& vehicle,
         odeint::integrate_adaptive(make_stepper(), ode, x, 0.0, duration, kInitialStep, visit);
     } catch (const ThrustLost&) {
         const size_t k = checkpoints_.size() - 1;
-        const double until =
-            k == 0 ? 0.0 : thrust_loss_time(ode, vehicle_, gripper_, axis, checkpoints_[k - 1], checkpoints_[k][0]);
+        const auto has_thrust = [&](const OdeState& y) {
+            return class_ii_inputs(vehicle_, gripper_, axis, y[0], y[1], ode.xi_ddot(y[0], y[1])).thrust > 0.0;
+        };
+        double until = 0.0;  // the start itself has no thrust
+        if (k > 0) {
+            const Eigen::Vector3d& last = checkpoints_[k - 1];  // the last checkpoint with thrust
+            until = last_admissible_time(ode, OdeState{last[1], last[2]}, last[0], checkpoints_[k][0], has_thrust);
+        }
         std::ostringstream msg;
         msg << "the thrust of this vertical maneuver stays positive for " << until << " s only, got a duration of "
             << duration << " s";
@@ -166,13 +170,8 @@ double VerticalCircularManeuver::max_admissible_duration(const VehicleParams& ve
         const double t_next = std::min(t + kScanStep, horizon);
         const OdeState x_next = advance(ode, x, t, t_next);
         if (margin_at(x_next) < 0.0) {
-            // Bisect the first crossing inside (t, t_next]; 50 halvings reach ~1e-18 s.
-            double lo = 0.0, hi = t_next - t;
-            for (int i = 0; i < 50 && hi - lo > 1e-13; ++i) {
-                const double mid = 0.5 * (lo + hi);
-                (margin_at(advance(ode, x, t, t + mid)) < 0.0 ? hi : lo) = mid;
-            }
-            return t + lo;
+            // The first crossing inside (t, t_next].
+            return last_admissible_time(ode, x, t, t_next, [&](const OdeState& y) { return margin_at(y) >= 0.0; });
         }
         x = x_next;
         t = t_next;
