@@ -152,12 +152,13 @@ void profile_evaluation(const GraspProblem& p, const PlanResult& initial, double
                 w.median - o2.median);
 }
 
-// Replanner settings of the closed-loop table that differ from the defaults (command line).
-struct ClosedLoopReplanner {
+// What the closed-loop table varies (command line): the true vehicle's mismatch and two
+// replanner settings.
+struct ClosedLoopSettings {
+    SimulationOptions vehicle;
     double freeze_time = ReplannerOptions{}.freeze_time;
     double min_improvement = ReplannerOptions{}.min_improvement;
 };
-ClosedLoopReplanner g_closed_loop_replanner;
 
 struct ClosedLoopCase {
     std::string label;
@@ -167,17 +168,17 @@ struct ClosedLoopCase {
 
 // One row of the README table: the worst case over the seeds.
 void closed_loop_row(const GraspProblem& p, const PlanResult& initial, const ClosedLoopCase& c, int seeds,
-                     const SimulationOptions& vehicle, std::vector<double>& solve_ms) {
+                     const ClosedLoopSettings& settings, std::vector<double>& solve_ms) {
     int ok = 0, replans = 0, adopted = 0;
     double worst_p = 0.0, worst_v = 0.0, worst_end = 0.0;
     for (int seed = 1; seed <= seeds; ++seed) {
         ReplanningSimulationOptions o;
-        o.simulation = vehicle;
+        o.simulation = settings.vehicle;
         o.simulation.seed = static_cast<unsigned>(seed);
         o.replanner.planner = closed_loop_planner();
         o.replanner.deadline = 10.0;  // reproducible: no wall-clock dependence
-        o.replanner.freeze_time = g_closed_loop_replanner.freeze_time;
-        o.replanner.min_improvement = g_closed_loop_replanner.min_improvement;
+        o.replanner.freeze_time = settings.freeze_time;
+        o.replanner.min_improvement = settings.min_improvement;
         o.seed = static_cast<unsigned>(seed);
         const Eigen::Vector3d initial_error = c.change ? Eigen::Vector3d::Zero() : c.dv;
         TargetTruth truth = target_truth_from_plan(*initial.plan, p.target.velocity + initial_error);
@@ -201,15 +202,8 @@ void closed_loop_row(const GraspProblem& p, const PlanResult& initial, const Clo
                 static_cast<double>(replans) / seeds, static_cast<double>(adopted) / seeds);
 }
 
-// `mismatch`: the true vehicle is 5 % heavier, its rotors lag by 20 ms and the controller
-// sees noisy sensors (the README's simulation mismatch), on top of the target's errors.
-void closed_loop_table(const GraspProblem& p, const PlanResult& initial, int seeds, bool mismatch) {
-    SimulationOptions vehicle;
-    if (mismatch) {
-        vehicle.model.mass_scale = 1.05;
-        vehicle.model.motor_time_constant = 0.02;
-        vehicle.sensor_noise = true;
-    }
+void closed_loop_table(const GraspProblem& p, const PlanResult& initial, int seeds, const ClosedLoopSettings& settings) {
+    const bool mismatch = settings.vehicle.sensor_noise;
     const double d = 0.5 / std::sqrt(2.0), e = 0.5 / std::sqrt(3.0);
     const std::vector<std::pair<std::string, Eigen::Vector3d>> dirs = {
         {"+x", {0.5, 0, 0}}, {"-x", {-0.5, 0, 0}}, {"+y", {0, 0.5, 0}}, {"-y", {0, -0.5, 0}},
@@ -224,7 +218,7 @@ void closed_loop_table(const GraspProblem& p, const PlanResult& initial, int see
     for (const bool change : {false, true})
         for (const auto& [name, dv] : dirs)
             closed_loop_row(p, initial, {(change ? "change at 1 s, " : "from the start, ") + name, dv, change}, seeds,
-                            vehicle, solve_ms);
+                            settings, solve_ms);
     const Stats s = stats(solve_ms);
     std::printf("\nre-plan solve time in these runs (%zu re-plans): median %.3f ms, q1 %.3f, q3 %.3f, p90 %.3f, "
                 "max %.3f ms\n", solve_ms.size(), s.median, s.q1, s.q3, s.p90, s.max);
@@ -243,18 +237,25 @@ int main(int argc, char** argv) {
         return 1;
     }
     if (closed_loop) {
-        bool mismatch = false;
+        ClosedLoopSettings settings;
         int seeds = 5;
         for (int i = 2; i < argc; ++i) {
             const std::string a = argv[i];
-            if (a == "--mismatch") mismatch = true;
-            else if (a == "--freeze" && i + 1 < argc) g_closed_loop_replanner.freeze_time = std::atof(argv[++i]);
-            else if (a == "--min-improvement" && i + 1 < argc) g_closed_loop_replanner.min_improvement = std::atof(argv[++i]);
-            else seeds = std::max(1, std::atoi(a.c_str()));
+            if (a == "--mismatch") {  // the README's simulation mismatch, on top of the target's errors
+                settings.vehicle.model.mass_scale = 1.05;
+                settings.vehicle.model.motor_time_constant = 0.02;
+                settings.vehicle.sensor_noise = true;
+            } else if (a == "--freeze" && i + 1 < argc) {
+                settings.freeze_time = std::atof(argv[++i]);
+            } else if (a == "--min-improvement" && i + 1 < argc) {
+                settings.min_improvement = std::atof(argv[++i]);
+            } else {
+                seeds = std::max(1, std::atoi(a.c_str()));
+            }
         }
-        std::printf("replanner: freeze_time %g s, min_improvement %g s\n", g_closed_loop_replanner.freeze_time,
-                    g_closed_loop_replanner.min_improvement);
-        closed_loop_table(p, initial, seeds, mismatch);
+        std::printf("replanner: freeze_time %g s, min_improvement %g s\n", settings.freeze_time,
+                    settings.min_improvement);
+        closed_loop_table(p, initial, seeds, settings);
         return 0;
     }
     const GraspPlan& plan = *initial.plan;
