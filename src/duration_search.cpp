@@ -8,10 +8,15 @@ namespace aerograsp::detail {
 
 FeasibilityReport DurationSearch::check(double T) {
     ev_.set_duration(T);
-    const FeasibilityReport r = check_rotor_speeds(ev_.position(), ev_.yaw(), v_, fast_, hint_ >= 0.0 ? hint_ * T : -1.0);
+    return counted(check_rotor_speeds(ev_.position(), ev_.yaw(), v_, fast_, hint_ >= 0.0 ? hint_ * T : -1.0), T);
+}
+
+// Every full check of duration T: counted, and where it failed is where the next one
+// looks first.
+FeasibilityReport DurationSearch::counted(FeasibilityReport r, double T) {
     ++counters_.durations;
     counters_.rotor_speeds += r.evaluations;
-    if (r.max_violation > 0.0) hint_ = r.worst(v_).time / T;  // where it failed: try there first
+    if (r.max_violation > 0.0) hint_ = r.worst(v_).time / T;
     return r;
 }
 
@@ -21,10 +26,7 @@ FeasibilityReport DurationSearch::confirm(double T) {
     ev_.set_duration(T);
     auto [position, yaw] = ev_.splines();
     TransferTrajectory trajectory(std::move(position), std::move(yaw));
-    const FeasibilityReport r = trajectory.check_rotor_speeds(v_, exact_);
-    ++counters_.durations;
-    counters_.rotor_speeds += r.evaluations;
-    if (r.max_violation > 0.0) hint_ = r.worst(v_).time / T;
+    const FeasibilityReport r = counted(trajectory.check_rotor_speeds(v_, exact_), T);
     if (r.feasible) {
         certified_.emplace(std::move(trajectory));
         certified_report_ = r;

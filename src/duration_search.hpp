@@ -79,6 +79,7 @@ public:
 private:
     bool reachable(double T) const;
     FeasibilityReport check(double T);
+    FeasibilityReport counted(FeasibilityReport r, double T);
     MinimumDuration& finish(MinimumDuration& out, double lo, const FeasibilityReport& failed, double hi,
                             const FeasibilityReport& passed);
     FeasibilityReport confirm(double T);
