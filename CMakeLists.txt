@@ -69,12 +69,20 @@ function(aerograsp_set_warnings target)
 endfunction()
 
 # --- the library --------------------------------------------------------------------------
-file(GLOB AEROGRASP_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
+# Sources are grouped by layer (src/model, src/maneuvers, src/transfer, src/planning,
+# src/simulation, src/replanning); src/python holds the bindings, built separately below.
+file(GLOB AEROGRASP_SOURCES CONFIGURE_DEPENDS
+    "${PROJECT_SOURCE_DIR}/src/*.cpp" "${PROJECT_SOURCE_DIR}/src/model/*.cpp"
+    "${PROJECT_SOURCE_DIR}/src/maneuvers/*.cpp" "${PROJECT_SOURCE_DIR}/src/transfer/*.cpp"
+    "${PROJECT_SOURCE_DIR}/src/planning/*.cpp" "${PROJECT_SOURCE_DIR}/src/simulation/*.cpp"
+    "${PROJECT_SOURCE_DIR}/src/replanning/*.cpp")
 add_library(aerograsp ${AEROGRASP_SOURCES})
 add_library(aerograsp::aerograsp ALIAS aerograsp)
 target_include_directories(aerograsp PUBLIC
     "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
     "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+# The layers' private headers (src/<layer>/*.hpp) are included as "<layer>/<name>.hpp".
+target_include_directories(aerograsp PRIVATE "${PROJECT_SOURCE_DIR}/src")
 target_compile_features(aerograsp PUBLIC cxx_std_17)
 set_target_properties(aerograsp PROPERTIES
     CXX_EXTENSIONS OFF

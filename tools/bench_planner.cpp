@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "aerograsp/planner.hpp"
+#include "aerograsp/planning/planner.hpp"
 #include "bench_support.hpp"
 
 using namespace aerograsp;

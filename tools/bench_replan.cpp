@@ -27,8 +27,8 @@
 #include <utility>
 #include <vector>
 
-#include "aerograsp/replanner.hpp"
-#include "aerograsp/replanning_simulation.hpp"
+#include "aerograsp/replanning/replanner.hpp"
+#include "aerograsp/replanning/replanning_simulation.hpp"
 #include "bench_support.hpp"
 
 using namespace aerograsp;

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include "aerograsp/paper_examples.hpp"
-#include "aerograsp/planner.hpp"
+#include "aerograsp/planning/paper_examples.hpp"
+#include "aerograsp/planning/planner.hpp"
 
 namespace aerograsp::bench {
 

@@ -10,8 +10,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "aerograsp/flatness.hpp"
-#include "aerograsp/transfer.hpp"
+#include "aerograsp/model/flatness.hpp"
+#include "aerograsp/transfer/transfer.hpp"
 #include "bench_support.hpp"
 
 using namespace aerograsp;

@@ -1,6 +1,6 @@
 // flatness.hpp: the flatness map sigma -> (state, inputs), its inverse at a boundary, and a
 // vectorised flat_to_full_states over N samples (numpy arrays in and out).
-#include "aerograsp/flatness.hpp"
+#include "aerograsp/model/flatness.hpp"
 
 #include <string>
 

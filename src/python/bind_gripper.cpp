@@ -1,5 +1,5 @@
 // gripper.hpp: GripperParams, the grasp point O_G rigidly attached to the body (Sec. II).
-#include "aerograsp/gripper.hpp"
+#include "aerograsp/model/gripper.hpp"
 
 #include <sstream>
 

@@ -1,9 +1,9 @@
 // maneuver.hpp, horizontal_maneuver.hpp, vertical_maneuver.hpp: the gripper-closure
 // maneuvers of Sec. III (Class I horizontal, Class II vertical), with a vectorised
 // flat_states(times). Maneuvers are held by std::shared_ptr.
-#include "aerograsp/horizontal_maneuver.hpp"
-#include "aerograsp/maneuver.hpp"
-#include "aerograsp/vertical_maneuver.hpp"
+#include "aerograsp/maneuvers/horizontal_maneuver.hpp"
+#include "aerograsp/maneuvers/maneuver.hpp"
+#include "aerograsp/maneuvers/vertical_maneuver.hpp"
 
 #include <memory>
 

@@ -1,9 +1,9 @@
 // plan.hpp, planner.hpp, sampling.hpp: Algorithm 1, the compound plan and its sampling
 // into the columns of trajectory.csv (numpy arrays).
-#include "aerograsp/paper_examples.hpp"
-#include "aerograsp/plan.hpp"
-#include "aerograsp/planner.hpp"
-#include "aerograsp/sampling.hpp"
+#include "aerograsp/planning/paper_examples.hpp"
+#include "aerograsp/planning/plan.hpp"
+#include "aerograsp/planning/planner.hpp"
+#include "aerograsp/model/sampling.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>

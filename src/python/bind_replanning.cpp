@@ -1,8 +1,8 @@
 // target_estimator.hpp, replanner.hpp, replanning_simulation.hpp: the target filter, the
 // online re-planner and the closed-loop simulation with re-planning (numpy records).
-#include "aerograsp/replanner.hpp"
-#include "aerograsp/replanning_simulation.hpp"
-#include "aerograsp/target_estimator.hpp"
+#include "aerograsp/replanning/replanner.hpp"
+#include "aerograsp/replanning/replanning_simulation.hpp"
+#include "aerograsp/replanning/target_estimator.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>

@@ -1,8 +1,8 @@
 // controller.hpp, simulator.hpp, simulation.hpp: the geometric controller, the simulated
 // vehicle and the closed-loop simulation of plans and missions (numpy records).
-#include "aerograsp/controller.hpp"
-#include "aerograsp/simulation.hpp"
-#include "aerograsp/simulator.hpp"
+#include "aerograsp/simulation/controller.hpp"
+#include "aerograsp/simulation/simulation.hpp"
+#include "aerograsp/simulation/simulator.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>

@@ -6,10 +6,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "aerograsp/bspline.hpp"
-#include "aerograsp/feasibility.hpp"
-#include "aerograsp/piecewise_polynomial.hpp"
-#include "aerograsp/transfer.hpp"
+#include "aerograsp/transfer/bspline.hpp"
+#include "aerograsp/model/feasibility.hpp"
+#include "aerograsp/transfer/piecewise_polynomial.hpp"
+#include "aerograsp/transfer/transfer.hpp"
 #include "bindings.hpp"
 #include "numpy_helpers.hpp"
 

@@ -1,5 +1,5 @@
 // vehicle.hpp: VehicleParams, the allocation matrix of eq. (1), rigid-body dynamics (2)-(3).
-#include "aerograsp/vehicle.hpp"
+#include "aerograsp/model/vehicle.hpp"
 
 #include <sstream>
 

@@ -6,8 +6,8 @@
 #include <Eigen/Dense>
 
 #include <aerograsp/errors.hpp>
-#include <aerograsp/flatness.hpp>
-#include <aerograsp/vehicle.hpp>
+#include <aerograsp/model/flatness.hpp>
+#include <aerograsp/model/vehicle.hpp>
 
 int main() {
     const aerograsp::VehicleParams vehicle = aerograsp::default_vehicle();

@@ -7,7 +7,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "aerograsp/bspline.hpp"
+#include "aerograsp/transfer/bspline.hpp"
 #include "aerograsp/errors.hpp"
 #include "test_support.hpp"
 

@@ -5,7 +5,7 @@
 #include <boost/numeric/odeint.hpp>
 
 #include "aerograsp/errors.hpp"
-#include "aerograsp/flatness.hpp"
+#include "aerograsp/model/flatness.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;

@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "aerograsp/errors.hpp"
-#include "aerograsp/horizontal_maneuver.hpp"
-#include "aerograsp/vertical_maneuver.hpp"
+#include "aerograsp/maneuvers/horizontal_maneuver.hpp"
+#include "aerograsp/maneuvers/vertical_maneuver.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "aerograsp/errors.hpp"
-#include "aerograsp/replanner.hpp"
-#include "aerograsp/replanning_simulation.hpp"
-#include "aerograsp/target_estimator.hpp"
+#include "aerograsp/replanning/replanner.hpp"
+#include "aerograsp/replanning/replanning_simulation.hpp"
+#include "aerograsp/replanning/target_estimator.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;

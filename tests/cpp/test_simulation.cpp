@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include "aerograsp/errors.hpp"
-#include "aerograsp/planner.hpp"
-#include "aerograsp/simulation.hpp"
+#include "aerograsp/planning/planner.hpp"
+#include "aerograsp/simulation/simulation.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;

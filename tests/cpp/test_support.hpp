@@ -7,9 +7,9 @@
 
 #include <Eigen/Dense>
 
-#include "aerograsp/flatness.hpp"
-#include "aerograsp/paper_examples.hpp"
-#include "aerograsp/planner.hpp"
+#include "aerograsp/model/flatness.hpp"
+#include "aerograsp/planning/paper_examples.hpp"
+#include "aerograsp/planning/planner.hpp"
 
 namespace aerograsp::test {
 

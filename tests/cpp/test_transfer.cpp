@@ -11,8 +11,8 @@
 #include <catch2/catch.hpp>
 
 #include "aerograsp/errors.hpp"
-#include "aerograsp/feasibility.hpp"
-#include "aerograsp/transfer.hpp"
+#include "aerograsp/model/feasibility.hpp"
+#include "aerograsp/transfer/transfer.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;

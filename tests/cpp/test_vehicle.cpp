@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include "aerograsp/errors.hpp"
-#include "aerograsp/gripper.hpp"
-#include "aerograsp/vehicle.hpp"
+#include "aerograsp/model/gripper.hpp"
+#include "aerograsp/model/vehicle.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;

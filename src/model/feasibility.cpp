@@ -1,0 +1,428 @@
+// Rotor-speed check of Constraint 2 along piecewise-polynomial flat trajectories
+// (see feasibility.hpp for why per-piece sampling plus refinement is trustworthy).
+#include "aerograsp/model/feasibility.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include "aerograsp/errors.hpp"
+
+namespace aerograsp {
+namespace {
+
+// Breaks closer than this (relative to the duration) are one break split by round-off
+// (e.g. T/2 computed as 2T/4 and as T/2); the sliver between them is not a piece.
+constexpr double kSliver = 1e-12;
+
+// Below this fraction of the thrust of four rotors at w_min the flatness map is not
+// called: the rms rotor speed already proves a violation of at least 50 %.
+constexpr double kThrustFloorFraction = 0.25;
+
+// Rotor speeds with the singular cases scored instead of thrown (see feasibility.hpp).
+Eigen::Vector4d scored_rotor_speeds(const PiecewisePolynomial& pos, int kr, const PiecewisePolynomial& yaw, int ky,
+                                    double t, const VehicleParams& v, bool* singular) {
+    const FlatState s = flat_state_on_pieces(pos, kr, yaw, ky, t);
+    const double thrust = v.mass * (s.acceleration + v.gravity * Eigen::Vector3d::UnitZ()).norm();
+    const double floor = kThrustFloorFraction * 4.0 * v.k_f * v.rotor_speed_min * v.rotor_speed_min;
+    if (!(thrust > floor))  // near free fall: bounded without the singular map
+        return Eigen::Vector4d::Constant(std::sqrt(std::max(thrust, 0.0) / (4.0 * v.k_f)));
+    try {
+        return flat_to_rotor_speeds(s, v);
+    } catch (const SingularConfiguration&) {
+        *singular = true;  // z_B parallel to y_C: no attitude, certainly not flyable
+        return Eigen::Vector4d::Zero();
+    }
+}
+
+struct Sample {
+    double t;
+    Eigen::Vector4d w;
+};
+
+struct Piece {
+    int kr, ky;         // position and yaw piece indices
+    double a, b;        // s, merged interval
+    int first_sample;   // index into the sample buffer; samples_per_piece + 1 of them
+};
+
+// Time derivatives 0..Count-1 of dimension d of piece k of p at local time tau.
+template <int Count>
+void piece_jet(const PiecewisePolynomial& p, int k, int d, double tau, double (&out)[Count]) {
+    const int dim = p.dimension(), n = p.degree() + 1;
+    const double* c = p.coefficients().data() + static_cast<std::ptrdiff_t>(k) * n * dim + d;
+    polynomial_taylor(c, dim, p.degree(), tau, out, Count);
+    double factorial = 1.0;
+    for (int order = 2; order < Count; ++order) {
+        factorial *= order;
+        out[order] *= factorial;
+    }
+}
+
+// Brent's minimization (Brent 1973, "localmin") of f on [a, b], started from the known
+// point (x, fx). Golden-section steps guarantee progress, parabolic steps give the fast
+// convergence near a smooth extremum. Returns the best point found.
+template <typename F>
+double brent_minimize(F&& f, double a, double b, double x, double fx, double tol, int max_iter) {
+    constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt 5) / 2
+    double w = x, v = x, fw = fx, fv = fx;
+    double d = 0.0, e = 0.0;
+    for (int iter = 0; iter < max_iter; ++iter) {
+        const double xm = 0.5 * (a + b);
+        const double tol1 = tol + 1e-10 * std::abs(x), tol2 = 2.0 * tol1;
+        if (std::abs(x - xm) <= tol2 - 0.5 * (b - a)) break;
+        bool golden = true;
+        if (std::abs(e) > tol1) {
+            // Parabola through (x, fx), (w, fw), (v, fv).
+            double r = (x - w) * (fx - fv);
+            double q = (x - v) * (fx - fw);
+            double p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if (q > 0.0) p = -p;
+            q = std::abs(q);
+            const double etemp = e;
+            e = d;
+            if (std::abs(p) < std::abs(0.5 * q * etemp) && p > q * (a - x) && p < q * (b - x)) {
+                d = p / q;
+                const double u = x + d;
+                if (u - a < tol2 || b - u < tol2) d = (xm >= x) ? tol1 : -tol1;
+                golden = false;
+            }
+        }
+        if (golden) {
+            e = (x >= xm) ? a - x : b - x;
+            d = kGolden * e;
+        }
+        const double u = (std::abs(d) >= tol1) ? x + d : x + (d > 0.0 ? tol1 : -tol1);
+        const double fu = f(u);
+        if (fu <= fx) {
+            (u >= x ? a : b) = x;
+            v = w; fv = fw;
+            w = x; fw = fx;
+            x = u; fx = fu;
+        } else {
+            (u < x ? a : b) = u;
+            if (fu <= fw || w == x) {
+                v = w; fv = fw;
+                w = u; fw = fu;
+            } else if (fu <= fv || v == x || v == w) {
+                v = u; fv = fu;
+            }
+        }
+    }
+    return x;
+}
+
+// One check: owns the running extrema and the early-exit flag.
+class Checker {
+public:
+    Checker(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw, const VehicleParams& v,
+            const FeasibilityOptions& o)
+        : pos_(position), yaw_(yaw), v_(v), o_(o) {
+        rep_.lowest.speed = std::numeric_limits<double>::infinity();
+        rep_.highest.speed = -std::numeric_limits<double>::infinity();
+        rep_.max_violation = -std::numeric_limits<double>::infinity();
+    }
+
+    FeasibilityReport run(double hint_time);
+
+private:
+    Eigen::Vector4d rotor_speeds(int kr, int ky, double t);
+    Eigen::Vector4d evaluate(int kr, int ky, double t);  // rotor speeds + bookkeeping
+    void collect_pieces();
+    void sample_pieces();
+    void refine_extrema();
+    void refine(const Piece& piece, int k, int rotor, bool maximum);
+    bool stop() const { return o_.stop_at_first_violation && rep_.max_violation > 0.0; }
+
+    const PiecewisePolynomial& pos_;
+    const PiecewisePolynomial& yaw_;
+    const VehicleParams& v_;
+    const FeasibilityOptions& o_;
+    FeasibilityReport rep_;
+    // Reused between calls on the same thread: no allocation in a search's hot loop.
+    static thread_local std::vector<Piece> pieces_;
+    static thread_local std::vector<Sample> samples_;
+};
+
+thread_local std::vector<Piece> Checker::pieces_;
+thread_local std::vector<Sample> Checker::samples_;
+
+Eigen::Vector4d Checker::rotor_speeds(int kr, int ky, double t) {
+    bool singular = false;
+    const Eigen::Vector4d w = scored_rotor_speeds(pos_, kr, yaw_, ky, t, v_, &singular);
+    rep_.singular = rep_.singular || singular;
+    return w;
+}
+
+Eigen::Vector4d Checker::evaluate(int kr, int ky, double t) {
+    const Eigen::Vector4d w = rotor_speeds(kr, ky, t);
+    ++rep_.evaluations;
+    int lo = 0, hi = 0;
+    const double w_lo = w.minCoeff(&lo), w_hi = w.maxCoeff(&hi);
+    if (w_lo < rep_.lowest.speed) rep_.lowest = {w_lo, t, lo, kr, ky};
+    if (w_hi > rep_.highest.speed) rep_.highest = {w_hi, t, hi, kr, ky};
+    rep_.max_violation = rotor_speed_violation(rep_.lowest.speed, rep_.highest.speed, v_);
+    return w;
+}
+
+void Checker::collect_pieces() {
+    // Merge the two break sequences: on each merged piece both polynomials are fixed.
+    pieces_.clear();
+    const Eigen::VectorXd& rb = pos_.breaks();
+    const Eigen::VectorXd& yb = yaw_.breaks();
+    const double end = pos_.end_time();
+    const double sliver = kSliver * std::max(1.0, end - pos_.start_time());
+    int i = 0, j = 0;
+    double a = pos_.start_time();
+    while (i < pos_.num_pieces() && j < yaw_.num_pieces()) {
+        const double b = std::min(rb(i + 1), yb(j + 1));
+        if (b - a > sliver) pieces_.push_back({i, j, a, std::min(b, end), 0});
+        if (rb(i + 1) <= b + sliver) ++i;
+        if (yb(j + 1) <= b + sliver) ++j;
+        a = std::max(a, b);
+    }
+}
+
+void Checker::sample_pieces() {
+    const int n = o_.samples_per_piece;
+    samples_.resize(pieces_.size() * static_cast<size_t>(n + 1));
+    for (size_t p = 0; p < pieces_.size() && !stop(); ++p) {
+        Piece& piece = pieces_[p];
+        piece.first_sample = static_cast<int>(p) * (n + 1);
+        const double h = (piece.b - piece.a) / n;
+        for (int k = 0; k <= n && !stop(); ++k) {
+            const double t = (k == n) ? piece.b : piece.a + k * h;  // left limit at b
+            samples_[piece.first_sample + k] = {t, evaluate(piece.kr, piece.ky, t)};
+        }
+    }
+}
+
+void Checker::refine(const Piece& piece, int k, int rotor, bool maximum) {
+    const int n = o_.samples_per_piece;
+    const Sample* s = &samples_[piece.first_sample];
+    const double lo = s[std::max(k - 1, 0)].t, hi = s[std::min(k + 1, n)].t;
+    const double sign = maximum ? -1.0 : 1.0;  // Brent minimizes
+    auto f = [&](double t) { return sign * evaluate(piece.kr, piece.ky, t)(rotor); };
+    const double tol = o_.refine_time_tolerance * (piece.b - piece.a);
+    brent_minimize(f, lo, hi, s[k].t, sign * s[k].w(rotor), tol, 60);
+}
+
+// What a sampled local extremum w (neighbours l, r one spacing away) may hide between
+// the samples: the vertex of the parabola through the three values, with its correction
+// doubled for safety; at a piece end, the linear extrapolation by one spacing. A narrow
+// dip that the samples only graze still bends them, and this moves its prediction across
+// the refinement threshold although the sampled value itself is far from it.
+double predicted_extremum(double l, double w, double r, bool at_end, bool maximum) {
+    const double sign = maximum ? 1.0 : -1.0;
+    if (at_end) return w + sign * std::abs(at_end && l == w ? r - w : l - w);
+    const double curvature = l + r - 2.0 * w;  // <= 0 at a maximum, >= 0 at a minimum
+    if (sign * curvature >= 0.0) return w;     // flat: the sample is the extremum
+    const double correction = (r - l) * (r - l) / (8.0 * std::abs(curvature));
+    return w + sign * 2.0 * std::min(correction, std::abs(r - l) + std::abs(curvature));
+}
+
+void Checker::refine_extrema() {
+    // A local extremum is refined when its prediction reaches within the band of the worst
+    // sampled value: one that does not cannot become the worst one after refinement.
+    const double band_hi = o_.refine_band * v_.rotor_speed_max;
+    const double band_lo = o_.refine_band * v_.rotor_speed_min;
+    // Without exact_range, only extrema that may come near a bound matter.
+    const double hi_threshold = o_.exact_range ? rep_.highest.speed - band_hi
+                                               : std::max(rep_.highest.speed, v_.rotor_speed_max) - band_hi;
+    const double lo_threshold = o_.exact_range ? rep_.lowest.speed + band_lo
+                                               : std::min(rep_.lowest.speed, v_.rotor_speed_min) + band_lo;
+    const int n = o_.samples_per_piece;
+    auto for_each_extremum = [&](auto&& visit) {
+        for (const Piece& piece : pieces_) {
+            const Sample* s = &samples_[piece.first_sample];
+            for (int rotor = 0; rotor < 4; ++rotor) {
+                for (int k = 0; k <= n; ++k) {
+                    const double w = s[k].w(rotor);
+                    const double l = s[std::max(k - 1, 0)].w(rotor), r = s[std::min(k + 1, n)].w(rotor);
+                    const bool end = (k == 0 || k == n);
+                    if (w >= l && w >= r) visit(piece, k, rotor, true, predicted_extremum(l, w, r, end, true));
+                    if (w <= l && w <= r) visit(piece, k, rotor, false, predicted_extremum(l, w, r, end, false));
+                }
+            }
+        }
+    };
+    // Without exact_range a side whose predictions stay far from its bound cannot change
+    // the feasibility, so it is not refined.
+    double predicted_hi = rep_.highest.speed, predicted_lo = rep_.lowest.speed;
+    for_each_extremum([&](const Piece&, int, int, bool maximum, double q) {
+        if (maximum) predicted_hi = std::max(predicted_hi, q);
+        else predicted_lo = std::min(predicted_lo, q);
+    });
+    const bool do_hi = o_.exact_range || predicted_hi > v_.rotor_speed_max - 2.0 * band_hi;
+    const bool do_lo = o_.exact_range || predicted_lo < v_.rotor_speed_min + 2.0 * band_lo;
+    for_each_extremum([&](const Piece& piece, int k, int rotor, bool maximum, double q) {
+        if (stop()) return;
+        if (maximum && do_hi && q >= hi_threshold) refine(piece, k, rotor, true);
+        if (!maximum && do_lo && q <= lo_threshold) refine(piece, k, rotor, false);
+    });
+}
+
+FeasibilityReport Checker::run(double hint_time) {
+    collect_pieces();
+    if (hint_time >= pos_.start_time() && hint_time <= pos_.end_time()) {
+        for (const Piece& piece : pieces_) {
+            if (hint_time <= piece.b) {
+                evaluate(piece.kr, piece.ky, hint_time);
+                break;
+            }
+        }
+    }
+    if (!stop()) sample_pieces();
+    if (!stop()) refine_extrema();
+    rep_.stopped_early = stop();
+    rep_.feasible = !(rep_.max_violation > 0.0) && !rep_.singular;
+    return rep_;
+}
+
+}  // namespace
+
+void FeasibilityOptions::validate() const {
+    if (samples_per_piece < 2 || samples_per_piece > 512)
+        throw InvalidParameter("feasibility.samples_per_piece", "must be in [2, 512]");
+    if (!(refine_band >= 0.0 && refine_band <= 1.0))
+        throw InvalidParameter("feasibility.refine_band", "must be in [0, 1]");
+    if (!(refine_time_tolerance > 0.0 && refine_time_tolerance < 0.1))
+        throw InvalidParameter("feasibility.refine_time_tolerance", "must be in (0, 0.1)");
+}
+
+double rotor_speed_violation(double lowest, double highest, const VehicleParams& v) {
+    return std::max((highest - v.rotor_speed_max) / v.rotor_speed_max,
+                    (v.rotor_speed_min - lowest) / v.rotor_speed_min);
+}
+
+const RotorSpeedExtremum& FeasibilityReport::worst(const VehicleParams& v) const {
+    const double up = (highest.speed - v.rotor_speed_max) / v.rotor_speed_max;
+    const double down = (v.rotor_speed_min - lowest.speed) / v.rotor_speed_min;
+    return up > down ? highest : lowest;
+}
+
+Eigen::Vector4d rotor_speeds_on_pieces(const PiecewisePolynomial& position, int kr, const PiecewisePolynomial& yaw,
+                                       int ky, double t, const VehicleParams& vehicle) {
+    bool singular = false;
+    return scored_rotor_speeds(position, kr, yaw, ky, t, vehicle, &singular);
+}
+
+// Vertex of the parabola through (x0, f0), (x1, f1), (x2, f2), x0 < x1 < x2; `curvature`
+// gets its second derivative (its sign says maximum or minimum).
+double parabola_vertex(double x0, double f0, double x1, double f1, double x2, double f2, double* curvature) {
+    const double d01 = (f1 - f0) / (x1 - x0), d12 = (f2 - f1) / (x2 - x1);
+    *curvature = 2.0 * (d12 - d01) / (x2 - x0);
+    // f'(x) = d01 + (curvature / 2) (2x - x0 - x1) = 0
+    return 0.5 * (x0 + x1) - d01 / *curvature;
+}
+
+RotorSpeedExtremum local_rotor_speed_extremum(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
+                                              const VehicleParams& vehicle, const RotorSpeedExtremum& near,
+                                              bool maximum, double relative_half_width, double relative_spacing,
+                                              int* evaluations) {
+    constexpr int kMaxSteps = 6;
+    const int kr = near.position_piece, ky = near.yaw_piece, rotor = near.rotor;
+    if (rotor < 0 || rotor > 3 || kr < 0 || kr >= position.num_pieces() || ky < 0 || ky >= yaw.num_pieces())
+        throw InvalidParameter("near", "needs a rotor in 0..3 and piece indices inside both polynomials");
+    const double piece_a = std::max(position.breaks()(kr), yaw.breaks()(ky));
+    const double piece_b = std::min(position.breaks()(kr + 1), yaw.breaks()(ky + 1));
+    const double length = piece_b - piece_a;
+    const double a = std::max(piece_a, near.time - relative_half_width * length);
+    const double b = std::min(piece_b, near.time + relative_half_width * length);
+    const double delta = std::min(relative_spacing * length, 0.25 * (b - a));
+    const double sign = maximum ? 1.0 : -1.0;  // maximize sign * w
+    int count = 0;
+    bool singular = false;
+    auto f = [&](double t) {
+        ++count;
+        return sign * scored_rotor_speeds(position, kr, yaw, ky, t, vehicle, &singular)(rotor);
+    };
+    // Parabolic steps: three points `delta` apart around the current one, then its
+    // vertex. An extremum that moved a little since `near` was found is reached in one or
+    // two steps; a maximum at an end of the window stays there.
+    double x = std::clamp(near.time, a, b), fx = f(x);
+    double best_x = x, best_f = fx;
+    for (int step = 0; step < kMaxSteps && delta > 0.0; ++step) {
+        const double x0 = std::clamp(x - delta, a, b - 2.0 * delta);  // keep three distinct points
+        const double x1 = x0 + delta, x2 = x0 + 2.0 * delta;
+        const double f0 = x0 == x ? fx : f(x0), f1 = x1 == x ? fx : f(x1), f2 = x2 == x ? fx : f(x2);
+        for (const auto& [xi, fi] : {std::pair{x0, f0}, std::pair{x1, f1}, std::pair{x2, f2}})
+            if (fi > best_f) best_x = xi, best_f = fi;
+        double curvature = 0.0;
+        const double vertex = parabola_vertex(x0, f0, x1, f1, x2, f2, &curvature);
+        // Not concave here: go uphill by a few spacings instead.
+        const double next = curvature < 0.0 ? vertex : (f2 > f0 ? x2 + 2.0 * delta : x0 - 2.0 * delta);
+        const double clamped = std::clamp(next, a, b);
+        if (std::abs(clamped - best_x) < 0.5 * delta && curvature < 0.0) {
+            const double fv = f(clamped);
+            if (fv > best_f) best_x = clamped, best_f = fv;
+            break;
+        }
+        if (clamped == best_x) break;  // at an end of the window, uphill beyond it
+        x = clamped;
+        fx = f(x);
+        if (fx > best_f) best_x = x, best_f = fx;
+        else if (curvature < 0.0) break;  // the vertex did not improve: converged to delta
+    }
+    if (evaluations) *evaluations += count;
+    RotorSpeedExtremum out = near;
+    out.time = best_x;
+    out.speed = sign * best_f;
+    return out;
+}
+
+FlatState flat_state_on_pieces(const PiecewisePolynomial& position, int kr, const PiecewisePolynomial& yaw,
+                               int ky, double t) {
+    FlatState s;
+    const double tau_r = t - position.breaks()(kr), tau_y = t - yaw.breaks()(ky);
+    if (position.degree() == 4 && position.dimension() == 3 && yaw.degree() == 2) {
+        // The transfer's degrees, written out: this runs once per rotor-speed evaluation.
+        const double* c = position.coefficients().data() + 15 * static_cast<std::ptrdiff_t>(kr);
+        for (int d = 0; d < 3; ++d) {
+            const double c0 = c[d], c1 = c[3 + d], c2 = c[6 + d], c3 = c[9 + d], c4 = c[12 + d];
+            s.position(d) = (((c4 * tau_r + c3) * tau_r + c2) * tau_r + c1) * tau_r + c0;
+            s.velocity(d) = ((4.0 * c4 * tau_r + 3.0 * c3) * tau_r + 2.0 * c2) * tau_r + c1;
+            s.acceleration(d) = (12.0 * c4 * tau_r + 6.0 * c3) * tau_r + 2.0 * c2;
+            s.jerk(d) = 24.0 * c4 * tau_r + 6.0 * c3;
+            s.snap(d) = 24.0 * c4;
+        }
+        const double* y = yaw.coefficients().data() + 3 * static_cast<std::ptrdiff_t>(ky);
+        s.yaw = (y[2] * tau_y + y[1]) * tau_y + y[0];
+        s.yaw_rate = 2.0 * y[2] * tau_y + y[1];
+        s.yaw_acc = 2.0 * y[2];
+        return s;
+    }
+    for (int d = 0; d < 3; ++d) {
+        double jet[5];
+        piece_jet(position, kr, d, tau_r, jet);
+        s.position(d) = jet[0];
+        s.velocity(d) = jet[1];
+        s.acceleration(d) = jet[2];
+        s.jerk(d) = jet[3];
+        s.snap(d) = jet[4];
+    }
+    double jet[3];
+    piece_jet(yaw, ky, 0, tau_y, jet);
+    s.yaw = jet[0];
+    s.yaw_rate = jet[1];
+    s.yaw_acc = jet[2];
+    return s;
+}
+
+FeasibilityReport check_rotor_speeds(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
+                                     const VehicleParams& vehicle, const FeasibilityOptions& options,
+                                     double hint_time) {
+    options.validate();
+    if (position.dimension() != 3) throw InvalidParameter("position", "must have dimension 3");
+    if (yaw.dimension() != 1) throw InvalidParameter("yaw", "must have dimension 1");
+    const double scale = std::max(1.0, position.end_time() - position.start_time());
+    if (std::abs(position.start_time() - yaw.start_time()) > 1e-9 * scale ||
+        std::abs(position.end_time() - yaw.end_time()) > 1e-9 * scale)
+        throw InvalidParameter("yaw", "must cover the same time interval as the position");
+    return Checker(position, yaw, vehicle, options).run(hint_time);
+}
+
+}  // namespace aerograsp

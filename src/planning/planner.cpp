@@ -1,0 +1,204 @@
+#include "aerograsp/planning/planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <sstream>
+
+#include "aerograsp/errors.hpp"
+#include "planning/candidate_evaluation.hpp"
+#include "planning/case_search.hpp"
+
+namespace aerograsp {
+namespace {
+
+using detail::Evaluation;
+
+void require_finite_vector(const Eigen::Vector3d& v, const std::string& field) {
+    for (int i = 0; i < 3; ++i) require_finite(v[i], field);
+}
+
+void require_finite_flat(const FlatState& s, const std::string& name) {
+    require_finite_vector(s.position, name + ".position");
+    require_finite_vector(s.velocity, name + ".velocity");
+    require_finite_vector(s.acceleration, name + ".acceleration");
+    require_finite_vector(s.jerk, name + ".jerk");
+    require_finite(s.yaw, name + ".yaw");
+    require_finite(s.yaw_rate, name + ".yaw_rate");
+}
+
+}  // namespace
+
+std::string to_string(LocalAlgorithm algorithm) {
+    switch (algorithm) {
+        case LocalAlgorithm::Bobyqa: return "bobyqa";
+        case LocalAlgorithm::Cobyla: return "cobyla";
+        case LocalAlgorithm::Subplex: return "subplex";
+        case LocalAlgorithm::NelderMead: return "nelder_mead";
+    }
+    return "unknown";
+}
+
+LocalAlgorithm local_algorithm_from_string(const std::string& name) {
+    for (LocalAlgorithm a : {LocalAlgorithm::Bobyqa, LocalAlgorithm::Cobyla, LocalAlgorithm::Subplex,
+                             LocalAlgorithm::NelderMead})
+        if (to_string(a) == name) return a;
+    throw InvalidParameter("planner.local_algorithm",
+                           "unknown algorithm '" + name + "' (expected bobyqa, cobyla, subplex or nelder_mead)");
+}
+
+std::string to_string(GlobalStrategy strategy) {
+    switch (strategy) {
+        case GlobalStrategy::None: return "none";
+        case GlobalStrategy::Multistart: return "multistart";
+        case GlobalStrategy::DirectL: return "direct_l";
+    }
+    return "unknown";
+}
+
+GlobalStrategy global_strategy_from_string(const std::string& name) {
+    for (GlobalStrategy g : {GlobalStrategy::None, GlobalStrategy::Multistart, GlobalStrategy::DirectL})
+        if (to_string(g) == name) return g;
+    throw InvalidParameter("planner.global_strategy",
+                           "unknown strategy '" + name + "' (expected none, multistart or direct_l)");
+}
+
+ManeuverParameters ManeuverGuess::resolve(const GripperParams& gripper) const {
+    ManeuverParameters q;
+    q.zeta_g = zeta_g.value_or(M_PI / 2.0);
+    q.xi_g = xi_g.value_or(M_PI - gripper.beta);
+    q.xi_dot_g = xi_dot_g.value_or(0.0);
+    q.grasp_duration = grasp_duration.value_or(gripper.grasp_time_min);
+    require_finite(q.zeta_g, "planner.initial_guess.zeta_g");
+    require_finite(q.xi_g, "planner.initial_guess.xi_g");
+    require_finite(q.xi_dot_g, "planner.initial_guess.xi_dot_g");
+    require_finite(q.grasp_duration, "planner.initial_guess.grasp_duration");
+    return q;
+}
+
+void GraspProblem::validate() const {
+    vehicle.validate();
+    gripper.validate();
+    require_finite_flat(start, "start");
+    require_finite(start_time, "start.time");
+    require_finite_flat(goal, "goal");
+    require_finite_vector(target.position, "target.position");
+    require_finite_vector(target.velocity, "target.velocity");
+    if (target.timing == TargetTiming::Fixed) {
+        require_finite(target.reference_time, "target.time");
+        if (std::isnan(target.window_start) || std::isnan(target.window_end) ||
+            !(target.window_start < target.window_end))
+            throw InvalidParameter("target.window", "must be [start, end] with start < end");
+    }
+}
+
+void PlannerOptions::validate() const {
+    if (maneuvers.empty()) throw InvalidParameter("planner.maneuvers", "must list at least one maneuver");
+    if (max_evaluations < 1) throw InvalidParameter("planner.max_evaluations", "must be >= 1");
+    require_finite(relative_tolerance, "planner.relative_tolerance");
+    if (!(relative_tolerance > 0.0)) throw InvalidParameter("planner.relative_tolerance", "must be > 0");
+    require_finite(rotor_speed_margin, "planner.rotor_speed_margin");
+    if (!(rotor_speed_margin >= 0.0 && rotor_speed_margin <= 0.45))
+        throw InvalidParameter("planner.rotor_speed_margin", "must be in [0, 0.45]");
+    require_finite(max_grasp_duration_factor, "planner.max_grasp_duration_factor");
+    if (!(max_grasp_duration_factor >= 1.0))
+        throw InvalidParameter("planner.max_grasp_duration_factor", "must be >= 1");
+    if (polish_extra_control_points < 0 || polish_extra_control_points > 8)
+        throw InvalidParameter("planner.polish_extra_control_points", "must be in [0, 8]");
+    if (global_max_evaluations < 1) throw InvalidParameter("planner.global_max_evaluations", "must be >= 1");
+    require_finite(global_time_budget_s, "planner.global_time_budget_s");
+    if (!(global_time_budget_s > 0.0)) throw InvalidParameter("planner.global_time_budget_s", "must be > 0");
+    if (!(time_budget_s > 0.0)) throw InvalidParameter("planner.time_budget_s", "must be > 0 (infinity: none)");
+    if (global_samples < 1) throw InvalidParameter("planner.global_samples", "must be >= 1");
+    if (global_starts < 1) throw InvalidParameter("planner.global_starts", "must be >= 1");
+    transfer.validate();
+}
+
+namespace {
+
+// The problem as the planner sees it: rotor bounds narrowed by the margin.
+GraspProblem with_rotor_margin(const GraspProblem& p, double margin) {
+    GraspProblem narrowed = p;
+    const double span = p.vehicle.rotor_speed_max - p.vehicle.rotor_speed_min;
+    narrowed.vehicle.rotor_speed_min += margin * span;
+    narrowed.vehicle.rotor_speed_max -= margin * span;
+    try {
+        narrowed.vehicle.validate();
+    } catch (const InvalidParameter& e) {
+        throw InvalidParameter("planner.rotor_speed_margin",
+                               std::string("leaves rotor bounds the vehicle cannot hover with (") + e.what() + ")");
+    }
+    return narrowed;
+}
+
+}  // namespace
+
+PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& options) {
+    const auto t0 = std::chrono::steady_clock::now();
+    original.validate();
+    options.validate();
+    const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
+    PlanResult result;
+    std::optional<Evaluation> best;
+    const auto deadline = options.time_budget_s < 1e9  // beyond that (infinity included): no deadline
+                              ? t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                         std::chrono::duration<double>(options.time_budget_s))
+                              : std::chrono::steady_clock::time_point::max();
+    for (std::size_t i = 0; i < options.maneuvers.size(); ++i) {
+        detail::CaseSearch s =
+            detail::optimize_case(problem, options.maneuvers[i], options, static_cast<int>(i), deadline);
+        result.candidates.push_back(s.outcome);
+        result.time_budget_spent = result.time_budget_spent || s.out_of_time;
+        if (s.best.feasible && (!best || s.best.cost < best->cost)) {
+            best = std::move(s.best);
+            result.kind = s.outcome.kind;
+            result.parameters = s.outcome.parameters;
+        }
+    }
+    if (best) {
+        result.feasible = true;
+        result.plan = detail::build_plan(problem, *best);
+    } else {
+        std::ostringstream reason;
+        reason << "no maneuver case is feasible";
+        for (const CandidateOutcome& c : result.candidates) reason << "; " << to_string(c.kind) << ": " << c.reason;
+        result.reason = reason.str();
+    }
+    result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+}
+
+PlanResult evaluate_candidate(const GraspProblem& original, ManeuverKind kind, const ManeuverParameters& parameters,
+                              const PlannerOptions& options) {
+    const auto t0 = std::chrono::steady_clock::now();
+    original.validate();
+    options.validate();
+    const GraspProblem problem = with_rotor_margin(original, options.rotor_speed_margin);
+    Evaluation e = detail::CandidateEvaluator(problem, kind, options.transfer)(parameters);
+    if (e.feasible) {  // polished as optimize_case polishes its winners
+        std::optional<Evaluation> polished = detail::polished_evaluation(problem, kind, parameters, options);
+        if (polished && polished->cost < e.cost) e = std::move(*polished);
+    }
+    PlanResult result;
+    result.kind = kind;
+    result.parameters = parameters;
+    CandidateOutcome c;
+    c.kind = kind;
+    c.parameters = parameters;
+    c.evaluations = 1;
+    c.feasible = c.initial_guess_feasible = e.feasible;
+    if (e.feasible) {
+        c.total_time = c.initial_guess_total_time = e.cost;
+        result.feasible = true;
+        result.plan = detail::build_plan(problem, e);
+    } else {
+        c.reason = result.reason = e.reason;
+    }
+    result.candidates.push_back(c);
+    result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+}
+
+}  // namespace aerograsp

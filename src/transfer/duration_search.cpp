@@ -1,0 +1,316 @@
+// The minimum duration of one transfer shape (see duration_search.hpp).
+#include "transfer/duration_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace aerograsp::detail {
+
+FeasibilityReport DurationSearch::check(double T) {
+    ev_.set_duration(T);
+    return counted(check_rotor_speeds(ev_.position(), ev_.yaw(), v_, fast_, hint_ >= 0.0 ? hint_ * T : -1.0), T);
+}
+
+// Every full check of duration T: counted, and where it failed is where the next one
+// looks first.
+FeasibilityReport DurationSearch::counted(FeasibilityReport r, double T) {
+    ++counters_.durations;
+    counters_.rotor_speeds += r.evaluations;
+    if (r.max_violation > 0.0) hint_ = r.worst(v_).time / T;
+    return r;
+}
+
+// A full check of the refined candidate: the certification itself when certify_ is set.
+FeasibilityReport DurationSearch::confirm(double T) {
+    if (!certify_) return check(T);
+    ev_.set_duration(T);
+    auto [position, yaw] = ev_.splines();
+    TransferTrajectory trajectory(std::move(position), std::move(yaw));
+    const FeasibilityReport r = counted(trajectory.check_rotor_speeds(v_, exact_), T);
+    if (r.feasible) {
+        certified_.emplace(std::move(trajectory));
+        certified_report_ = r;
+    }
+    return r;
+}
+
+// Follows the extrema of a full check from now on: its worst point (a failed check stops
+// there), or both sides' extrema (a completed check has them).
+void DurationSearch::track(const FeasibilityReport& r, double T, bool both_sides) {
+    constexpr size_t kMaxTracked = 8;  // each costs a few evaluations per refinement step
+    const auto add = [&](const RotorSpeedExtremum& e, bool upper) {
+        if (e.rotor < 0 || tracked_.size() >= kMaxTracked) return;
+        TrackedExtremum k{e, upper, 0.0};
+        k.at.time = e.time / T;
+        k.value = side_value(e, upper);
+        tracked_.push_back(k);
+    };
+    if (both_sides) {
+        add(r.highest, true);
+        add(r.lowest, false);
+    } else {
+        const RotorSpeedExtremum& worst = r.worst(v_);
+        add(worst, &worst == &r.highest);
+    }
+}
+
+// The constraints of eq. (17) in squared rotor speeds, normalized by the bound:
+// c_up = (w_hi|w_hi| - w_max^2) / w_max^2 and c_lo = (w_min^2 - w_lo|w_lo|) / w_min^2. The
+// squared speeds are affine in thrust and torques, so these are much closer to linear in T
+// than the speeds themselves (sqrt is infinitely steep where a rotor speed crosses 0), and
+// splitting the sides keeps each constraint smooth where the binding side switches.
+double signed_square(double w) { return w * std::abs(w); }
+
+double DurationSearch::side_value(const RotorSpeedExtremum& e, bool upper) const {
+    const double b = upper ? v_.rotor_speed_max : v_.rotor_speed_min;
+    return upper ? (signed_square(e.speed) - b * b) / (b * b) : (b * b - signed_square(e.speed)) / (b * b);
+}
+
+// Each tracked extremum is followed to its local extremum at this T (parabolic steps within
+// one sample spacing of the full checks around where it was): a few evaluations instead of
+// a full check. A violation found this way is real, so it proves T infeasible; the absence
+// of one only makes T a candidate, which a full check must confirm.
+SideValues DurationSearch::local_values(double T) {
+    constexpr double kSpacing = 1e-3;  // of the piece, for the parabolic steps (feasibility.hpp)
+    // An extremum whose last value was this far inside its bound (squared speeds 10 %
+    // below w_max^2 or above w_min^2) is not the active constraint; following it exactly
+    // would only cost evaluations. Should it become active, its value rises past this and
+    // it is followed again; should it be missed, the confirming full check finds it.
+    constexpr double kInactive = -0.1;
+    if (T == local_T_) return local_;  // SLSQP asks again for the point it stands on
+    ev_.set_duration(T);
+    ++counters_.durations;
+    SideValues c;
+    c.upper = c.lower = -std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < tracked_.size(); ++i) {
+        TrackedExtremum& k = tracked_[i];
+        RotorSpeedExtremum near = k.at;
+        near.time *= T;
+        if (k.value < kInactive) {  // far from its bound: where it was is good enough
+            near.speed = rotor_speeds_on_pieces(ev_.position(), near.position_piece, ev_.yaw(), near.yaw_piece,
+                                                near.time, v_)(near.rotor);
+            ++counters_.rotor_speeds;
+        } else {
+            near = local_rotor_speed_extremum(ev_.position(), ev_.yaw(), v_, near, k.upper,
+                                              1.0 / fast_.samples_per_piece, kSpacing, &counters_.rotor_speeds);
+        }
+        k.at = near;
+        k.at.time /= T;
+        const double value = k.value = side_value(k.at, k.upper);
+        double& side = k.upper ? c.upper : c.lower;
+        if (value > side) {
+            side = value;
+            (k.upper ? c.upper_index : c.lower_index) = static_cast<int>(i);
+        }
+    }
+    if (c.upper_index < 0) c.upper = -1.0;  // nothing tracked on that side: inactive
+    if (c.lower_index < 0) c.lower = -1.0;
+    local_T_ = T;
+    local_ = c;
+    return c;
+}
+
+// Danskin: the derivative of c(T) = max_s c(s, T) is the partial derivative at the
+// maximizer s* (normalized time, on the same pieces: the knots sit at fixed s). Forward
+// difference, one refilled trajectory for both sides.
+void DurationSearch::local_slopes(double T, const SideValues& c, double* grad) {
+    const double h = 1e-6 * T;
+    ev_.set_duration(T + h);
+    const int index[2] = {c.upper_index, c.lower_index};
+    const double value[2] = {c.upper, c.lower};
+    for (int side = 0; side < 2; ++side) {
+        grad[side] = 0.0;
+        if (index[side] < 0) continue;
+        RotorSpeedExtremum moved = tracked_[index[side]].at;
+        moved.speed = rotor_speeds_on_pieces(ev_.position(), moved.position_piece, ev_.yaw(), moved.yaw_piece,
+                                             moved.time * (T + h), v_)(moved.rotor);
+        grad[side] = (side_value(moved, side == 0) - value[side]) / h;
+        ++counters_.rotor_speeds;
+    }
+}
+
+SideValues DurationSearch::classify(double T) {
+    // A candidate must clear its bound by a little more than the tracked extrema's own
+    // error (parabolic steps, against the certification's Brent to 1e-6 of a piece), or
+    // the confirming check would find the same extremum a hair over the bound.
+    constexpr double kCandidateMargin = 1e-6;
+    const SideValues c = local_values(T);
+    if (c.violated()) {
+        if (T > infeasible_ && T < candidate_) infeasible_ = T;  // above the candidate: not monotonic there
+    } else if (T > infeasible_ && c.upper < -kCandidateMargin && c.lower < -kCandidateMargin)
+        candidate_ = std::min(candidate_, T);
+    return c;
+}
+
+void DurationSearch::constraints(unsigned, double* result, unsigned, const double* x, double* grad, void* data) {
+    auto* self = static_cast<DurationSearch*>(data);
+    const double T = x[0];
+    const SideValues c = self->classify(T);
+    result[0] = c.upper;
+    result[1] = c.lower;
+    if (grad) self->local_slopes(T, c, grad);
+}
+
+double DurationSearch::objective(unsigned, const double* x, double* grad, void*) {
+    if (grad) grad[0] = 1.0;
+    return x[0];
+}
+
+// Where each side's constraint, interpolated linearly between the ends of the bracket,
+// crosses zero; the later crossing (both sides must hold) starts SLSQP near the root
+// instead of at the far end of the bracket.
+double DurationSearch::secant_start() {
+    const double lo = infeasible_, hi = candidate_;
+    const SideValues a = local_values(lo);  // lo is proven infeasible already
+    const SideValues b = classify(hi);
+    double start = lo;
+    const double sides[2][2] = {{a.upper, b.upper}, {a.lower, b.lower}};
+    for (const auto& side : sides)
+        if (side[0] > 0.0 && side[1] <= 0.0) start = std::max(start, lo + (hi - lo) * side[0] / (side[0] - side[1]));
+    return std::clamp(start, infeasible_, candidate_);
+}
+
+// min T s.t. c_up(T) <= 0, c_lo(T) <= 0 on [infeasible_, candidate_] (eq. 17). SLSQP
+// with the Danskin slopes takes Newton steps on the active constraint.
+void DurationSearch::run_slsqp() {
+    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, 1);
+    nlopt_set_lower_bounds1(opt, infeasible_);
+    nlopt_set_upper_bounds1(opt, candidate_);
+    nlopt_set_min_objective(opt, &DurationSearch::objective, nullptr);
+    const double tolerances[2] = {0.0, 0.0};
+    nlopt_add_inequality_mconstraint(opt, 2, &DurationSearch::constraints, this, tolerances);
+    nlopt_set_xtol_rel(opt, 0.25 * o_.duration_tolerance);
+    nlopt_set_maxeval(opt, o_.max_refine_evaluations);
+    double x = secant_start(), f = 0.0;
+    nlopt_optimize(opt, &x, &f);  // any status: the bracket [infeasible_, candidate_] is what counts
+    nlopt_destroy(opt);
+}
+
+// The minimum T in [lo, hi], hi known feasible, lo known infeasible. The expensive part,
+// full checks, is kept to the end: SLSQP and a bisection safeguard run on the tracked
+// extrema alone (every violation they find is real, so the lower end stays proven), and
+// a full check then confirms the candidate. If it finds a violation elsewhere, that
+// extremum is tracked too and the bracket shrinks from above. Only T that passed a full
+// check are returned, so the result is as trustworthy as a search of full checks.
+double DurationSearch::refine(double lo, double hi) {
+    constexpr int kMaxConfirmations = 4;
+    const double tol = o_.duration_tolerance;
+    best_ = hi;
+    infeasible_ = lo;
+    for (int round = 0; round < kMaxConfirmations && best_ - infeasible_ > tol * best_; ++round) {
+        candidate_ = best_;
+        run_slsqp();
+        // SLSQP's Newton steps usually end just on the infeasible side of the boundary:
+        // probe just above it, then bisect what remains (a kink, or a stop at maxeval).
+        if (candidate_ - infeasible_ > tol * candidate_) {
+            const double probe = infeasible_ * (1.0 + 0.1 * tol);
+            classify(probe);
+        }
+        while (candidate_ - infeasible_ > tol * candidate_) {
+            const double mid = 0.5 * (infeasible_ + candidate_);
+            classify(mid);
+            // Neither verdict (feasible, but within the candidate margin): mid is the
+            // boundary to within that margin, and counts as the lower end.
+            if (infeasible_ < mid && mid < candidate_) infeasible_ = mid;
+        }
+        if (!(candidate_ < best_)) break;
+        const FeasibilityReport r = confirm(candidate_);
+        if (r.feasible) {
+            best_ = candidate_;
+            break;
+        }
+        infeasible_ = candidate_;
+        track(r, candidate_, false);  // the violation the tracked extrema did not see
+    }
+    while (best_ - infeasible_ > tol * best_) {  // full checks, should the rounds run out
+        const double mid = 0.5 * (infeasible_ + best_);
+        (check(mid).feasible ? best_ : infeasible_) = mid;
+    }
+    return best_;
+}
+
+// Whether any trajectory of duration T between the ends could keep the rotors within
+// w_max: the specific thrust |a + g e3| is then at most a_max = 4 k_f w_max^2 / m, so the
+// double integrals of a from either end are bounded by a_max T^2 / 2, and the change of
+// velocity by a_max T. A T that fails this is infeasible for every trajectory, so the scan
+// skips it without a check (and finds the same bracket).
+bool DurationSearch::reachable(double T) const {
+    const TransferEnds& e = ev_.ends();
+    const double a_max = 4.0 * v_.k_f * v_.rotor_speed_max * v_.rotor_speed_max / v_.mass;
+    const Eigen::Vector3d g = v_.gravity * Eigen::Vector3d::UnitZ();
+    const FlatState goal = e.goal_at(T);
+    const double reach = 0.5 * a_max * T * T;
+    // r(T) = r0 + v0 T + int (T - t) a dt and r(0) = r(T) - v(T) T + int t a dt.
+    return (goal.velocity - e.start.velocity + g * T).norm() <= a_max * T &&
+           (goal.position - e.start.position - e.start.velocity * T + 0.5 * g * T * T).norm() <= reach &&
+           (e.start.position - goal.position + goal.velocity * T + 0.5 * g * T * T).norm() <= reach;
+}
+
+MinimumDuration DurationSearch::minimum() {
+    MinimumDuration out;
+    double previous = -1.0;
+    FeasibilityReport failed;
+    for (int k = 0;; ++k) {
+        const double T = std::min(o_.duration_min * std::pow(o_.grid_ratio, k), o_.duration_max);
+        ++out.scanned;
+        if (T < o_.duration_max && !reachable(T)) {  // provably infeasible: no check, nothing to track
+            previous = T;
+            failed = FeasibilityReport{};
+            continue;
+        }
+        const FeasibilityReport r = check(T);
+        out.least_violation = std::min(out.least_violation, r.max_violation);
+        if (r.feasible) return finish(out, previous, failed, T, r);
+        if (T >= o_.duration_max) return out;
+        previous = T;
+        failed = r;
+    }
+}
+
+MinimumDuration DurationSearch::minimum_near(double reference) {
+    MinimumDuration out;
+    const double ratio = std::sqrt(o_.grid_ratio);  // the minimum is expected close by
+    double T = std::clamp(reference, o_.duration_min, o_.duration_max);
+    FeasibilityReport r = check(T);
+    ++out.scanned;
+    out.least_violation = std::min(out.least_violation, r.max_violation);
+    if (r.feasible) {  // step down to the first infeasible T
+        for (;;) {
+            if (T <= o_.duration_min) return finish(out, -1.0, r, T, r);
+            const double lower = std::max(T / ratio, o_.duration_min);
+            FeasibilityReport below = check(lower);
+            ++out.scanned;
+            if (!below.feasible) return finish(out, lower, below, T, r);
+            T = lower;
+            r = below;
+        }
+    }
+    for (;;) {  // step up to the first feasible T
+        if (T >= o_.duration_max) return out;
+        const double upper = std::min(T * ratio, o_.duration_max);
+        FeasibilityReport above = check(upper);
+        ++out.scanned;
+        out.least_violation = std::min(out.least_violation, above.max_violation);
+        if (above.feasible) return finish(out, T, r, upper, above);
+        T = upper;
+        r = above;
+    }
+}
+
+// The bracket [lo, hi] found (lo < 0: hi is the lower end of the range), refined.
+MinimumDuration& DurationSearch::finish(MinimumDuration& out, double lo, const FeasibilityReport& failed, double hi,
+                                        const FeasibilityReport& passed) {
+    out.found = true;
+    if (lo > 0.0) {
+        track(failed, lo, false);
+        track(passed, hi, true);
+    }
+    out.duration = lo < 0.0 ? hi : refine(lo, hi);
+    if (certified_ && certified_->duration() == out.duration) {
+        out.certified = std::move(certified_);
+        out.certified_report = certified_report_;
+    }
+    return out;
+}
+
+}  // namespace aerograsp::detail

@@ -1,0 +1,341 @@
+// Transfer trajectories and their minimum duration (Algorithm 2); see transfer.hpp.
+#include "aerograsp/transfer/transfer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlopt.h>
+
+#include "aerograsp/errors.hpp"
+#include "transfer/duration_search.hpp"
+#include "transfer/transfer_evaluator.hpp"
+
+namespace aerograsp {
+namespace {
+
+using detail::Counters;
+using detail::DurationSearch;
+using detail::MinimumDuration;
+using detail::TransferEnds;
+using detail::TransferEvaluator;
+
+constexpr double kTwoPi = 6.283185307179586;
+
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
+    char buffer[256];
+    std::snprintf(buffer, sizeof buffer, fmt, a, b, c);
+    return buffer;
+}
+
+void require_finite_state(const FlatState& s, const std::string& name) {
+    const auto check = [&](const Eigen::Vector3d& x, const char* field) {
+        for (int i = 0; i < 3; ++i) require_finite(x(i), name + "." + field);
+    };
+    check(s.position, "position");
+    check(s.velocity, "velocity");
+    check(s.acceleration, "acceleration");
+    check(s.jerk, "jerk");
+    require_finite(s.yaw, name + ".yaw");
+    require_finite(s.yaw_rate, name + ".yaw_rate");
+}
+
+// ------------------------------------------------------------------------------------------
+// Extra control points: minimize the minimum duration over the free-point offsets.
+struct ShapeProblem {
+    TransferEvaluator* ev;
+    const VehicleParams* v;
+    const TransferOptions* o;
+    Counters* counters;
+    double reference_duration;  // the minimal spline's minimum T
+    double best_duration;
+    std::vector<double> best_x;
+};
+
+double shape_objective(unsigned n, const double* x, double*, void* data) {
+    auto* p = static_cast<ShapeProblem*>(data);
+    p->ev->set_offsets(x);
+    DurationSearch search(*p->ev, *p->v, *p->o, *p->counters);
+    // Started from the best minimum so far: nearby shapes have nearby minima, and the
+    // scan from duration_min would repeat the same infeasible short durations each time.
+    const double reference = std::isfinite(p->best_duration) ? p->best_duration : p->reference_duration;
+    const MinimumDuration m = search.minimum_near(reference);
+    // No feasible T: a value above every feasible one keeps the simplex away.
+    const double value = m.found ? m.duration : 2.0 * p->o->duration_max;
+    if (m.found && value < p->best_duration) {
+        p->best_duration = value;
+        p->best_x.assign(x, x + n);
+    }
+    return value;
+}
+
+// Offsets of the free points (Subplex from zero offsets); returns the best shape found
+// and its minimum duration (+inf when none is feasible).
+std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double reference_T, const VehicleParams& v,
+                                                const TransferOptions& o, Counters& counters) {
+    TransferShape shape;
+    shape.position_control_points = kMinPositionControlPoints + o.extra_position_control_points;
+    shape.yaw_control_points = kMinYawControlPoints + o.extra_yaw_control_points;
+    shape.position_offsets = Eigen::Matrix3Xd::Zero(3, o.extra_position_control_points);
+    shape.yaw_offsets = Eigen::VectorXd::Zero(o.extra_yaw_control_points);
+    TransferEvaluator ev(ends, shape);
+
+    const FlatState& start = ends.start;
+    const FlatState goal = ends.goal_at(reference_T);
+    const unsigned n = static_cast<unsigned>(3 * o.extra_position_control_points + o.extra_yaw_control_points);
+    // Initial steps: a few percent of how far the vehicle travels, and of the turn.
+    const double T = reference_T;
+    const double travel = (goal.position - start.position).norm() + (start.velocity.norm() + goal.velocity.norm()) * T +
+                          0.5 * (start.acceleration.norm() + goal.acceleration.norm()) * T * T;
+    const double turn = std::abs(goal.yaw - start.yaw) + (std::abs(start.yaw_rate) + std::abs(goal.yaw_rate)) * T;
+    std::vector<double> x(n, 0.0), step(n);
+    for (unsigned i = 0; i < n; ++i)
+        step[i] = i < 3u * o.extra_position_control_points ? 0.05 * travel + 0.01 : 0.05 * turn + 0.01;
+
+    ShapeProblem problem{&ev, &v, &o, &counters, reference_T, std::numeric_limits<double>::infinity(), {}};
+    nlopt_opt opt = nlopt_create(NLOPT_LN_SBPLX, n);
+    nlopt_set_min_objective(opt, &shape_objective, &problem);
+    nlopt_set_initial_step(opt, step.data());
+    nlopt_set_ftol_rel(opt, 0.1 * o.duration_tolerance);
+    nlopt_set_maxeval(opt, o.max_shape_evaluations);
+    double f = 0.0;
+    nlopt_optimize(opt, x.data(), &f);
+    nlopt_destroy(opt);
+
+    if (!problem.best_x.empty()) {
+        const double* b = problem.best_x.data();
+        for (int j = 0; j < o.extra_position_control_points; ++j)
+            for (int d = 0; d < 3; ++d) shape.position_offsets(d, j) = *b++;
+        for (int j = 0; j < o.extra_yaw_control_points; ++j) shape.yaw_offsets(j) = *b++;
+    }
+    return {shape, problem.best_duration};
+}
+
+// A certified trajectory becomes the feasible result.
+void accept(TransferTrajectory trajectory, const FeasibilityReport& r, const TransferShape& shape,
+            TransferResult& result) {
+    result.status = TransferStatus::Feasible;
+    result.duration = trajectory.duration();
+    result.trajectory.emplace(std::move(trajectory));
+    result.shape = shape;
+    result.rotor_speed_min = r.rotor_speed_min();
+    result.rotor_speed_max = r.rotor_speed_max();
+    result.max_violation = r.max_violation;
+}
+
+// The returned trajectory itself is checked with exact extrema; if round-off or a
+// marginal refinement point makes it fail, T grows by multiples of the tolerance.
+bool certify(const TransferEnds& ends, const TransferShape& shape, double T, const VehicleParams& v,
+             const TransferOptions& o, Counters& counters, TransferResult& result, int attempts = 12) {
+    FeasibilityOptions exact = o.feasibility;
+    exact.stop_at_first_violation = false;
+    exact.exact_range = true;
+    for (int i = 0; i < attempts; ++i) {
+        const double trial = std::min(T * (1.0 + (i == 0 ? 0.0 : o.duration_tolerance * std::pow(2.0, i - 1))),
+                                      o.duration_max);
+        TransferTrajectory trajectory(ends.start, ends.goal_at(trial), trial, shape);
+        const FeasibilityReport r = trajectory.check_rotor_speeds(v, exact);
+        ++counters.durations;
+        counters.rotor_speeds += r.evaluations;
+        if (r.feasible) {
+            accept(std::move(trajectory), r, shape, result);
+            return true;
+        }
+    }
+    return false;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+double unwrap_yaw_near(double yaw, double reference) {
+    return reference + std::remainder(yaw - reference, kTwoPi);
+}
+
+void TransferShape::validate() const {
+    if (position_control_points < kMinPositionControlPoints)
+        throw InvalidParameter("shape.position_control_points", "must be >= 8");
+    if (yaw_control_points < kMinYawControlPoints)
+        throw InvalidParameter("shape.yaw_control_points", "must be >= 4");
+    if (position_offsets.size() != 0 && position_offsets.cols() != position_control_points - 8)
+        throw InvalidParameter("shape.position_offsets", "need one column per free control point (m_r - 8)");
+    if (yaw_offsets.size() != 0 && yaw_offsets.size() != yaw_control_points - 4)
+        throw InvalidParameter("shape.yaw_offsets", "need one entry per free control point (m_psi - 4)");
+    if (!position_offsets.allFinite() || !yaw_offsets.allFinite())
+        throw InvalidParameter("shape", "offsets must be finite");
+}
+
+namespace {
+
+// The splines of the interpolating transfer (the public constructor's work).
+std::pair<BSpline, BSpline> interpolating_splines(const FlatState& start, const FlatState& goal, double duration,
+                                                  const TransferShape& shape) {
+    require_finite_state(start, "start");
+    require_finite_state(goal, "goal");
+    if (!std::isfinite(duration) || !(duration > 0.0)) throw InvalidParameter("duration", "must be finite and > 0 s");
+    shape.validate();
+    FlatState unwrapped = goal;
+    unwrapped.yaw = unwrap_yaw_near(goal.yaw, start.yaw);
+    TransferEvaluator ev(TransferEnds{start, unwrapped}, shape);
+    ev.set_duration(duration);
+    return ev.splines();
+}
+
+}  // namespace
+
+TransferTrajectory::TransferTrajectory(const FlatState& start, const FlatState& goal, double duration,
+                                       const TransferShape& shape)
+    : TransferTrajectory(interpolating_splines(start, goal, duration, shape)) {}
+
+TransferTrajectory::TransferTrajectory(std::pair<BSpline, BSpline> splines)
+    : TransferTrajectory(std::move(splines.first), std::move(splines.second)) {}
+
+TransferTrajectory::TransferTrajectory(BSpline position, BSpline yaw)
+    : position_(std::move(position)), yaw_(std::move(yaw)),
+      position_pp_(position_.to_piecewise()), yaw_pp_(yaw_.to_piecewise()) {
+    if (position_.dimension() != 3) throw InvalidParameter("position", "spline must have dimension 3");
+    if (yaw_.dimension() != 1) throw InvalidParameter("yaw", "spline must have dimension 1");
+    if (position_.duration() != yaw_.duration())
+        throw InvalidParameter("yaw", "spline must have the duration of the position spline");
+}
+
+FlatState TransferTrajectory::evaluate(double t) const {
+    constexpr double kTolerance = 1e-9;  // s
+    if (!(t >= -kTolerance && t <= duration() + kTolerance))
+        throw InvalidParameter("t", format("time %.9g s outside [0, %.9g] s", t, duration()));
+    const double tc = std::clamp(t, 0.0, duration());
+    return flat_state_on_pieces(position_pp_, position_pp_.piece_index(tc), yaw_pp_, yaw_pp_.piece_index(tc), tc);
+}
+
+FeasibilityReport TransferTrajectory::check_rotor_speeds(const VehicleParams& vehicle,
+                                                         const FeasibilityOptions& options) const {
+    return aerograsp::check_rotor_speeds(position_pp_, yaw_pp_, vehicle, options);
+}
+
+void TransferOptions::validate() const {
+    if (extra_position_control_points < 0 || extra_position_control_points > 32)
+        throw InvalidParameter("transfer.extra_position_control_points", "must be in [0, 32]");
+    if (extra_yaw_control_points < 0 || extra_yaw_control_points > 32)
+        throw InvalidParameter("transfer.extra_yaw_control_points", "must be in [0, 32]");
+    if (!std::isfinite(duration_min) || !(duration_min > 0.0))
+        throw InvalidParameter("transfer.duration_min", "must be finite and > 0 s");
+    if (!std::isfinite(duration_max) || !(duration_max > duration_min))
+        throw InvalidParameter("transfer.duration_max", "must be finite and > duration_min");
+    if (!std::isfinite(grid_ratio) || !(grid_ratio > 1.0) || grid_ratio > 10.0)
+        throw InvalidParameter("transfer.grid_ratio", "must be in (1, 10]");
+    if (!(duration_tolerance >= 1e-9 && duration_tolerance <= 0.1))
+        throw InvalidParameter("transfer.duration_tolerance", "must be in [1e-9, 0.1]");
+    if (max_refine_evaluations < 1) throw InvalidParameter("transfer.max_refine_evaluations", "must be >= 1");
+    if (max_shape_evaluations < 1) throw InvalidParameter("transfer.max_shape_evaluations", "must be >= 1");
+    if (search_samples_per_piece < 2 || search_samples_per_piece > 512)
+        throw InvalidParameter("transfer.search_samples_per_piece", "must be in [2, 512]");
+    feasibility.validate();
+}
+
+std::string boundary_state_infeasibility(const FlatState& state, const VehicleParams& v, const std::string& name) {
+    const Eigen::Vector3d specific = state.acceleration + v.gravity * Eigen::Vector3d::UnitZ();
+    const double thrust = v.mass * specific.norm();
+    // With zero torque all four rotors share the thrust equally; any torque the state
+    // needs can be provided by the spline's snap and yaw_acc, so only the thrust binds.
+    const double w = std::sqrt(thrust / (4.0 * v.k_f));
+    if (w > v.rotor_speed_max)
+        return name + format(" state violates rotor bounds: thrust %.4g N needs %.1f rad/s on every rotor > w_max = %.1f rad/s",
+                             thrust, w, v.rotor_speed_max);
+    if (w < v.rotor_speed_min)
+        return name + format(" state violates rotor bounds: thrust %.4g N needs %.1f rad/s on every rotor < w_min = %.1f rad/s",
+                             thrust, w, v.rotor_speed_min);
+    try {
+        attitude_from_thrust_direction_and_yaw(specific.normalized(), state.yaw);
+    } catch (const SingularConfiguration& e) {
+        return name + " state is singular: " + e.what();
+    }
+    return {};
+}
+
+namespace {
+
+// Steps 2-5 of plan_transfer (transfer.hpp), for any TransferEnds.
+TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
+    TransferResult result;
+    result.reason = boundary_state_infeasibility(ends.start, vehicle, "start");
+    if (result.reason.empty()) result.reason = boundary_state_infeasibility(ends.goal, vehicle, "goal");
+    if (!result.reason.empty()) return result;
+
+    Counters counters;
+    TransferShape shape;  // minimal: 8 and 4 control points
+    TransferEvaluator ev(ends, shape);
+    MinimumDuration minimal = DurationSearch(ev, vehicle, options, counters, 0, true).minimum();
+    const auto finish = [&](TransferResult& r) -> TransferResult& {
+        r.duration_evaluations = counters.durations;
+        r.rotor_speed_evaluations = counters.rotor_speeds;
+        return r;
+    };
+    const auto not_found = [&](const MinimumDuration& m) -> TransferResult& {
+        result = TransferResult{};
+        result.reason = format("no feasible duration in [%g, %g] s (scanned %.0f durations on a geometric grid)",
+                               options.duration_min, options.duration_max, m.scanned);
+        result.max_violation = m.least_violation;
+        return finish(result);
+    };
+    if (!minimal.found) return not_found(minimal);
+    double T = minimal.duration;
+    if (options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0) {
+        auto [extra_shape, extra_T] = optimize_shape(ends, T, vehicle, options, counters);
+        // Only a strictly shorter, certified trajectory replaces the minimal one.
+        if (extra_T < T && certify(ends, extra_shape, extra_T, vehicle, options, counters, result) &&
+            result.duration < T)
+            return finish(result);
+        result = TransferResult{};
+    }
+    if (minimal.certified) {
+        accept(std::move(*minimal.certified), minimal.certified_report, shape, result);
+        return finish(result);
+    }
+    if (certify(ends, shape, T, vehicle, options, counters, result, 1)) return finish(result);
+    // The search's sparser checks missed a violation the certification found (a narrow
+    // dip of one rotor): search again at the certification's density, then certify.
+    MinimumDuration dense =
+        DurationSearch(ev, vehicle, options, counters, options.feasibility.samples_per_piece, true).minimum();
+    result = TransferResult{};
+    if (dense.certified) {
+        accept(std::move(*dense.certified), dense.certified_report, shape, result);
+        return finish(result);
+    }
+    if (!dense.found) return not_found(dense);
+    if (certify(ends, shape, dense.duration, vehicle, options, counters, result)) return finish(result);
+    result = TransferResult{};
+    result.reason = format("no certified feasible duration near T = %.6g s (the final exact check failed)",
+                           dense.duration);
+    return finish(result);
+}
+
+TransferEnds validated_ends(const FlatState& start, const FlatState& goal, const Eigen::Vector3d& goal_drift,
+                            const VehicleParams& vehicle, const TransferOptions& options) {
+    options.validate();
+    vehicle.validate();
+    require_finite_state(start, "start");
+    require_finite_state(goal, "goal");
+    for (int i = 0; i < 3; ++i) require_finite(goal_drift(i), "goal_drift");
+    TransferEnds ends{start, goal, goal_drift};
+    ends.goal.yaw = unwrap_yaw_near(goal.yaw, start.yaw);
+    return ends;
+}
+
+}  // namespace
+
+TransferResult plan_transfer(const FlatState& start, const FlatState& goal, const VehicleParams& vehicle,
+                             const TransferOptions& options) {
+    return solve_transfer(validated_ends(start, goal, Eigen::Vector3d::Zero(), vehicle, options), vehicle, options);
+}
+
+TransferResult plan_transfer_to_drifting_goal(const FlatState& start, const FlatState& goal,
+                                              const Eigen::Vector3d& goal_drift, const VehicleParams& vehicle,
+                                              const TransferOptions& options) {
+    return solve_transfer(validated_ends(start, goal, goal_drift, vehicle, options), vehicle, options);
+}
+
+}  // namespace aerograsp
