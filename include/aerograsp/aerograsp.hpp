@@ -3,8 +3,10 @@
 #pragma once
 
 #include "aerograsp/transfer/bspline.hpp"
+#include "aerograsp/simulation/allocation.hpp"
 #include "aerograsp/simulation/controller.hpp"
 #include "aerograsp/errors.hpp"
+#include "aerograsp/model/drag_flatness.hpp"
 #include "aerograsp/model/feasibility.hpp"
 #include "aerograsp/model/flatness.hpp"
 #include "aerograsp/model/gripper.hpp"

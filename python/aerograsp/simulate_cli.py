@@ -20,7 +20,8 @@ from .planning import gripper_from_dict, vehicle_from_dict
 from .progress import StageBar
 from .scenario import MAX_ROTOR_SPEED_MARGIN, Scenario, load_scenario
 from .simulation_files import simulation_summary, write_simulation_csv, write_simulation_json
-from .simulation_settings import MAX_SEED, SimulationSettings, settings_document, to_core, validate
+from .simulation_settings import (ALLOCATION_MODES, MAX_SEED, SimulationSettings, settings_document, to_core,
+                                  validate)
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_GRASP_FAILED = 0, 3, 4
 
@@ -51,6 +52,7 @@ def _apply_overrides(settings: SimulationSettings, args: argparse.Namespace) -> 
             flag_of[f"simulation.{attribute}"] = flag
     if args.noise:
         settings.sensor_noise = True
+    _apply_controller_overrides(settings, args, flag_of)
     try:
         validate(settings)
     except _core.InvalidParameterError as exc:
@@ -60,6 +62,28 @@ def _apply_overrides(settings: SimulationSettings, args: argparse.Namespace) -> 
         message = str(exc).split(": ", 1)[-1]
         raise _core.InvalidParameterError(f"{flag}: {message}", flag) from None
     return settings
+
+
+def _apply_controller_overrides(settings: SimulationSettings, args: argparse.Namespace,
+                                flag_of: Dict[str, str]) -> None:
+    """--drag, --allocation, --no-anti-windup and the feed-forward flags (after the others:
+    --feed-forward copies the true drag and motor lag as they stand then)."""
+    if args.drag is not None:
+        settings.drag = [float(x) for x in args.drag]
+        flag_of["simulation.drag"] = "--drag"
+    if args.allocation is not None:
+        settings.allocation = args.allocation
+    if args.no_anti_windup:
+        settings.anti_windup = False
+    if args.feed_forward:
+        settings.feed_forward.drag = list(settings.drag)
+        settings.feed_forward.motor_time_constant = settings.motor_time_constant
+    if args.ff_drag is not None:
+        settings.feed_forward.drag = [float(x) for x in args.ff_drag]
+        flag_of["controller.drag"] = "--ff-drag"
+    if args.ff_motor_lag is not None:
+        settings.feed_forward.motor_time_constant = args.ff_motor_lag
+        flag_of["controller.motor_time_constant"] = "--ff-motor-lag"
 
 
 def _apply_margin(scenario: Scenario, margin: Optional[float]) -> None:
@@ -219,6 +243,19 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     for flag, attribute, kind, metavar, text in OVERRIDES:
         p.add_argument(flag, dest=attribute, type=kind, metavar=metavar,
                        help=f"{text} (default: simulation.{attribute})")
+    p.add_argument("--drag", type=float, nargs=3, metavar=("DX", "DY", "DZ"),
+                   help="the true vehicle's linear rotor drag along the body axes, 1/s, >= 0 (default: simulation.drag)")
+    p.add_argument("--allocation", choices=ALLOCATION_MODES,
+                   help="how the controller allocates at the rotor limits (default: simulation.allocation)")
+    p.add_argument("--no-anti-windup", action="store_true",
+                   help="keep integrating the position error while the rotors are saturated")
+    p.add_argument("--feed-forward", action="store_true",
+                   help="feed-forward of the true drag and motor lag (as the scenario and the flags set them)")
+    p.add_argument("--ff-drag", type=float, nargs=3, metavar=("DX", "DY", "DZ"),
+                   help="drag coefficients the feed-forward assumes, 1/s (default: simulation.feed_forward.drag)")
+    p.add_argument("--ff-motor-lag", type=float, metavar="S",
+                   help="rotor time constant the feed-forward leads by, s "
+                        "(default: simulation.feed_forward.motor_time_constant)")
     p.set_defaults(handler=run)
 
 

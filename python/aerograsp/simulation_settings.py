@@ -14,7 +14,7 @@ from typing import Any, Dict, List
 import numpy as np
 
 from . import _core
-from ._fields import boolean, check_keys, integer, number, vector
+from ._fields import boolean, check_keys, fail, integer, number, vector
 
 NOISE_KEYS = ("position", "velocity", "attitude", "angular_rate")
 GUST_KEYS = ("start", "duration", "force")
@@ -24,7 +24,10 @@ GAIN_KEYS = GAIN_VECTOR_KEYS + ("integral_limit",)
 _SCALARS = (("physics_rate", True), ("control_rate", True), ("record_rate", True), ("motor_time_constant", False),
             ("mass_scale", True), ("inertia_scale", True), ("capture_position_tolerance", True),
             ("capture_velocity_tolerance", True), ("payload_mass", False), ("hold_time", False))
-SIMULATION_KEYS = tuple(name for name, _ in _SCALARS) + ("sensor_noise", "noise", "seed", "gust", "gains")
+FEED_FORWARD_KEYS = ("drag", "motor_time_constant")
+ALLOCATION_MODES = ("prioritized", "clamp")
+SIMULATION_KEYS = tuple(name for name, _ in _SCALARS) + (
+    "sensor_noise", "noise", "seed", "gust", "gains", "drag", "allocation", "anti_windup", "feed_forward")
 MAX_SEED = 2**32 - 1
 
 
@@ -57,6 +60,15 @@ def _default(name: str) -> Any:
 
 
 @dataclass
+class FeedForward:
+    """What the controller's feed-forward assumes beyond the plan's model: linear rotor-drag
+    coefficients ``drag`` (1/s, body axes) and the rotors' time constant (s). Zero: none."""
+
+    drag: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    motor_time_constant: float = 0.0
+
+
+@dataclass
 class SimulationSettings:
     """The resolved ``simulation`` block. ``gains`` holds only the gains the scenario sets."""
 
@@ -75,6 +87,13 @@ class SimulationSettings:
     hold_time: float = field(default_factory=lambda: _default("hold_time"))
     gust: Gust = field(default_factory=Gust)
     gains: Dict[str, Any] = field(default_factory=dict)
+    #: The true vehicle's linear rotor drag (d_x, d_y, d_z), 1/s (Faessler et al. 2018).
+    drag: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    #: How the controller allocates at the rotor limits: "prioritized" or "clamp".
+    allocation: str = "prioritized"
+    #: Hold the integral while the allocation gives up thrust or roll/pitch.
+    anti_windup: bool = True
+    feed_forward: FeedForward = field(default_factory=FeedForward)
 
     def copy(self) -> "SimulationSettings":
         """A deep copy (CLI overrides must not alter the scenario's own settings)."""
@@ -115,6 +134,23 @@ def _parse_gains(block: Any, path: str) -> Dict[str, Any]:
     return gains
 
 
+def _parse_feed_forward(block: Any, path: str) -> FeedForward:
+    check_keys(block, path, FEED_FORWARD_KEYS)
+    ff = FeedForward()
+    if "drag" in block:
+        ff.drag = vector(block["drag"], f"{path}.drag", nonnegative=True)
+    if "motor_time_constant" in block:
+        ff.motor_time_constant = number(block["motor_time_constant"], f"{path}.motor_time_constant", nonnegative=True)
+    return ff
+
+
+def allocation_mode(name: Any, path: str) -> str:
+    """One of :data:`ALLOCATION_MODES`."""
+    if name not in ALLOCATION_MODES:
+        fail(path, f"must be one of {', '.join(ALLOCATION_MODES)}, got {name!r}")
+    return str(name)
+
+
 def parse_simulation(block: Any, path: str = "simulation") -> SimulationSettings:
     """Validate a ``simulation`` block (a mapping, possibly empty) and resolve its defaults."""
     check_keys(block, path, SIMULATION_KEYS)
@@ -132,6 +168,14 @@ def parse_simulation(block: Any, path: str = "simulation") -> SimulationSettings
         s.gust = _parse_gust(block["gust"], f"{path}.gust")
     if "gains" in block:
         s.gains = _parse_gains(block["gains"], f"{path}.gains")
+    if "drag" in block:
+        s.drag = vector(block["drag"], f"{path}.drag", nonnegative=True)
+    if "allocation" in block:
+        s.allocation = allocation_mode(block["allocation"], f"{path}.allocation")
+    if "anti_windup" in block:
+        s.anti_windup = boolean(block["anti_windup"], f"{path}.anti_windup")
+    if "feed_forward" in block:
+        s.feed_forward = _parse_feed_forward(block["feed_forward"], f"{path}.feed_forward")
     validate(s)
     return s
 
@@ -158,6 +202,11 @@ def to_core(settings: SimulationSettings, vehicle: "_core.VehicleParams | None" 
     gust.start, gust.duration = settings.gust.start, settings.gust.duration
     gust.force = np.asarray(settings.gust.force, dtype=float)
     o.model.gust = gust
+    o.model.drag = np.asarray(settings.drag, dtype=float)
+    o.controller.allocation = _core.AllocationMode.__members__[settings.allocation]
+    o.controller.anti_windup = settings.anti_windup
+    o.controller.drag = np.asarray(settings.feed_forward.drag, dtype=float)
+    o.controller.motor_time_constant = settings.feed_forward.motor_time_constant
     if vehicle is not None:
         o.gains = resolved_gains(settings, vehicle)
     return o
@@ -177,5 +226,5 @@ def settings_document(settings: SimulationSettings, vehicle: _core.VehicleParams
     return doc
 
 
-__all__ = ["SimulationSettings", "NoiseLevels", "Gust", "parse_simulation", "to_core", "validate",
+__all__ = ["SimulationSettings", "NoiseLevels", "Gust", "FeedForward", "ALLOCATION_MODES", "parse_simulation", "to_core", "validate",
            "resolved_gains", "settings_document", "SIMULATION_KEYS"]

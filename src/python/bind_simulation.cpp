@@ -1,5 +1,7 @@
 // controller.hpp, simulator.hpp, simulation.hpp: the geometric controller, the simulated
 // vehicle and the closed-loop simulation of plans and missions (numpy records).
+#include "aerograsp/model/drag_flatness.hpp"
+#include "aerograsp/simulation/allocation.hpp"
 #include "aerograsp/simulation/controller.hpp"
 #include "aerograsp/simulation/simulation.hpp"
 #include "aerograsp/simulation/simulator.hpp"
@@ -15,7 +17,34 @@ using namespace aerograsp;
 
 namespace {
 
+void bind_allocation(py::module_& m) {
+    py::enum_<AllocationMode>(m, "AllocationMode", "How a wrench the rotors cannot produce is brought within range.")
+        .value("prioritized", AllocationMode::Prioritized)
+        .value("clamp", AllocationMode::Clamp);
+    py::class_<Allocation>(m, "Allocation", "Rotor speeds of allocate_wrench and what it gave up.")
+        .def_readonly("rotor_speeds", &Allocation::rotor_speeds, "rad/s, in [w_min, w_max], (4,)")
+        .def_readonly("wrench", &Allocation::wrench, "(u1, tau) the rotor speeds produce, (4,)")
+        .def_readonly("saturated", &Allocation::saturated)
+        .def_readonly("thrust_limited", &Allocation::thrust_limited)
+        .def_readonly("attitude_limited", &Allocation::attitude_limited)
+        .def_readonly("yaw_limited", &Allocation::yaw_limited);
+    m.def("allocate_wrench", &allocate_wrench, "vehicle"_a, "thrust"_a, "torque"_a,
+          "mode"_a = AllocationMode::Prioritized,
+          "Rotor speeds within [w_min, w_max] for (thrust, torque): roll/pitch before thrust before yaw.");
+    m.def("flat_to_full_state_with_drag", &flat_to_full_state_with_drag, "sigma"_a, "vehicle"_a, "drag"_a,
+          "Flatness map of a vehicle with linear rotor drag diag(drag), 1/s (Faessler et al. 2018).");
+}
+
 void bind_controller(py::module_& m) {
+    py::class_<ControllerOptions>(m, "ControllerOptions",
+                                  "Allocation at the rotor limits, anti-windup and optional feed-forward.")
+        .def(py::init<>())
+        .def_readwrite("allocation", &ControllerOptions::allocation, "AllocationMode")
+        .def_readwrite("anti_windup", &ControllerOptions::anti_windup, "hold the integral while thrust/attitude is limited")
+        .def_readwrite("drag", &ControllerOptions::drag, "rotor-drag coefficients the feed-forward assumes, 1/s, (3,)")
+        .def_readwrite("motor_time_constant", &ControllerOptions::motor_time_constant,
+                       "s, rotor lag the feed-forward leads by (0: none)")
+        .def("validate", &ControllerOptions::validate);
     py::class_<GeometricControllerGains>(m, "GeometricControllerGains",
                                          "Gains of the geometric SE(3) controller (per axis, (3,) arrays).")
         .def(py::init<>())
@@ -32,8 +61,11 @@ void bind_controller(py::module_& m) {
     py::class_<ControlOutput>(m, "ControlOutput", "One evaluation of the geometric controller.")
         .def_readonly("thrust", &ControlOutput::thrust, "u1, N (before saturation)")
         .def_readonly("torque", &ControlOutput::torque, "(u2, u3, u4), N m (before saturation)")
-        .def_readonly("rotor_speeds", &ControlOutput::rotor_speeds, "rad/s, clamped to [w_min, w_max], (4,)")
+        .def_readonly("rotor_speeds", &ControlOutput::rotor_speeds, "rad/s, allocated within [w_min, w_max], (4,)")
         .def_readonly("saturated", &ControlOutput::saturated)
+        .def_readonly("thrust_limited", &ControlOutput::thrust_limited)
+        .def_readonly("attitude_limited", &ControlOutput::attitude_limited)
+        .def_readonly("yaw_limited", &ControlOutput::yaw_limited)
         .def_readonly("desired_attitude", &ControlOutput::desired_attitude, "R_d, (3, 3)")
         .def_readonly("position_error", &ControlOutput::position_error, "e_x = r - r_d, m, (3,)")
         .def_readonly("attitude_error", &ControlOutput::attitude_error, "e_R, rad, (3,)");
@@ -41,18 +73,28 @@ void bind_controller(py::module_& m) {
     py::class_<GeometricController>(m, "GeometricController",
                                     "Geometric tracking on SE(3) (Lee, Leok, McClamroch 2010) with flatness "
                                     "feed-forward and optional integral action.")
-        .def(py::init([](const VehicleParams& v, const std::optional<GeometricControllerGains>& g) {
-                 return GeometricController(v, g.value_or(GeometricControllerGains::for_vehicle(v)));
+        .def(py::init([](const VehicleParams& v, const std::optional<GeometricControllerGains>& g,
+                         const ControllerOptions& o) {
+                 return GeometricController(v, g.value_or(GeometricControllerGains::for_vehicle(v)), o);
              }),
-             "vehicle"_a, "gains"_a = py::none(),
+             "vehicle"_a, "gains"_a = py::none(), "options"_a = ControllerOptions{},
              "vehicle: the model the controller believes in; gains: None for for_vehicle(vehicle).")
         .def("compute", &GeometricController::compute, "state"_a, "reference"_a,
-             "position_error_integral"_a = Eigen::Vector3d::Zero().eval(),
-             "ControlOutput tracking the flat-state reference from the measured RigidBodyState.")
-        .def("integrate_position_error", &GeometricController::integrate_position_error, "integral"_a,
-             "position_error"_a, "dt"_a, "The integral of e_x advanced by dt (s), with anti-windup.")
+             "position_error_integral"_a = Eigen::Vector3d::Zero().eval(), "ahead"_a = py::none(),
+             "ControlOutput tracking the flat-state reference from the measured RigidBodyState "
+             "(ahead: the reference at t + options.motor_time_constant, for the motor-lag feed-forward).")
+        .def("integrate_position_error",
+             py::overload_cast<const Eigen::Vector3d&, const Eigen::Vector3d&, double>(
+                 &GeometricController::integrate_position_error, py::const_),
+             "integral"_a, "position_error"_a, "dt"_a, "The integral of e_x advanced by dt (s), clamped.")
+        .def("integrate_position_error",
+             py::overload_cast<const Eigen::Vector3d&, const Eigen::Vector3d&, double, const ControlOutput&>(
+                 &GeometricController::integrate_position_error, py::const_),
+             "integral"_a, "position_error"_a, "dt"_a, "last"_a,
+             "The same, held while `last` gave up thrust or roll/pitch (options.anti_windup).")
         .def_property_readonly("vehicle", &GeometricController::vehicle)
-        .def_property_readonly("gains", &GeometricController::gains);
+        .def_property_readonly("gains", &GeometricController::gains)
+        .def_property_readonly("options", &GeometricController::options);
 }
 
 void bind_simulator(py::module_& m) {
@@ -66,6 +108,7 @@ void bind_simulator(py::module_& m) {
         .def_readwrite("motor_time_constant", &SimulatorOptions::motor_time_constant, "s, first-order rotor lag")
         .def_readwrite("mass_scale", &SimulatorOptions::mass_scale, "true mass / nominal mass")
         .def_readwrite("inertia_scale", &SimulatorOptions::inertia_scale, "true inertia / nominal inertia")
+        .def_readwrite("drag", &SimulatorOptions::drag, "linear rotor drag (d_x, d_y, d_z), 1/s, (3,)")
         .def_readwrite("gust", &SimulatorOptions::gust)
         .def("validate", &SimulatorOptions::validate);
     py::class_<QuadrotorSimulator>(m, "QuadrotorSimulator",
@@ -109,6 +152,7 @@ void bind_closed_loop(py::module_& m) {
         .def_readwrite("noise", &SimulationOptions::noise, "SensorNoise")
         .def_readwrite("seed", &SimulationOptions::seed)
         .def_readwrite("gains", &SimulationOptions::gains, "GeometricControllerGains or None (for_vehicle)")
+        .def_readwrite("controller", &SimulationOptions::controller, "ControllerOptions")
         .def_readwrite("capture_position_tolerance", &SimulationOptions::capture_position_tolerance, "m")
         .def_readwrite("capture_velocity_tolerance", &SimulationOptions::capture_velocity_tolerance, "m/s")
         .def_readwrite("payload_mass", &SimulationOptions::payload_mass, "kg")
@@ -140,6 +184,7 @@ void bind_closed_loop(py::module_& m) {
 }  // namespace
 
 void bind_simulation(py::module_& m) {
+    bind_allocation(m);
     bind_controller(m);
     bind_simulator(m);
     bind_closed_loop(m);

@@ -201,7 +201,9 @@ ReplanningSimulationResult simulate_with_replanning(const GraspProblem& problem,
     const FullState x0 = flat_to_full_state(first.flat_state(t0), vehicle);
     QuadrotorSimulator sim(vehicle, so.model, RigidBodyState{x0.position, x0.velocity, x0.attitude, x0.omega},
                            x0.rotor_speeds, t0);
-    const GeometricController controller(vehicle, so.gains.value_or(GeometricControllerGains::for_vehicle(vehicle)));
+    const GeometricController controller(vehicle, so.gains.value_or(GeometricControllerGains::for_vehicle(vehicle)),
+                                         so.controller);
+    const double lead = so.controller.motor_time_constant;
     TrueTargetJudge judge(so.capture_position_tolerance, so.capture_velocity_tolerance, problem.gripper.grasp_time_min);
 
     const double dt = 1.0 / so.physics_rate;
@@ -234,8 +236,10 @@ ReplanningSimulationResult simulate_with_replanning(const GraspProblem& problem,
         const Reference ref = reference_at(plan, t, so.hold_time);
         const RigidBodyState& x = sim.state();
         const RigidBodyState measured = measure_vehicle(x, so, vehicle_rng);
-        const ControlOutput u = controller.compute(measured, ref.state, integral);
-        integral = controller.integrate_position_error(integral, measured.position - ref.state.position, h);
+        const std::optional<FlatState> ahead =
+            lead > 0.0 ? std::optional<FlatState>(reference_at(plan, t + lead, so.hold_time).state) : std::nullopt;
+        const ControlOutput u = controller.compute(measured, ref.state, integral, ahead);
+        integral = controller.integrate_position_error(integral, measured.position - ref.state.position, h, u);
 
         const double track = (x.position - ref.state.position).norm();
         result.max_tracking_error = std::max(result.max_tracking_error, track);

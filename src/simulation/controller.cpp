@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "aerograsp/errors.hpp"
+#include "aerograsp/model/drag_flatness.hpp"
 
 namespace aerograsp {
 namespace {
@@ -14,18 +15,31 @@ void require_positive_gains(const Eigen::Vector3d& k, const std::string& field) 
     }
 }
 
-// Feed-forward body rates and angular acceleration of the reference, from the flatness
-// map; a singular reference (free fall) has none, and the feedback alone acts.
-void feed_forward(const FlatState& reference, const VehicleParams& v, Eigen::Vector3d& omega,
-                  Eigen::Vector3d& omega_dot) {
+// The reference's feed-forward: body rates and angular acceleration, and the drag
+// acceleration R D R^T v the thrust must also overcome, from the flatness map (with rotor
+// drag when the options assume some). A singular reference (free fall) has none, and the
+// feedback alone acts.
+struct FeedForward {
+    Eigen::Vector3d omega = Eigen::Vector3d::Zero(), omega_dot = Eigen::Vector3d::Zero();
+    Eigen::Vector3d drag_acceleration = Eigen::Vector3d::Zero();
+    double thrust = 0.0;
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+    bool valid = false;
+};
+
+FeedForward feed_forward(const FlatState& reference, const VehicleParams& v, const Eigen::Vector3d& drag) {
+    FeedForward f;
     try {
-        const FullState x = flat_to_full_state(reference, v);
-        omega = x.omega;
-        omega_dot = x.omega_dot;
+        const FullState x = flat_to_full_state_with_drag(reference, v, drag);
+        f.omega = x.omega;
+        f.omega_dot = x.omega_dot;
+        f.drag_acceleration = x.attitude * drag.asDiagonal() * x.attitude.transpose() * reference.velocity;
+        f.thrust = x.thrust;
+        f.torque = x.torque;
+        f.valid = true;
     } catch (const SingularConfiguration&) {
-        omega.setZero();
-        omega_dot.setZero();
     }
+    return f;
 }
 
 }  // namespace
@@ -55,10 +69,21 @@ GeometricControllerGains GeometricControllerGains::for_vehicle(const VehiclePara
     return g;
 }
 
-GeometricController::GeometricController(const VehicleParams& vehicle, const GeometricControllerGains& gains)
-    : vehicle_(vehicle), gains_(gains) {
+void ControllerOptions::validate() const {
+    for (int i = 0; i < 3; ++i) {
+        require_finite(drag[i], "controller.drag");
+        if (drag[i] < 0.0) throw InvalidParameter("controller.drag", "every coefficient must be >= 0");
+    }
+    require_finite(motor_time_constant, "controller.motor_time_constant");
+    if (motor_time_constant < 0.0) throw InvalidParameter("controller.motor_time_constant", "must be >= 0");
+}
+
+GeometricController::GeometricController(const VehicleParams& vehicle, const GeometricControllerGains& gains,
+                                         const ControllerOptions& options)
+    : vehicle_(vehicle), gains_(gains), options_(options) {
     vehicle_.validate();
     gains_.validate();
+    options_.validate();
 }
 
 Eigen::Vector3d GeometricController::integrate_position_error(const Eigen::Vector3d& integral,
@@ -67,19 +92,28 @@ Eigen::Vector3d GeometricController::integrate_position_error(const Eigen::Vecto
     return (integral + position_error * dt).cwiseMax(-limit).cwiseMin(limit);
 }
 
+Eigen::Vector3d GeometricController::integrate_position_error(const Eigen::Vector3d& integral,
+                                                              const Eigen::Vector3d& position_error, double dt,
+                                                              const ControlOutput& last) const {
+    if (options_.anti_windup && (last.thrust_limited || last.attitude_limited)) return integral;
+    return integrate_position_error(integral, position_error, dt);
+}
+
 ControlOutput GeometricController::compute(const RigidBodyState& x, const FlatState& r,
-                                           const Eigen::Vector3d& position_error_integral) const {
+                                           const Eigen::Vector3d& position_error_integral,
+                                           const std::optional<FlatState>& ahead) const {
     const VehicleParams& v = vehicle_;
     const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
     ControlOutput out;
     out.position_error = x.position - r.position;
     const Eigen::Vector3d velocity_error = x.velocity - r.velocity;
+    const FeedForward ff = feed_forward(r, v, options_.drag);
 
     // Translational loop: the desired force, its projection on the current thrust axis.
     const Eigen::Vector3d force = -gains_.position.cwiseProduct(out.position_error) -
                                   gains_.velocity.cwiseProduct(velocity_error) -
                                   gains_.position_integral.cwiseProduct(position_error_integral) +
-                                  v.mass * (r.acceleration + v.gravity * e3);
+                                  v.mass * (r.acceleration + v.gravity * e3 + ff.drag_acceleration);
     out.thrust = force.dot(x.attitude.col(2));
 
     // Desired attitude: thrust axis along the desired force, heading from the reference
@@ -93,8 +127,8 @@ ControlOutput GeometricController::compute(const RigidBodyState& x, const FlatSt
     const Eigen::Matrix3d& Rd = out.desired_attitude;
     const Eigen::Matrix3d& R = x.attitude;
 
-    Eigen::Vector3d omega_d, omega_dot_d;
-    feed_forward(r, v, omega_d, omega_dot_d);
+    const Eigen::Vector3d& omega_d = ff.omega;
+    const Eigen::Vector3d& omega_dot_d = ff.omega_dot;
     out.attitude_error = 0.5 * vee(Rd.transpose() * R - R.transpose() * Rd);
     const Eigen::Matrix3d RtRd = R.transpose() * Rd;
     const Eigen::Vector3d rate_error = x.omega - RtRd * omega_d;
@@ -102,12 +136,23 @@ ControlOutput GeometricController::compute(const RigidBodyState& x, const FlatSt
     out.torque = -gains_.attitude.cwiseProduct(out.attitude_error) - gains_.angular_rate.cwiseProduct(rate_error) +
                  w.cross(v.inertia * w) - v.inertia * (hat(w) * RtRd * omega_d - RtRd * omega_dot_d);
 
-    // Allocation with per-rotor saturation of the squared speeds.
-    const Eigen::Vector4d squared = squared_rotor_speeds(v, out.thrust, out.torque);
-    const double lo = v.rotor_speed_min * v.rotor_speed_min, hi = v.rotor_speed_max * v.rotor_speed_max;
-    const Eigen::Vector4d clamped = squared.cwiseMax(lo).cwiseMin(hi);
-    out.saturated = (clamped - squared).cwiseAbs().maxCoeff() > 0.0;
-    out.rotor_speeds = clamped.cwiseSqrt();
+    // Motor-lag feed-forward: rotors that lag by tau produce at t what was commanded about
+    // tau earlier, so the feed-forward part of the wrench is commanded as the plan's wrench
+    // at t + tau (the feedback reacts to what is measured now and is not shifted).
+    if (options_.motor_time_constant > 0.0 && ahead && ff.valid) {
+        const FeedForward later = feed_forward(*ahead, v, options_.drag);
+        if (later.valid) {
+            out.thrust += later.thrust - ff.thrust;
+            out.torque += later.torque - ff.torque;
+        }
+    }
+
+    const Allocation a = allocate_wrench(v, out.thrust, out.torque, options_.allocation);
+    out.rotor_speeds = a.rotor_speeds;
+    out.saturated = a.saturated;
+    out.thrust_limited = a.thrust_limited;
+    out.attitude_limited = a.attitude_limited;
+    out.yaw_limited = a.yaw_limited;
     return out;
 }
 

@@ -181,6 +181,7 @@ void SimulationOptions::validate() const {
     model.validate();
     noise.validate();
     if (gains) gains->validate();
+    controller.validate();
     require_positive(capture_position_tolerance, "simulation.capture_position_tolerance");
     require_positive(capture_velocity_tolerance, "simulation.capture_velocity_tolerance");
     require_nonnegative(payload_mass, "simulation.payload_mass");
@@ -199,7 +200,9 @@ SimulationResult simulate_mission(const std::vector<GraspPlan>& mission, const V
     const FullState x0 = flat_to_full_state(ref.flat_state(ref.start_time()), vehicle);
     RigidBodyState initial{x0.position, x0.velocity, x0.attitude, x0.omega};
     QuadrotorSimulator sim(vehicle, o.model, initial, x0.rotor_speeds, ref.start_time());
-    const GeometricController controller(vehicle, o.gains.value_or(GeometricControllerGains::for_vehicle(vehicle)));
+    const GeometricController controller(vehicle, o.gains.value_or(GeometricControllerGains::for_vehicle(vehicle)),
+                                         o.controller);
+    const double lead = o.controller.motor_time_constant;
     NoisySensor sensor(o.sensor_noise, o.noise, o.seed);
 
     std::vector<GraspJudge> judges;
@@ -226,9 +229,11 @@ SimulationResult simulate_mission(const std::vector<GraspPlan>& mission, const V
         const FlatState r = ref.flat_state(t);
         const RigidBodyState& x = sim.state();
         const RigidBodyState measured = sensor.measure(x);
-        u = controller.compute(measured, r, error_integral);
+        const std::optional<FlatState> ahead =
+            lead > 0.0 ? std::optional<FlatState>(ref.flat_state(std::min(t + lead, ref.end_time()))) : std::nullopt;
+        u = controller.compute(measured, r, error_integral, ahead);
         error_integral = controller.integrate_position_error(error_integral, measured.position - r.position,
-                                                             substeps * dt);
+                                                             substeps * dt, u);
 
         const double track = (x.position - r.position).norm();
         result.max_tracking_error = std::max(result.max_tracking_error, track);

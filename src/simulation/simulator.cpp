@@ -49,6 +49,7 @@ void SimulatorOptions::validate() const {
     require_finite(gust.start, "simulation.gust.start");
     require_nonnegative(gust.duration, "simulation.gust.duration");
     for (int i = 0; i < 3; ++i) require_finite(gust.force[i], "simulation.gust.force");
+    for (int i = 0; i < 3; ++i) require_nonnegative(drag[i], "simulation.drag");
 }
 
 QuadrotorSimulator::QuadrotorSimulator(const VehicleParams& vehicle, const SimulatorOptions& options,
@@ -77,6 +78,8 @@ void QuadrotorSimulator::step(const Eigen::Vector4d& rotor_speed_command, double
     const Eigen::Vector4d command = rotor_speed_command.cwiseMax(v.rotor_speed_min).cwiseMin(v.rotor_speed_max);
     const double tau = options_.motor_time_constant;
     const WindGust& gust = options_.gust;
+    const Eigen::Vector3d& drag = options_.drag;
+    const bool has_drag = !drag.isZero(0.0);
 
     auto rhs = [&](const OdeState& x, OdeState& dx, double t) {
         Eigen::Map<const Eigen::Vector4d> w(&x[18]);
@@ -89,6 +92,7 @@ void QuadrotorSimulator::step(const Eigen::Vector4d& rotor_speed_command, double
         s.omega = Eigen::Map<const Eigen::Vector3d>(&x[15]);
         const RigidBodyStateDot d = dynamics(v, s, u[0], u.tail<3>());
         Eigen::Vector3d acceleration = d.acceleration;
+        if (has_drag) acceleration -= s.attitude * drag.asDiagonal() * (s.attitude.transpose() * s.velocity);
         if (gust.duration > 0.0 && t >= gust.start && t < gust.start + gust.duration)
             acceleration += gust.force / v.mass;
         put(dx, 0, d.velocity);

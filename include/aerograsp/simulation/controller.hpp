@@ -4,8 +4,11 @@
 
 #include <Eigen/Dense>
 
+#include <optional>
+
 #include "aerograsp/model/flatness.hpp"
 #include "aerograsp/model/vehicle.hpp"
+#include "aerograsp/simulation/allocation.hpp"
 
 namespace aerograsp {
 
@@ -33,12 +36,34 @@ struct GeometricControllerGains {
     static GeometricControllerGains for_vehicle(const VehicleParams& vehicle);
 };
 
+/// What the controller does beyond the gains: how it allocates at the rotor limits, whether
+/// its integral stops there, and the feed-forward of what the plan's model leaves out.
+struct ControllerOptions {
+    /// How a wrench the rotors cannot produce is brought within [w_min, w_max].
+    AllocationMode allocation = AllocationMode::Prioritized;
+    /// Conditional integration: the position-error integral is held while the allocation
+    /// had to give up collective thrust or roll/pitch torque (the loop does not get what it
+    /// asks for, so integrating the error there only winds the integral up).
+    bool anti_windup = true;
+    /// Linear rotor-drag coefficients (d_x, d_y, d_z), 1/s, that the feed-forward assumes:
+    /// a drag acceleration -R diag(d) R^T v (Faessler et al., RA-L 2018). Zero: none.
+    Eigen::Vector3d drag = Eigen::Vector3d::Zero();
+    /// s: the rotors' first-order time constant the feed-forward assumes. > 0: the
+    /// feed-forward wrench leads the plan by this time (the reference `ahead` of compute).
+    double motor_time_constant = 0.0;
+    /// Throws InvalidParameter ("controller.<name>") on a non-finite or negative value.
+    void validate() const;
+};
+
 /// Output of one controller evaluation.
 struct ControlOutput {
     double thrust = 0.0;                                         ///< u1, N (before saturation)
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();            ///< (u2, u3, u4), N m (before saturation)
-    Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();      ///< allocation, clamped to [w_min, w_max]
-    bool saturated = false;                                      ///< true when the clamp changed a rotor speed
+    Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();      ///< allocation, within [w_min, w_max]
+    bool saturated = false;            ///< the wrench asked for left [w_min, w_max] (allocate_wrench)
+    bool thrust_limited = false;       ///< the allocation changed the collective thrust
+    bool attitude_limited = false;     ///< the allocation scaled the roll/pitch torque down
+    bool yaw_limited = false;          ///< the allocation scaled the yaw torque down
     Eigen::Matrix3d desired_attitude = Eigen::Matrix3d::Identity();  ///< R_d
     Eigen::Vector3d position_error = Eigen::Vector3d::Zero();    ///< e_x = r - r_d, m
     Eigen::Vector3d attitude_error = Eigen::Vector3d::Zero();    ///< e_R, rad
@@ -50,25 +75,36 @@ struct ControlOutput {
 class GeometricController {
 public:
     explicit GeometricController(const VehicleParams& vehicle,
-                                 const GeometricControllerGains& gains = GeometricControllerGains{});
+                                 const GeometricControllerGains& gains = GeometricControllerGains{},
+                                 const ControllerOptions& options = ControllerOptions{});
 
     /// Thrust and torques that track `reference` from the measured `state`, given the
     /// running integral of the position error (m s; zero for the plain controller of Lee
-    /// et al.). The caller owns that integral: see integrate_position_error.
+    /// et al.). The caller owns that integral: see integrate_position_error. `ahead` is
+    /// the reference at t + options().motor_time_constant (used only when that is > 0; the
+    /// caller has the plan): the feed-forward wrench then leads by the difference of the
+    /// two, so that lagging rotors produce the planned wrench on time.
     ControlOutput compute(const RigidBodyState& state, const FlatState& reference,
-                          const Eigen::Vector3d& position_error_integral = Eigen::Vector3d::Zero()) const;
+                          const Eigen::Vector3d& position_error_integral = Eigen::Vector3d::Zero(),
+                          const std::optional<FlatState>& ahead = std::nullopt) const;
 
     /// The integral advanced by dt (s) with the error e_x = r - r_d, clamped per axis to
     /// gains().integral_limit (anti-windup).
     Eigen::Vector3d integrate_position_error(const Eigen::Vector3d& integral, const Eigen::Vector3d& position_error,
                                              double dt) const;
+    /// The same, held unchanged after an output `last` whose allocation gave up thrust or
+    /// roll/pitch torque when options().anti_windup is on (conditional integration).
+    Eigen::Vector3d integrate_position_error(const Eigen::Vector3d& integral, const Eigen::Vector3d& position_error,
+                                             double dt, const ControlOutput& last) const;
 
     const VehicleParams& vehicle() const { return vehicle_; }
     const GeometricControllerGains& gains() const { return gains_; }
+    const ControllerOptions& options() const { return options_; }
 
 private:
     VehicleParams vehicle_;
     GeometricControllerGains gains_;
+    ControllerOptions options_;
 };
 
 }  // namespace aerograsp

@@ -34,6 +34,9 @@ struct SimulationOptions {
     unsigned seed = 1;             ///< of the noise generator: runs are reproducible
     /// Controller gains; unset: GeometricControllerGains::for_vehicle(vehicle).
     std::optional<GeometricControllerGains> gains;
+    /// Allocation at the rotor limits, anti-windup and the optional feed-forward (drag and
+    /// motor lag the controller assumes; independent of `model`, the true vehicle).
+    ControllerOptions controller;
     double capture_position_tolerance = 0.02;  ///< m: grasp succeeds within this ...
     double capture_velocity_tolerance = 0.10;  ///< m/s: ... and this, for the whole closure
     double payload_mass = 0.0;     ///< kg carried after a successful grasp, dropped at a release

@@ -1,5 +1,5 @@
 // Rigid-body simulation of the quadrotor, eq. (2)-(3), with rotor saturation and the
-// imperfections a physical test needs: motor lag, model mismatch, a wind gust.
+// imperfections a physical test needs: motor lag, model mismatch, rotor drag, a wind gust.
 #pragma once
 
 #include <Eigen/Dense>
@@ -20,6 +20,9 @@ struct SimulatorOptions {
     double motor_time_constant = 0.0;  ///< s, first-order rotor lag (0: none)
     double mass_scale = 1.0;           ///< true mass / nominal mass (model mismatch)
     double inertia_scale = 1.0;        ///< true inertia / nominal inertia
+    /// Linear rotor drag (d_x, d_y, d_z), 1/s, >= 0: the drag acceleration -R diag(d) R^T v
+    /// of Faessler et al. (RA-L 2018), the body's velocity resisted along each body axis.
+    Eigen::Vector3d drag = Eigen::Vector3d::Zero();
     WindGust gust;
     /// Throws InvalidParameter ("simulation.<name>") on non-finite or out-of-range values.
     void validate() const;
