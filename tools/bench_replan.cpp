@@ -15,8 +15,14 @@
 //
 //   bench_replan [runs]                 (default 200; run pinned to one core: taskset -c 0)
 //   bench_replan --closed-loop [seeds] [--mismatch] [--freeze S] [--min-improvement S]
+//       [--blend S] [--latency S] [--max-angular-acceleration A] [--feed-forward]
+//       [--allocation clamp|prioritized]
 //       (default 5 seeds; --mismatch: a 5 % heavier vehicle with 20 ms motor lag and sensor
-//       noise; --freeze, --min-improvement: those ReplannerOptions instead of the defaults)
+//       noise; --freeze, --min-improvement, --blend, --latency: those ReplannerOptions
+//       (freeze_time, min_improvement, blend_time, latency, max_angular_acceleration; "inf"
+//       for none) instead of the defaults;
+//       --feed-forward: the controller's motor-lag feed-forward with the true time constant;
+//       --allocation: the controller's allocation at the rotor limits)
 #include <algorithm>
 #include <cmath>
 #include <chrono>
@@ -158,6 +164,10 @@ struct ClosedLoopSettings {
     SimulationOptions vehicle;
     double freeze_time = ReplannerOptions{}.freeze_time;
     double min_improvement = ReplannerOptions{}.min_improvement;
+    double blend_time = ReplannerOptions{}.blend_time;
+    double latency = ReplannerOptions{}.latency;
+    double max_angular_acceleration = ReplannerOptions{}.max_angular_acceleration;
+    bool feed_forward = false;
 };
 
 struct ClosedLoopCase {
@@ -179,6 +189,10 @@ void closed_loop_row(const GraspProblem& p, const PlanResult& initial, const Clo
         o.replanner.deadline = 10.0;  // reproducible: no wall-clock dependence
         o.replanner.freeze_time = settings.freeze_time;
         o.replanner.min_improvement = settings.min_improvement;
+        o.replanner.blend_time = settings.blend_time;
+        o.replanner.latency = settings.latency;
+        o.replanner.max_angular_acceleration = settings.max_angular_acceleration;
+        if (settings.feed_forward) o.simulation.controller.motor_time_constant = o.simulation.model.motor_time_constant;
         o.seed = static_cast<unsigned>(seed);
         const Eigen::Vector3d initial_error = c.change ? Eigen::Vector3d::Zero() : c.dv;
         TargetTruth truth = target_truth_from_plan(*initial.plan, p.target.velocity + initial_error);
@@ -249,12 +263,25 @@ int main(int argc, char** argv) {
                 settings.freeze_time = std::atof(argv[++i]);
             } else if (a == "--min-improvement" && i + 1 < argc) {
                 settings.min_improvement = std::atof(argv[++i]);
+            } else if (a == "--blend" && i + 1 < argc) {
+                settings.blend_time = std::atof(argv[++i]);
+            } else if (a == "--latency" && i + 1 < argc) {
+                settings.latency = std::atof(argv[++i]);
+            } else if (a == "--max-angular-acceleration" && i + 1 < argc) {
+                settings.max_angular_acceleration = std::atof(argv[++i]);
+            } else if (a == "--feed-forward") {
+                settings.feed_forward = true;
+            } else if (a == "--allocation" && i + 1 < argc) {
+                settings.vehicle.controller.allocation = allocation_mode_from_string(argv[++i], "--allocation");
             } else {
                 seeds = std::max(1, std::atoi(a.c_str()));
             }
         }
-        std::printf("replanner: freeze_time %g s, min_improvement %g s\n", settings.freeze_time,
-                    settings.min_improvement);
+        std::printf("replanner: freeze_time %g s, min_improvement %g s, blend_time %g s, latency %g s, "
+                    "max_angular_acceleration %g rad/s^2; controller: %s allocation, motor-lag feed-forward %s\n",
+                    settings.freeze_time, settings.min_improvement, settings.blend_time, settings.latency,
+                    settings.max_angular_acceleration,
+                    to_string(settings.vehicle.controller.allocation).c_str(), settings.feed_forward ? "on" : "off");
         closed_loop_table(p, initial, seeds, settings);
         return 0;
     }

@@ -70,6 +70,10 @@ void bind_replanner(py::module_& m) {
         .def_readwrite("velocity_tolerance", &ReplannerOptions::velocity_tolerance, "m/s")
         .def_readwrite("min_improvement", &ReplannerOptions::min_improvement, "s")
         .def_readwrite("freeze_time", &ReplannerOptions::freeze_time, "s before the grasp without re-plans")
+        .def_readwrite("latency", &ReplannerOptions::latency, "s: a re-plan at t starts from the reference at t + latency")
+        .def_readwrite("blend_time", &ReplannerOptions::blend_time, "s over which an adopted plan is blended in")
+        .def_readwrite("max_angular_acceleration", &ReplannerOptions::max_angular_acceleration,
+                       "rad/s^2 (inf: none): peak feed-forward |omega'| a new plan may ask for before the grasp")
         .def_readwrite("scan_start_fraction", &ReplannerOptions::scan_start_fraction,
                        "transfer searches start at this fraction of the shorter remaining transfer, in [0, 1)")
         .def("validate", &ReplannerOptions::validate);
@@ -78,7 +82,8 @@ void bind_replanner(py::module_& m) {
         .value("adopted", ReplanDecision::Adopted)
         .value("not_faster", ReplanDecision::NotFaster)
         .value("infeasible", ReplanDecision::Infeasible)
-        .value("committed", ReplanDecision::Committed);
+        .value("committed", ReplanDecision::Committed)
+        .value("too_aggressive", ReplanDecision::TooAggressive);
     m.def("replan_decision_name", py::overload_cast<ReplanDecision>(&aerograsp::to_string), "decision"_a);
 
     py::class_<ReplanOutcome>(m, "ReplanOutcome", "Outcome of one re-plan.")
@@ -102,6 +107,7 @@ void bind_replanner(py::module_& m) {
         .def("replanning_problem", &Replanner::replanning_problem, "t"_a, "estimate"_a)
         .def(
             "plan", [](const Replanner& r) { return r.plan(); }, "A copy of the plan currently held.")
+        .def("reference", &Replanner::reference, "t"_a, "The flown reference at t (plans blended), a FlatState.")
         .def("kind", &Replanner::kind)
         .def("parameters", &Replanner::parameters)
         .def("problem", &Replanner::problem)
@@ -154,6 +160,7 @@ void bind_closed_loop(py::module_& m) {
         .def_property_readonly(
             "final_plan", [](const ReplanningSimulationResult& r) { return *r.final_plan; }, "The plan flown at the end.")
         .def_readonly("max_reference_jump", &ReplanningSimulationResult::max_reference_jump)
+        .def_readonly("max_snap_jump", &ReplanningSimulationResult::max_snap_jump)
         .def_readonly("max_tracking_error", &ReplanningSimulationResult::max_tracking_error, "m")
         .def_readonly("rms_tracking_error", &ReplanningSimulationResult::rms_tracking_error, "m")
         .def_readonly("saturation_time", &ReplanningSimulationResult::saturation_time, "s");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <utility>
 
@@ -30,6 +31,21 @@ void require_finite_estimate(const TargetEstimate& e) {
     }
 }
 
+// Largest |omega'| of the plan's feed-forward over [from, to], sampled at 200 Hz (and at to).
+double peak_angular_acceleration(const GraspPlan& plan, const VehicleParams& v, double from, double to) {
+    double peak = 0.0;
+    from = std::max(from, plan.start_time());
+    to = std::min(to, plan.end_time());
+    for (double t = from;; t = std::min(t + 0.005, to)) {
+        try {
+            peak = std::max(peak, flat_to_full_state(plan.flat_state(t), v).omega_dot.norm());
+        } catch (const SingularConfiguration&) {  // free fall: no attitude to accelerate
+        }
+        if (t >= to) break;
+    }
+    return peak;
+}
+
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 }  // namespace
@@ -40,6 +56,7 @@ std::string to_string(ReplanDecision decision) {
         case ReplanDecision::NotFaster: return "not_faster";
         case ReplanDecision::Infeasible: return "infeasible";
         case ReplanDecision::Committed: return "committed";
+        case ReplanDecision::TooAggressive: return "too_aggressive";
     }
     return "unknown";
 }
@@ -52,34 +69,45 @@ void ReplannerOptions::validate() const {
     require_positive(velocity_tolerance, "replanner.velocity_tolerance");
     require_nonnegative(min_improvement, "replanner.min_improvement");
     require_nonnegative(freeze_time, "replanner.freeze_time");
+    require_nonnegative(latency, "replanner.latency");
+    require_nonnegative(blend_time, "replanner.blend_time");
+    if (std::isnan(max_angular_acceleration) || !(max_angular_acceleration > 0.0))
+        throw InvalidParameter("replanner.max_angular_acceleration", "must be > 0 (inf: no limit)");
     require_nonnegative(scan_start_fraction, "replanner.scan_start_fraction");
     if (!(scan_start_fraction < 1.0)) throw InvalidParameter("replanner.scan_start_fraction", "must be < 1");
 }
 
 Replanner::Replanner(const GraspProblem& problem, const PlanResult& initial, const ReplannerOptions& options)
-    : problem_(problem), options_(options), kind_(initial.kind), parameters_(initial.parameters) {
+    : problem_(problem),
+      options_(options),
+      plan_(initial.plan),
+      blend_(initial.plan ? *initial.plan : throw InvalidParameter("initial", "must be a feasible plan"),
+             options.blend_time),
+      kind_(initial.kind),
+      parameters_(initial.parameters) {
     problem_.validate();
     options_.validate();
-    if (!initial.feasible || !initial.plan) throw InvalidParameter("initial", "must be a feasible plan");
-    plan_ = *initial.plan;
+    if (!initial.feasible) throw InvalidParameter("initial", "must be a feasible plan");
 }
 
 GraspProblem Replanner::replanning_problem(double t, const TargetEstimate& estimate) const {
     GraspProblem p = problem_;
-    p.start = plan_->flat_state(t);
-    p.start_time = t;
+    const double start = t + options_.latency;
+    p.start = blend_.at(start);
+    p.start_time = start;
     p.target.timing = TargetTiming::Fixed;
     p.target.position = estimate.position;
     p.target.velocity = estimate.velocity;
     p.target.reference_time = estimate.time;
-    p.target.window_start = t;
+    p.target.window_start = start;
     p.target.window_end = std::numeric_limits<double>::infinity();
     return p;
 }
 
 PlannerOptions Replanner::replan_options(double t) const {
     PlannerOptions o = options_.planner;
-    const double remaining = std::min(plan_->grasp_start_time() - t, plan_->transfer_out_duration());
+    const double remaining =
+        std::min(plan_->grasp_start_time() - t - options_.latency, plan_->transfer_out_duration());
     const double floor = std::min(options_.scan_start_fraction * remaining, 0.5 * o.transfer.duration_max);
     o.transfer.duration_min = std::max(o.transfer.duration_min, floor);
     o.maneuvers = {kind_};
@@ -99,8 +127,9 @@ PlannerOptions Replanner::replan_options(double t) const {
 ReplanOutcome Replanner::replan(double t, const TargetEstimate& estimate) {
     require_finite(t, "t");
     require_finite_estimate(estimate);
-    if (t < plan_->start_time() || t > plan_->end_time())
-        throw InvalidParameter("t", "must lie in the current plan's [start_time, end_time]");
+    const double start = t + options_.latency;
+    if (start < plan_->start_time() || start > plan_->end_time())
+        throw InvalidParameter("t", "t + latency must lie in the current plan's [start_time, end_time]");
 
     ReplanOutcome out;
     out.time = t;
@@ -117,7 +146,9 @@ ReplanOutcome Replanner::replan(double t, const TargetEstimate& estimate) {
         out.grasp_start_time = plan_->grasp_start_time();
         return out;
     };
-    if (t >= current.grasp_start_time() - options_.freeze_time) return finish(ReplanDecision::Committed);
+    // The blend of a plan adopted now must be over before the grasp starts.
+    if (start + options_.blend_time >= current.grasp_start_time() - options_.freeze_time)
+        return finish(ReplanDecision::Committed);
 
     const Clock::time_point t0 = Clock::now();
     const GraspProblem problem = replanning_problem(t, estimate);
@@ -133,7 +164,17 @@ ReplanOutcome Replanner::replan(double t, const TargetEstimate& estimate) {
                             out.predicted_velocity_miss <= options_.velocity_tolerance;
     if (consistent && result.plan->end_time() > current.end_time() - options_.min_improvement)
         return finish(ReplanDecision::NotFaster);
+    if (std::isfinite(options_.max_angular_acceleration)) {
+        const GraspPlan& candidate = *result.plan;
+        const double peak =
+            peak_angular_acceleration(candidate, problem_.vehicle, start, candidate.grasp_start_time());
+        if (peak > options_.max_angular_acceleration &&
+            peak > peak_angular_acceleration(current, problem_.vehicle, start, current.grasp_start_time()))
+            return finish(ReplanDecision::TooAggressive);
+    }
     plan_ = std::move(*result.plan);
+    blend_.forget_before(t);
+    blend_.adopt(*plan_, start);
     parameters_ = result.parameters;
     ++adopted_;
     return finish(ReplanDecision::Adopted);

@@ -47,12 +47,14 @@ struct Reference {
     double end_time;  // when the run ends for this plan
 };
 
-Reference reference_at(const GraspPlan& plan, double t, double hold_time) {
+// The replanner's flown reference (its plans blended) while the current plan lasts.
+Reference reference_at(const Replanner& replanner, double t, double hold_time) {
+    const GraspPlan& plan = replanner.plan();
     FlatState final_state = plan.flat_state(plan.end_time());
     const bool hovering = final_state.velocity.norm() < 1e-9 && final_state.acceleration.norm() < 1e-9 &&
                           final_state.jerk.norm() < 1e-9 && std::abs(final_state.yaw_rate) < 1e-9;
     const double end = plan.end_time() + (hovering ? hold_time : 0.0);
-    if (t <= plan.end_time()) return {plan.flat_state(std::max(t, plan.start_time())), end};
+    if (t <= plan.end_time()) return {replanner.reference(t), end};
     final_state.snap.setZero();
     final_state.yaw_acc = 0.0;
     return {final_state, end};
@@ -224,20 +226,24 @@ ReplanningSimulationResult simulate_with_replanning(const GraspProblem& problem,
     for (;; ++k) {
         const double t = t0 + static_cast<double>(k) * h;
         if (k % measure_every == 0) measure_target(estimator, truth, t, o.measurement_noise, target_rng);
-        if (o.replanning && k > 0 && k % replan_every == 0 && t <= replanner.plan().end_time() &&
+        if (o.replanning && k > 0 && k % replan_every == 0 && t + o.replanner.latency <= replanner.plan().end_time() &&
             replanner.plan().phase(t) == Phase::TransferIn) {
-            const FlatState before = replanner.plan().flat_state(t);
+            const double start = t + o.replanner.latency;  // where an adopted plan takes over
+            const FlatState before = replanner.reference(start);
             result.replans.push_back(replanner.replan(t, estimator.estimate()));
-            if (result.replans.back().decision == ReplanDecision::Adopted)
-                result.max_reference_jump =
-                    std::max(result.max_reference_jump, reference_jump(before, replanner.plan().flat_state(t)));
+            if (result.replans.back().decision == ReplanDecision::Adopted) {
+                const FlatState after = replanner.reference(start);
+                result.max_reference_jump = std::max(result.max_reference_jump, reference_jump(before, after));
+                result.max_snap_jump = std::max({result.max_snap_jump, (after.snap - before.snap).norm(),
+                                                 std::abs(after.yaw_acc - before.yaw_acc)});
+            }
         }
         const GraspPlan& plan = replanner.plan();
-        const Reference ref = reference_at(plan, t, so.hold_time);
+        const Reference ref = reference_at(replanner, t, so.hold_time);
         const RigidBodyState& x = sim.state();
         const RigidBodyState measured = measure_vehicle(x, so, vehicle_rng);
         const std::optional<FlatState> ahead =
-            lead > 0.0 ? std::optional<FlatState>(reference_at(plan, t + lead, so.hold_time).state) : std::nullopt;
+            lead > 0.0 ? std::optional<FlatState>(reference_at(replanner, t + lead, so.hold_time).state) : std::nullopt;
         const ControlOutput u = controller.compute(measured, ref.state, integral, ahead);
         integral = controller.integrate_position_error(integral, measured.position - ref.state.position, h, u);
 

@@ -36,6 +36,15 @@
 //     plan is replaced only by a plan ending at least min_improvement earlier (otherwise
 //     NotFaster); an inconsistent one by any feasible plan (Adopted), since continuing it
 //     would miss the estimated target.
+//
+// Latency and blending (for a real vehicle, issue 14): a re-plan called at t is planned
+// from the flown reference at t + latency (the solve time: on a vehicle the plan computed
+// at t can only be flown once it exists) and takes over from then on, blended into the
+// flown reference over blend_time (ReferenceBlend), so that the reference the controller
+// tracks stays continuous up to the snap instead of the jerk. Without the blend, the snap,
+// hence the feed-forward angular acceleration, jumps at every adopted re-plan, which
+// lagging rotors cannot follow. A re-plan whose blend would not be over by the grasp
+// start is not made (Committed): the grasp is flown on one plan.
 #pragma once
 
 #include <optional>
@@ -43,6 +52,7 @@
 
 #include "aerograsp/planning/plan.hpp"
 #include "aerograsp/planning/planner.hpp"
+#include "aerograsp/replanning/reference_blend.hpp"
 #include "aerograsp/replanning/target_estimator.hpp"
 
 namespace aerograsp {
@@ -64,6 +74,19 @@ struct ReplannerOptions {
     double velocity_tolerance = 0.02;   ///< m/s, > 0
     double min_improvement = 1e-3;      ///< s, >= 0
     double freeze_time = 0.0;           ///< s, >= 0: no re-plan this close to the grasp start
+    /// s, >= 0: a re-plan called at t plans from the reference at t + latency and is flown
+    /// from then on (the solve time of a re-plan on the vehicle; 0: instantly).
+    double latency = 0.0;
+    /// s, >= 0: window over which an adopted plan is blended into the flown reference (see
+    /// ReferenceBlend; 0: the new plan replaces the reference at once, continuous up to jerk).
+    double blend_time = 0.1;
+    /// rad/s^2, > 0 (inf: no limit): a new plan whose feed-forward angular acceleration
+    /// |omega'| exceeds this somewhere between its start and its grasp start (sampled at
+    /// 200 Hz) is not adopted unless the current plan's is larger still over the same span
+    /// (TooAggressive). Late re-plans squeeze the attitude change before the grasp into a
+    /// short time; lagging rotors cannot produce the torque steps that takes, and the
+    /// gripper, on its arm, turns the attitude-rate error into a velocity error.
+    double max_angular_acceleration = 30.0;
     /// Where the transfer searches of a re-plan start, in [0, 1): their duration_min is this
     /// fraction of the current plan's shorter remaining transfer (never below
     /// planner.transfer.duration_min). Algorithm 2 scans durations upwards from duration_min
@@ -82,6 +105,7 @@ enum class ReplanDecision {
     NotFaster,        ///< the current plan still grasps and the new one does not end earlier
     Infeasible,       ///< no feasible plan was found: the current plan is kept
     Committed,        ///< the grasp has started (or is within freeze_time): no re-plan
+    TooAggressive,    ///< the new plan's angular acceleration exceeds max_angular_acceleration
 };
 std::string to_string(ReplanDecision decision);
 
@@ -110,15 +134,21 @@ public:
     /// InvalidParameter ("initial") when it is infeasible, and on bad options.
     Replanner(const GraspProblem& problem, const PlanResult& initial, const ReplannerOptions& options = {});
 
-    /// One re-plan at t (s, in [plan().start_time(), plan().end_time()]) for the target
+    /// One re-plan at t (s, t + latency in [plan().start_time(), plan().end_time()]) for the target
     /// `estimate` (any estimate time: it is extrapolated at its velocity). Throws
     /// InvalidParameter ("t", "estimate") on out-of-range or non-finite input.
     ReplanOutcome replan(double t, const TargetEstimate& estimate);
 
-    /// The problem replan(t, estimate) solves: the current reference at t as start, the
-    /// estimated target in fixed timing from t on.
+    /// The problem replan(t, estimate) solves: the flown reference at t + latency as start,
+    /// the estimated target in fixed timing from then on.
     GraspProblem replanning_problem(double t, const TargetEstimate& estimate) const;
 
+    /// The reference to fly at t (s, no earlier than the last replan call minus nothing
+    /// already forgotten): the adopted plans blended (ReferenceBlend), within the current
+    /// plan's [start, end] clamped to it.
+    FlatState reference(double t) const { return blend_.at(t); }
+
+    /// The plan adopted last (what the reference becomes once its blend is over).
     const GraspPlan& plan() const { return *plan_; }
     ManeuverKind kind() const { return kind_; }
     const ManeuverParameters& parameters() const { return parameters_; }
@@ -132,6 +162,7 @@ private:
     GraspProblem problem_;
     ReplannerOptions options_;
     std::optional<GraspPlan> plan_;  // always set; optional because GraspPlan has no default
+    ReferenceBlend blend_;
     ManeuverKind kind_;
     ManeuverParameters parameters_;
     int adopted_ = 0;

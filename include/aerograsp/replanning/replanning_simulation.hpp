@@ -5,8 +5,9 @@
 // as simulate_plan judges it: O_G within the capture tolerances of O_T for the whole
 // closure [t_g, t_g + T_g^min] of the plan finally flown.
 //
-// Re-plans take no simulated time here (the plan computed at t is flown from t); on a
-// vehicle a re-plan of duration d would be planned from the reference at t + d. The
+// A re-plan called at t is planned from the flown reference at t + replanner.latency and
+// flown from then on (latency 0: re-plans take no simulated time), blended in over
+// replanner.blend_time. The
 // replanner's deadline is wall-clock time: a run is reproducible bit for bit only when the
 // deadline is never reached (the tests and the README table set it to 10 s).
 #pragma once
@@ -83,6 +84,9 @@ struct ReplanningSimulationResult {
     /// Largest jump of the reference (max over r, r', r'', r''' of the norm of the change, and
     /// of yaw and yaw rate) at the instants a new plan was adopted.
     double max_reference_jump = 0.0;
+    /// Largest jump of the snap (norm of its change) and of the yaw acceleration at those
+    /// instants: zero with ReplannerOptions::blend_time > 0.
+    double max_snap_jump = 0.0;
     double max_tracking_error = 0.0;        ///< m, max |r - r_d|
     double rms_tracking_error = 0.0;        ///< m
     double saturation_time = 0.0;           ///< s with at least one rotor clamped
