@@ -18,7 +18,7 @@
 //       [--blend S] [--latency S] [--max-angular-acceleration A] [--feed-forward]
 //       [--allocation clamp|prioritized]
 //       (default 5 seeds; --mismatch: a 5 % heavier vehicle with 20 ms motor lag and sensor
-//       noise; --freeze, --min-improvement, --blend, --latency: those ReplannerOptions
+//       noise, and the replanner's max_angular_acceleration 15 rad/s^2 for such rotors; --freeze, --min-improvement, --blend, --latency: those ReplannerOptions
 //       (freeze_time, min_improvement, blend_time, latency, max_angular_acceleration; "inf"
 //       for none) instead of the defaults;
 //       --feed-forward: the controller's motor-lag feed-forward with the true time constant;
@@ -160,6 +160,9 @@ void profile_evaluation(const GraspProblem& p, const PlanResult& initial, double
 
 // What the closed-loop table varies (command line): the true vehicle's mismatch and two
 // replanner settings.
+// rad/s^2: ReplannerOptions::max_angular_acceleration for the 20 ms motor lag of --mismatch.
+constexpr double kLaggingVehicleAngularAcceleration = 15.0;
+
 struct ClosedLoopSettings {
     SimulationOptions vehicle;
     double freeze_time = ReplannerOptions{}.freeze_time;
@@ -253,12 +256,14 @@ int main(int argc, char** argv) {
     if (closed_loop) {
         ClosedLoopSettings settings;
         int seeds = 5;
+        bool mismatch = false, limit_given = false;
         for (int i = 2; i < argc; ++i) {
             const std::string a = argv[i];
             if (a == "--mismatch") {  // the README's simulation mismatch, on top of the target's errors
                 settings.vehicle.model.mass_scale = 1.05;
                 settings.vehicle.model.motor_time_constant = 0.02;
                 settings.vehicle.sensor_noise = true;
+                mismatch = true;
             } else if (a == "--freeze" && i + 1 < argc) {
                 settings.freeze_time = std::atof(argv[++i]);
             } else if (a == "--min-improvement" && i + 1 < argc) {
@@ -269,6 +274,7 @@ int main(int argc, char** argv) {
                 settings.latency = std::atof(argv[++i]);
             } else if (a == "--max-angular-acceleration" && i + 1 < argc) {
                 settings.max_angular_acceleration = std::atof(argv[++i]);
+                limit_given = true;
             } else if (a == "--feed-forward") {
                 settings.feed_forward = true;
             } else if (a == "--allocation" && i + 1 < argc) {
@@ -277,6 +283,8 @@ int main(int argc, char** argv) {
                 seeds = std::max(1, std::atoi(a.c_str()));
             }
         }
+        // With the mismatch the replanner is configured for lagging rotors (docs/robustness.md).
+        if (mismatch && !limit_given) settings.max_angular_acceleration = kLaggingVehicleAngularAcceleration;
         std::printf("replanner: freeze_time %g s, min_improvement %g s, blend_time %g s, latency %g s, "
                     "max_angular_acceleration %g rad/s^2; controller: %s allocation, motor-lag feed-forward %s\n",
                     settings.freeze_time, settings.min_improvement, settings.blend_time, settings.latency,

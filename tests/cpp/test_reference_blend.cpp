@@ -141,8 +141,8 @@ TEST_CASE("blend: a plan asking for more angular acceleration than allowed is no
 
 // Issue 14: with a 5 % heavier vehicle, 20 ms motor lag and sensor noise, re-planning used to
 // grasp in 8 of the 90 runs of `bench_replan --closed-loop 5 --mismatch`; here two of them
-// (one seed, a velocity error from the start and a change at 1 s) with the controller's
-// motor-lag feed-forward and the default replanner (blend, angular-acceleration limit).
+// (one seed, a velocity error from the start and a change at 1 s) with the replanner of that
+// benchmark: blended adoption and the angular-acceleration limit for lagging rotors.
 TEST_CASE("closed loop: re-planning grasps with mass error, motor lag and sensor noise", "[replanning][simulation][blend]") {
     const GraspProblem p = test::paper_example_a();
     const PlanResult& r0 = initial_plan_a();
@@ -151,7 +151,7 @@ TEST_CASE("closed loop: re-planning grasps with mass error, motor lag and sensor
         o.replanner = replanner_options();
         o.simulation.model.mass_scale = 1.05;
         o.simulation.model.motor_time_constant = 0.02;
-        o.simulation.controller.motor_time_constant = 0.02;
+        o.replanner.max_angular_acceleration = 15.0;
         o.simulation.sensor_noise = true;
         o.simulation.seed = 4;
         o.seed = 4;

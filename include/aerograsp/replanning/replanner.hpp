@@ -47,6 +47,7 @@
 // start is not made (Committed): the grasp is flown on one plan.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -80,13 +81,16 @@ struct ReplannerOptions {
     /// s, >= 0: window over which an adopted plan is blended into the flown reference (see
     /// ReferenceBlend; 0: the new plan replaces the reference at once, continuous up to jerk).
     double blend_time = 0.1;
-    /// rad/s^2, > 0 (inf: no limit): a new plan whose feed-forward angular acceleration
-    /// |omega'| exceeds this somewhere between its start and its grasp start (sampled at
-    /// 200 Hz) is not adopted unless the current plan's is larger still over the same span
-    /// (TooAggressive). Late re-plans squeeze the attitude change before the grasp into a
-    /// short time; lagging rotors cannot produce the torque steps that takes, and the
-    /// gripper, on its arm, turns the attitude-rate error into a velocity error.
-    double max_angular_acceleration = 30.0;
+    /// rad/s^2, > 0 (inf, the default: no limit): a new plan whose feed-forward angular
+    /// acceleration |omega'| exceeds this somewhere between its start and its grasp start
+    /// (sampled at 200 Hz) is not adopted unless the current plan's is larger still over the
+    /// same span (TooAggressive). For a vehicle whose rotors lag: late re-plans squeeze the
+    /// attitude change before the grasp into a short time, lagging rotors cannot produce
+    /// the torque that takes, and the gripper, on its arm, turns the attitude-rate error
+    /// into a velocity error (15 rad/s^2 suits 20 ms of lag on paper example (a),
+    /// docs/robustness.md). An ideal vehicle flies those late corrections, and they are
+    /// what makes its grasps precise: there a limit costs precision.
+    double max_angular_acceleration = std::numeric_limits<double>::infinity();
     /// Where the transfer searches of a re-plan start, in [0, 1): their duration_min is this
     /// fraction of the current plan's shorter remaining transfer (never below
     /// planner.transfer.duration_min). Algorithm 2 scans durations upwards from duration_min
