@@ -18,9 +18,10 @@
 //       [--blend S] [--latency S] [--max-angular-acceleration A] [--feed-forward]
 //       [--allocation clamp|prioritized]
 //       (default 5 seeds; --mismatch: a 5 % heavier vehicle with 20 ms motor lag and sensor
-//       noise, and the replanner's max_angular_acceleration 15 rad/s^2 for such rotors; --freeze, --min-improvement, --blend, --latency: those ReplannerOptions
-//       (freeze_time, min_improvement, blend_time, latency, max_angular_acceleration; "inf"
-//       for none) instead of the defaults;
+//       noise, and the replanner's max_angular_acceleration 15 rad/s^2 for such rotors;
+//       --freeze, --min-improvement, --blend, --latency, --max-angular-acceleration: those
+//       ReplannerOptions (freeze_time, min_improvement, blend_time, latency,
+//       max_angular_acceleration; "inf" for none) instead of the defaults;
 //       --feed-forward: the controller's motor-lag feed-forward with the true time constant;
 //       --allocation: the controller's allocation at the rotor limits)
 #include <algorithm>

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 
 #include "aerograsp/errors.hpp"
 
@@ -19,10 +18,7 @@ std::array<double, 5> weight(double t, double t0, double T) {
             -120.0 * q / (T * T * T * T)};
 }
 
-FlatState of_plan(const GraspPlan& p, double t) {
-    FlatState s = p.flat_state(std::clamp(t, p.start_time(), p.end_time()));
-    return s;
-}
+FlatState of_plan(const GraspPlan& p, double t) { return p.flat_state(std::clamp(t, p.start_time(), p.end_time())); }
 
 // a + w D with D = b - a, derivative by derivative (Leibniz rule).
 FlatState blend(const FlatState& a, const FlatState& b, const std::array<double, 5>& w) {
@@ -31,7 +27,8 @@ FlatState blend(const FlatState& a, const FlatState& b, const std::array<double,
     auto derivative = [&](int n) {  // sum_j C(n, j) w^(j) D^(n - j)
         static constexpr int kBinomial[5][5] = {{1}, {1, 1}, {1, 2, 1}, {1, 3, 3, 1}, {1, 4, 6, 4, 1}};
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        for (int j = 0; j <= n; ++j) sum += kBinomial[n][j] * w[static_cast<std::size_t>(j)] * d[static_cast<std::size_t>(n - j)];
+        for (int j = 0; j <= n; ++j)
+            sum += kBinomial[n][j] * w[static_cast<std::size_t>(j)] * d[static_cast<std::size_t>(n - j)];
         return sum;
     };
     FlatState r = a;
@@ -69,10 +66,6 @@ FlatState ReferenceBlend::at(double t) const {
         r = blend(r, of_plan(e.plan, t), weight(t, e.start, blend_time_));
     }
     return r;
-}
-
-bool ReferenceBlend::blending(double t) const {
-    return entries_.size() > 1 && t > entries_.back().start && t < entries_.back().start + blend_time_;
 }
 
 void ReferenceBlend::forget_before(double t) {

@@ -19,6 +19,7 @@
 
 namespace aerograsp {
 
+/// The flown reference of a sequence of adopted plans (see the comment above).
 class ReferenceBlend {
 public:
     /// Starts with `first` flown alone; `blend_time` (s, >= 0) is the window T above.
@@ -29,9 +30,6 @@ public:
 
     /// The flown reference at t (s): the plans clamped to their [start, end] and blended.
     FlatState at(double t) const;
-
-    /// True when a blend started before t is still under way at t.
-    bool blending(double t) const;
 
     /// Drops the plans no longer needed at times >= t (every blend finished before t).
     void forget_before(double t);

@@ -147,9 +147,9 @@ public:
     /// the estimated target in fixed timing from then on.
     GraspProblem replanning_problem(double t, const TargetEstimate& estimate) const;
 
-    /// The reference to fly at t (s, no earlier than the last replan call minus nothing
-    /// already forgotten): the adopted plans blended (ReferenceBlend), within the current
-    /// plan's [start, end] clamped to it.
+    /// The reference to fly at t (s, not before the last replan call: older plans are
+    /// forgotten once their blend is over): the adopted plans blended (ReferenceBlend), each
+    /// evaluated within its own [start, end].
     FlatState reference(double t) const { return blend_.at(t); }
 
     /// The plan adopted last (what the reference becomes once its blend is over).
