@@ -1,7 +1,7 @@
 # Paper Sec. V, first simulation (Fig. 6): hover at (0, 4, 3) -> hover at (0, -4, 3),
 # yaw -3 pi/4 at both ends, target at (0, 0, 0.478) moving along +y at 1 m/s.
 #
-# Vehicle: the default preset (1 kg, l = 0.23 m, thrust-to-weight 1.98; see README).
+# Vehicle: the default preset (1 kg, l = 0.23 m, thrust-to-weight 1.98; see docs/planning.md).
 # Gripper: the paper does not print its (alpha, beta, rho, T_g^min). We take
 #   alpha = pi/4   - Sec. III-D: (2k+1) pi/4 spreads the torque over all four rotors;
 #   beta  = 2.6    - below the rotor plane (ground-transported target, Sec. III-D) and

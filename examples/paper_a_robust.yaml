@@ -3,7 +3,7 @@
 # heavier than the model, its rotors lag by 20 ms and the controller sees noisy sensors.
 # A minimum-time plan (margin 0) runs the rotors at their limits and leaves no authority
 # for feedback; keeping 10 % of the rotor-speed range free costs some time and keeps the
-# gripper on the target (README, "Simulation").
+# gripper on the target (docs/simulation.md).
 name: paper-fig6-robust
 vehicle:
   preset: default

@@ -1,7 +1,7 @@
 # A design sweep around paper example (a): gripper geometry (alpha, beta, rho), vehicle mass
 # and target speed, 3 x 4 x 3 x 3 x 3 = 324 points, each planned and flown in closed loop.
 #   aerograsp sweep examples/sweep_paper_a.yaml -o out/sweep_a
-# (README, "Sweeps"). Interrupt it at any time: the same command resumes.
+# (docs/sweeps.md). Interrupt it at any time: the same command resumes.
 name: paper-a-design
 base: paper_a.yaml                 # relative to this file
 mode: grid

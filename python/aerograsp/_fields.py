@@ -7,6 +7,7 @@ Shared by the scenario loader (:mod:`aerograsp.scenario`) and its ``simulation``
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any, List, Mapping, NoReturn, Sequence
 
 from . import _core
@@ -70,3 +71,17 @@ def integer(value: Any, path: str, *, minimum: int, maximum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value <= maximum:
         fail(path, f"must be an integer in [{minimum}, {maximum}], got {value!r}")
     return value
+
+
+#: File name extensions of the YAML and JSON file formats (scenarios, sweep specs).
+DATA_FILE_SUFFIXES = (".yaml", ".yml", ".json")
+
+
+def data_file_format(path: Path, field: str) -> str:
+    """``"JSON"`` or ``"YAML"`` by ``path``'s extension; any other extension is refused
+    (naming ``field``), so that a wrong file gets its own message rather than a parse error."""
+    suffix = path.suffix.lower()
+    if suffix not in DATA_FILE_SUFFIXES:
+        what = f"has the extension {suffix!r}" if suffix else "has no extension"
+        fail(field, f"{path} {what}; expected a YAML (.yaml, .yml) or JSON (.json) file")
+    return "JSON" if suffix == ".json" else "YAML"

@@ -1,6 +1,6 @@
 """The ``aerograsp`` command line.
 
-Exit codes (CONVENTIONS.md): 0 success, 2 bad input (one line ``error: <field>: ...``),
+Exit codes (docs/cli.md): 0 success, 2 bad input (one line ``error: <field>: ...``),
 3 infeasible request (one line ``infeasible: <reason>``), 1 anything else (a bug).
 """
 from __future__ import annotations
@@ -87,7 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
 
     plan = sub.add_parser("plan", help="plan a scenario file and write trajectory.csv and plan.json",
-                          description="Plan a scenario (YAML or JSON, keys of CONVENTIONS.md) with Algorithm 1 "
+                          description="Plan a scenario (YAML or JSON; keys: docs/scenario-format.md) with Algorithm 1 "
                                       "over its maneuver classes and write OUTDIR/trajectory.csv and "
                                       "OUTDIR/plan.json. An infeasible request exits with code 3 and still "
                                       "writes plan.json with the reason.")

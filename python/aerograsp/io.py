@@ -1,4 +1,4 @@
-"""Writing and reading the files of CONVENTIONS.md: ``trajectory.csv`` and ``plan.json`` (also of missions)."""
+"""Writing and reading the files of docs/files.md: ``trajectory.csv`` and ``plan.json`` (also of missions)."""
 from __future__ import annotations
 
 import csv
@@ -13,7 +13,7 @@ from . import _core
 from . import mission as mission_module
 from .scenario import Scenario, TargetSpec
 
-#: The trajectory.csv header, in order (CONVENTIONS.md).
+#: The trajectory.csv header, in order (docs/files.md).
 TRAJECTORY_COLUMNS: List[str] = (
     ["t", "phase"]
     + ["x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "jx", "jy", "jz", "sx", "sy", "sz"]
@@ -97,7 +97,7 @@ def _target_doc(target: TargetSpec) -> Dict[str, Any]:
 
 
 def plan_summary(scenario: Scenario, result: _core.PlanResult, samples: "Dict[str, np.ndarray] | None") -> Dict[str, Any]:
-    """The plan.json document of CONVENTIONS.md."""
+    """The plan.json document of docs/files.md."""
     doc: Dict[str, Any] = {"name": scenario.name, "status": "ok" if result.feasible else "infeasible"}
     if not result.feasible:
         doc["reason"] = result.reason

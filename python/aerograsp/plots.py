@@ -75,7 +75,7 @@ def rotation_matrices(q: np.ndarray) -> np.ndarray:
 
 
 def euler_zyx(R: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw (Z-Y-X, CONVENTIONS' yaw) of rotation matrices (N, 3, 3); yaw unwrapped."""
+    """Roll, pitch, yaw (Z-Y-X, the yaw of docs/conventions.md) of rotation matrices (N, 3, 3); yaw unwrapped."""
     roll = np.arctan2(R[:, 2, 1], R[:, 2, 2])
     pitch = -np.arcsin(np.clip(R[:, 2, 0], -1.0, 1.0))
     yaw = np.unwrap(np.arctan2(R[:, 1, 0], R[:, 0, 0]))

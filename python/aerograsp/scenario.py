@@ -1,12 +1,12 @@
 """Scenario files (YAML or JSON, same keys): load, validate, resolve defaults.
 
-The format is the one of CONVENTIONS.md. Every problem is reported as an
+The format is documented in docs/scenario-format.md. Every problem is reported as an
 :class:`aerograsp.InvalidParameterError` whose ``field`` is the dotted key path
 (``"start.position"``, ``"vehicle.mass"``); unknown keys are errors so that a typo
 is never silently ignored. The result is plain Python data (:class:`Scenario`); turning
 it into core objects is :func:`aerograsp.planning.problem_from_scenario`'s job.
 
-Extensions to CONVENTIONS.md (README, "Scenario extensions" and "Missions"):
+Beyond the paper's problem (docs/scenario-format.md, docs/missions.md):
 ``planner.rotor_speed_margin``, the ``simulation`` block
 (:mod:`aerograsp.simulation_settings`) and ``tasks``, a list of grasp/release tasks flown
 one after the other in place of the single ``target``.
@@ -23,6 +23,7 @@ import yaml
 
 from . import _core
 from ._fields import check_keys as _check_keys
+from ._fields import data_file_format as _data_file_format
 from ._fields import fail as _fail
 from ._fields import number as _number
 from ._fields import vector as _vector
@@ -330,18 +331,18 @@ def parse_scenario(data: Any) -> Scenario:
 
 
 def load_scenario(path: "str | Path") -> Scenario:
-    """Read a scenario file (``.json`` as JSON, anything else as YAML) and validate it."""
+    """Read a scenario file (``.json`` as JSON, ``.yaml``/``.yml`` as YAML) and validate it."""
     path = Path(path)
+    kind = _data_file_format(path, "scenario")
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InvalidParameterError(f"scenario: cannot read {path}: {exc.strerror}", "scenario") from None
     try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+        data = json.loads(text) if kind == "JSON" else yaml.safe_load(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
         message = str(exc).splitlines()[0]
-        raise InvalidParameterError(f"scenario: {path} is not valid {path.suffix.lstrip('.') or 'YAML'}: {message}",
-                                    "scenario") from None
+        raise InvalidParameterError(f"scenario: {path} is not valid {kind}: {message}", "scenario") from None
     if data is None:
         _fail("scenario", f"{path} is empty")
     return parse_scenario(data)

@@ -1,7 +1,7 @@
 """The scenario's optional ``simulation`` block: closed-loop simulation options (SI units).
 
-Every key maps one to one onto the core's :class:`aerograsp.SimulationOptions` (README,
-"Scenario extensions"); omitted keys take the core's defaults, which are read from the core
+Every key maps one to one onto the core's :class:`aerograsp.SimulationOptions` (docs/scenario-format.md,
+"simulation"); omitted keys take the core's defaults, which are read from the core
 itself so that there is a single source of truth. Controller gains given in the block
 override :meth:`GeometricControllerGains.for_vehicle` key by key.
 """

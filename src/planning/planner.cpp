@@ -6,6 +6,9 @@
 #include <exception>
 #include <memory>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "aerograsp/errors.hpp"
 #include "planning/candidate_evaluation.hpp"
@@ -27,6 +30,47 @@ void require_finite_flat(const FlatState& s, const std::string& name) {
     require_finite_vector(s.jerk, name + ".jerk");
     require_finite(s.yaw, name + ".yaw");
     require_finite(s.yaw_rate, name + ".yaw_rate");
+}
+
+/// The cases that failed for the same reason, that reason once ("a, b: why"), in the order tried.
+std::string grouped_case_reasons(const std::vector<CandidateOutcome>& candidates) {
+    std::vector<std::pair<std::string, std::string>> groups;  // (reason, case names)
+    for (const CandidateOutcome& c : candidates) {
+        auto same = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == c.reason; });
+        if (same == groups.end())
+            groups.emplace_back(c.reason, to_string(c.kind));
+        else
+            same->second += ", " + to_string(c.kind);
+    }
+    std::ostringstream out;
+    for (std::size_t i = 0; i < groups.size(); ++i) out << (i ? "; " : "") << groups[i].second << ": " << groups[i].first;
+    return out.str();
+}
+
+/// Why no case is feasible. When every case fails in a transfer, the target's speed is the
+/// usual culprit (the vehicle must match it at the grasp), so the message says how long full
+/// horizontal thrust takes to reach it: a user can tell a typo (1000 m/s) from a real limit.
+std::string infeasibility_reason(const GraspProblem& problem, const std::vector<CandidateOutcome>& candidates) {
+    std::ostringstream reason;
+    reason << "no maneuver case is feasible (" << grouped_case_reasons(candidates) << ")";
+    const bool all_in_transfers = std::all_of(candidates.begin(), candidates.end(), [](const CandidateOutcome& c) {
+        return c.reason.rfind("transfer", 0) == 0;
+    });
+    const VehicleParams& v = problem.vehicle;
+    const double max_specific_thrust = 4.0 * v.k_f * v.rotor_speed_max * v.rotor_speed_max / v.mass;  // m/s^2
+    if (all_in_transfers && max_specific_thrust > v.gravity) {
+        const double horizontal = std::sqrt(max_specific_thrust * max_specific_thrust - v.gravity * v.gravity);
+        const double speed = problem.target.velocity.norm();
+        const double change = (problem.target.velocity - problem.start.velocity).norm();
+        reason.setf(std::ios::fixed);
+        reason.precision(speed < 10.0 ? 2 : 1);
+        reason << "; the vehicle must match the target's speed at the grasp: the target moves at " << speed
+               << " m/s (target.velocity), and at its largest horizontal acceleration, ";
+        reason.precision(1);
+        reason << horizontal << " m/s^2, the vehicle needs at least " << change / horizontal
+               << " s to change its velocity by that much from the start";
+    }
+    return reason.str();
 }
 
 }  // namespace
@@ -161,10 +205,7 @@ PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& option
         result.feasible = true;
         result.plan = detail::build_plan(problem, *best);
     } else {
-        std::ostringstream reason;
-        reason << "no maneuver case is feasible";
-        for (const CandidateOutcome& c : result.candidates) reason << "; " << to_string(c.kind) << ": " << c.reason;
-        result.reason = reason.str();
+        result.reason = infeasibility_reason(problem, result.candidates);
     }
     result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

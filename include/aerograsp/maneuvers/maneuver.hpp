@@ -2,7 +2,7 @@
 //
 // During a maneuver O_G coincides with the target O_T, which moves at constant velocity,
 // so O_B stays on the sphere of radius rho around O_T: O_B = O_T + rho s(zeta, xi) with
-// s = (sin xi cos zeta, sin xi sin zeta, cos xi) (CONVENTIONS.md).
+// s = (sin xi cos zeta, sin xi sin zeta, cos xi) (docs/conventions.md).
 #pragma once
 
 #include <memory>

@@ -9,7 +9,7 @@
 namespace aerograsp {
 
 /// Flat outputs and their derivatives at one instant: body position r (W) up to snap,
-/// yaw psi (Z-Y-X Euler yaw, CONVENTIONS.md) up to its second derivative.
+/// yaw psi (Z-Y-X Euler yaw, docs/conventions.md) up to its second derivative.
 struct FlatState {
     Eigen::Vector3d position = Eigen::Vector3d::Zero();      ///< m
     Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      ///< m/s
@@ -69,7 +69,7 @@ BoundaryState boundary_from_full_state(const FullState& x);
 Eigen::Vector3d yaw_derivatives(const Eigen::Matrix3d& R, const Eigen::Vector3d& omega,
                                 const Eigen::Vector3d& omega_dot);
 
-/// Attitude from a thrust direction z_B and a yaw psi (CONVENTIONS.md construction).
+/// Attitude from a thrust direction z_B and a yaw psi (docs/conventions.md construction).
 /// Throws SingularConfiguration when z_B is parallel to y_C.
 Eigen::Matrix3d attitude_from_thrust_direction_and_yaw(const Eigen::Vector3d& z_body, double yaw);
 

@@ -1,4 +1,4 @@
-// Sampling a plan into the columns of CONVENTIONS.md's trajectory.csv.
+// Sampling a plan into the columns of the trajectory.csv of docs/files.md.
 #pragma once
 
 #include <Eigen/Dense>

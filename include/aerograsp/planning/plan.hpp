@@ -13,7 +13,7 @@
 
 namespace aerograsp {
 
-/// The three phases of a plan (CONVENTIONS.md names: transfer_in, grasp, transfer_out).
+/// The three phases of a plan (docs/files.md names: transfer_in, grasp, transfer_out).
 enum class Phase { TransferIn, Grasp, TransferOut };
 std::string to_string(Phase phase);
 

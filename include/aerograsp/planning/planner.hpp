@@ -102,7 +102,7 @@ struct PlannerOptions {
     double relative_tolerance = 1e-3;  ///< on the parameters and the total time
     double max_grasp_duration_factor = 4.0;  ///< T_g is searched in [T_g^min, factor T_g^min]
     /// DIRECT-L by default: on both paper examples and seeded random problems it shortened
-    /// the plan most often (README, "Global search"); None reproduces the paper.
+    /// the plan most often (docs/planning.md, "Global stage"); None reproduces the paper.
     GlobalStrategy global_strategy = GlobalStrategy::DirectL;
     /// Objective evaluations of the global stage per case (deterministic budget) ...
     int global_max_evaluations = 240;
@@ -126,7 +126,7 @@ struct PlannerOptions {
     /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
     /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's
     /// problem) gives the fastest plan; a tracking controller facing model errors needs
-    /// some authority left (README, "Simulation"). In [0, 0.45].
+    /// some authority left (docs/simulation.md). In [0, 0.45].
     double rotor_speed_margin = 0.0;
     /// Called after every objective evaluation (may be empty). Exceptions propagate.
     std::function<void(const PlannerProgress&)> progress;

@@ -8,7 +8,7 @@
 // Re-plans take no simulated time here (the plan computed at t is flown from t); on a
 // vehicle a re-plan of duration d would be planned from the reference at t + d. The
 // replanner's deadline is wall-clock time: a run is reproducible bit for bit only when the
-// deadline is never reached (the tests and the README table set it to 10 s).
+// deadline is never reached (the tests and the table of docs/replanning.md set it to 10 s).
 #pragma once
 
 #include <limits>

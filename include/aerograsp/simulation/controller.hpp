@@ -1,5 +1,5 @@
 // Geometric tracking controller on SE(3) (Lee, Leok and McClamroch, CDC 2010), written
-// for the z-up world frame of CONVENTIONS.md, with flatness feed-forward.
+// for the z-up world frame of docs/conventions.md, with flatness feed-forward.
 #pragma once
 
 #include <Eigen/Dense>

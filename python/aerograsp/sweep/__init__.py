@@ -1,6 +1,6 @@
 """Sweeps: plan and simulate a grid or a random sample of scenario variants, in parallel.
 
-``aerograsp sweep SPEC -o OUTDIR`` (README, "Sweeps"). The modules, in the order data flows:
+``aerograsp sweep SPEC -o OUTDIR`` (docs/sweeps.md). The modules, in the order data flows:
 :mod:`~aerograsp.sweep.spec` (the SPEC file), :mod:`~aerograsp.sweep.grid` (its points),
 :mod:`~aerograsp.sweep.variant` (a point applied to the base scenario),
 :mod:`~aerograsp.sweep.runner` (one point: plan, simulate, one row),

@@ -136,7 +136,7 @@ as gripper.beta or vehicle.mass, and target.speed), in parallel: local processes
 Dask with --dask (an embedded LocalCluster, or a running scheduler's address). Every finished
 point is appended durably to OUTDIR/points.jsonl: the same command run again resumes,
 skipping them. OUTDIR receives results.parquet (results.csv without pyarrow), summary.json
-and the figures sweep_success_rate.png and sweep_total_time.png. See the README, "Sweeps"."""
+and the figures sweep_success_rate.png and sweep_total_time.png. See docs/sweeps.md."""
 
 EPILOG = """\
 exit codes: 0 the sweep ran (infeasible points are results); 2 bad input (one line

@@ -1,6 +1,6 @@
 """Sweep SPEC files (YAML or JSON): load, validate, resolve defaults.
 
-Keys (README, "Sweeps"): ``base`` (a scenario file, relative to the spec, or an inline
+Keys (docs/sweeps.md): ``base`` (a scenario file, relative to the spec, or an inline
 scenario mapping), ``name``, ``mode`` (``grid`` | ``random``), ``samples`` and ``seed``
 (random only), ``parameters`` (one axis per dotted scenario key or named design parameter),
 ``simulate``, and ``planner`` / ``simulation`` blocks laid over the scenario's own, key by key
@@ -23,7 +23,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 import yaml
 
 from .. import _core
-from .._fields import boolean, check_keys, fail, integer, number
+from .._fields import boolean, check_keys, data_file_format, fail, integer, number
 from ..scenario import parse_scenario
 from .variant import apply_point, split_name
 
@@ -83,16 +83,16 @@ class SweepSpec:
 
 
 def read_mapping(path: Path, field: str) -> Any:
-    """The decoded content of a YAML (or, by suffix, JSON) file; errors name ``field``."""
+    """The decoded content of a YAML (``.yaml``, ``.yml``) or JSON (``.json``) file; errors name ``field``."""
+    kind = data_file_format(path, field)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         fail(field, f"cannot read {path}: {exc.strerror}")
     try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else yaml.safe_load(text)
+        data = json.loads(text) if kind == "JSON" else yaml.safe_load(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
-        fail(field, f"{path} is not valid {'JSON' if path.suffix.lower() == '.json' else 'YAML'}: "
-                    f"{str(exc).splitlines()[0]}")
+        fail(field, f"{path} is not valid {kind}: {str(exc).splitlines()[0]}")
     if data is None:
         fail(field, f"{path} is empty")
     return data
@@ -257,7 +257,7 @@ def parse_spec(data: Any, spec_dir: Path, default_name: str = "sweep") -> SweepS
 
 
 def load_spec(path: "str | Path") -> SweepSpec:
-    """Read and validate a SPEC file (``.json`` as JSON, anything else as YAML)."""
+    """Read and validate a SPEC file (``.json`` as JSON, ``.yaml``/``.yml`` as YAML)."""
     path = Path(path)
     return parse_spec(read_mapping(path, "spec"), path.resolve().parent, default_name=path.stem)
 
