@@ -52,10 +52,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         outdir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise _core.InvalidParameterError(f"--output: cannot create {outdir}: {exc.strerror}", "--output") from None
+    if args.figure:
+        _require_matplotlib()
     if scenario.is_mission:  # tasks: planned one after the other (aerograsp.mission_cli)
         from . import mission_cli
 
-        return mission_cli.plan_command(scenario, outdir, args.quiet, not args.quiet and sys.stderr.isatty() or args.progress)
+        return mission_cli.plan_command(scenario, outdir, args.quiet, not args.quiet and sys.stderr.isatty() or args.progress,
+                                        figure=args.figure)
     progress = _Progress(not args.quiet and sys.stderr.isatty() or args.progress, len(scenario.planner.maneuvers),
                          scenario.planner.max_evaluations)
     try:
@@ -68,12 +71,26 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         print(f"infeasible: {result.reason}", file=sys.stderr)
         return EXIT_INFEASIBLE
     io.write_trajectory_csv(outdir / "trajectory.csv", samples)
+    p = result.plan
+    line = (f"{_core.to_string(result.kind)}: total {p.total_time:.3f} s "
+            f"(transfer in {p.transfer_in_duration:.3f} s, grasp {p.grasp_duration:.3f} s, "
+            f"transfer out {p.transfer_out_duration:.3f} s)")
+    if args.figure:
+        from .plan_plots import write_plan_figure
+
+        write_plan_figure(outdir / "fig_plan.png", samples, scenario, f"{scenario.name or 'plan'}: {line}")
     if not args.quiet:
-        p = result.plan
-        print(f"{_core.to_string(result.kind)}: total {p.total_time:.3f} s "
-              f"(transfer in {p.transfer_in_duration:.3f} s, grasp {p.grasp_duration:.3f} s, "
-              f"transfer out {p.transfer_out_duration:.3f} s), solved in {result.solve_time_s:.2f} s -> {outdir}")
+        print(f"{line}, solved in {result.solve_time_s:.2f} s -> {outdir}")
     return EXIT_OK
+
+
+def _require_matplotlib() -> None:
+    # An optional dependency: say so before planning rather than fail after it.
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise _core.InvalidParameterError("--figure: matplotlib is not installed (pip install matplotlib)",
+                                          "--figure") from None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -97,6 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--progress", action="store_true", help="show the progress bar even when stderr is not a terminal")
     plan.add_argument("--sample-rate", type=float, metavar="HZ",
                       help="sample rate of trajectory.csv, Hz (default: the scenario's planner.sample_rate, 200)")
+    plan.add_argument("--figure", action="store_true",
+                      help="also draw OUTDIR/fig_plan.png: the paths of the body, the gripper and the target, "
+                           "and the rotor speeds against their bounds")
     plan.set_defaults(handler=_cmd_plan)
     _register_mavlink_tools(sub)
     _register_simulation(sub)

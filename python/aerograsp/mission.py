@@ -190,6 +190,20 @@ def rebuild_mission(scenario: Scenario, summary: Mapping[str, Any]) -> MissionPl
     return mission
 
 
+def _continue_yaw(parts: List[Dict[str, np.ndarray]]) -> None:
+    """Shift each task's yaw by the multiple of 2 pi that continues the previous task's.
+
+    A task may end at its goal yaw plus a turn (the planner's yaw is not wrapped) while the
+    next one starts at the goal yaw as written; the attitude is the same, but a yaw column
+    that jumps by 2 pi at the boundary would look like a full turn in no time to anything
+    that differentiates or interpolates it (a setpoint stream, a plot)."""
+    for previous, part in zip(parts, parts[1:]):
+        yaw = np.array(part["yaw"], dtype=float)  # (N, 3): yaw and its two derivatives
+        gap = float(np.asarray(previous["yaw"])[-1, 0]) - yaw[0, 0]
+        yaw[:, 0] += 2.0 * np.pi * round(gap / (2.0 * np.pi))
+        part["yaw"] = yaw
+
+
 def sample_mission(mission: MissionPlan, vehicle: _core.VehicleParams, gripper: _core.GripperParams,
                    rate: float) -> Dict[str, np.ndarray]:
     """The trajectory.csv columns of a feasible mission: the tasks' samples back to back.
@@ -201,6 +215,7 @@ def sample_mission(mission: MissionPlan, vehicle: _core.VehicleParams, gripper: 
     if not mission.feasible:
         raise _core.InfeasibleError(mission.reason)
     parts = [_core.sample_plan(plan, vehicle, gripper, rate) for plan in mission.plans]
+    _continue_yaw(parts)
     last = len(parts) - 1
     cut = [slice(None) if k == last else slice(0, len(p["time"]) - 1) for k, p in enumerate(parts)]
     samples = {name: np.concatenate([np.asarray(p[name])[c] for p, c in zip(parts, cut)]) for name in parts[0]}

@@ -32,8 +32,9 @@ def _summary_line(mission: MissionPlan) -> str:
     return f"{mission.task_count} tasks: total {mission.total_time:.3f} s ({tasks}), solved in {mission.solve_time_s:.2f} s"
 
 
-def plan_command(scenario: Scenario, outdir: Path, quiet: bool, show_progress: bool) -> int:
-    """Plan a mission into ``outdir`` (plan.json always, trajectory.csv when feasible); the exit code."""
+def plan_command(scenario: Scenario, outdir: Path, quiet: bool, show_progress: bool, figure: bool = False) -> int:
+    """Plan a mission into ``outdir`` (plan.json always, trajectory.csv when feasible, and
+    fig_plan.png with ``figure``); the exit code."""
     mission = plan_with_bar(scenario, show_progress)
     samples = None
     if mission.feasible:
@@ -44,6 +45,11 @@ def plan_command(scenario: Scenario, outdir: Path, quiet: bool, show_progress: b
         print(f"infeasible: {mission.reason}", file=sys.stderr)
         return EXIT_INFEASIBLE
     io.write_trajectory_csv(outdir / "trajectory.csv", samples)
+    if figure:
+        from .plan_plots import write_plan_figure
+
+        write_plan_figure(outdir / "fig_plan.png", samples, scenario,
+                          f"{scenario.name or 'mission'}: {mission.task_count} tasks, {mission.total_time:.3f} s")
     if not quiet:
         print(f"{_summary_line(mission)} -> {outdir}")
     return EXIT_OK
