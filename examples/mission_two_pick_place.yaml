@@ -4,8 +4,8 @@
 # Carriers drive along x at constant velocity on three lanes (y = 0, -3, 3); the object's
 # grasp point rides 0.478 m above the ground as in the paper's examples. Every target uses
 # `timing: fixed` so that each carrier's motion is one function of time for the whole
-# mission (O_T(t) = position + velocity (t - time)): the object placed on B at t ~ 6.9 s is
-# where task 2 picks it up again at t ~ 11.5 s. (With `timing: free` each task would meet
+# mission (O_T(t) = position + velocity (t - time)): the object placed on B by task 1 is
+# where task 2 picks it up again a few seconds later (docs/missions.md has the times). (With `timing: free` each task would meet
 # its target wherever the UAV gets there first, which a real carrier would not do.)
 # The windows cover the whole mission: the carriers never stop while it runs.
 #
