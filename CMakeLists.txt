@@ -199,7 +199,7 @@ if(AEROGRASP_BUILD_PYTHON)
     endif()
     set(AEROGRASP_PYTHON_INSTALL_DIR "${_aerograsp_py_default_dir}" CACHE STRING
         "Where to install the extension module _core (relative to the install prefix)")
-    install(TARGETS _core LIBRARY DESTINATION "${AEROGRASP_PYTHON_INSTALL_DIR}")
+    install(TARGETS _core LIBRARY DESTINATION "${AEROGRASP_PYTHON_INSTALL_DIR}" COMPONENT python)
 endif()
 
 # Benchmarks (tools/bench_*.cpp): run on demand, never part of the test suite.

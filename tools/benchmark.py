@@ -6,7 +6,7 @@ Builds the C++ benchmarks (build-bench/, Release) and runs, pinned to one core:
   2. one full three-case plan of paper example (a), plus the local-search comparison
      (tools/bench_planner.cpp),
   3. the same plan through the CLI, process start included (`aerograsp plan ... -q`).
-Prints the raw outputs and a Markdown table for the README.
+Prints the raw outputs and a Markdown table for docs/benchmarks.md.
 
     python3 tools/benchmark.py [--runs N]      (after tools/setup.sh)
 """

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Re-measures the README's table of closed-loop grasp errors ("Simulation"): both paper
+# Re-measures the table of closed-loop grasp errors of docs/simulation.md: both paper
 # examples, planned with rotor-speed margin 0 and 0.1, flown nominally and with a 5 %
 # heavier or lighter vehicle, 20 ms motor lag and the default sensor noise (seed 7).
 # Prints one markdown row per run. Needs the installed package (tools/setup.sh).
