@@ -5,6 +5,7 @@ orientation (roll, pitch, yaw of the Z-Y-X Euler angles), (e) a stroboscopic sid
 (f) a top view with the vehicle and its gripper arm drawn every ``STROBE_PERIOD`` s. Every
 time plot marks each grasp (or release) interval with two vertical dashed lines and
 carries the gripper state as a magenta dashed line on a right-hand axis (0 open, 1 closed).
+The views span the vehicle and its gripper; a carrier's path beyond them is clipped.
 In a mission every carrier's path is drawn dashed; O_G is drawn solid.
 """
 from __future__ import annotations
@@ -24,6 +25,13 @@ AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 CLOSURE_STYLE = {"color": "magenta", "linestyle": "--", "linewidth": 1.2}
 INTERVAL_STYLE = {"color": "tab:blue", "linestyle": "--", "linewidth": 0.9}
 CARRIER_DASHES = ((6, 3), (2, 2), (8, 2, 2, 2), (4, 4))
+#: The strobed vehicle: its colour outside and during a grasp or release (far apart in hue and
+#: lightness, so that they stay apart in print and for colour-blind readers).
+VEHICLE_COLOR = "tab:blue"
+GRASP_VEHICLE_COLOR = "tab:red"
+LEGEND_SIZE = 8
+#: m around the vehicle's and the gripper's own extent in the views: a target's longer path is clipped.
+VIEW_MARGIN = 0.5
 
 
 @dataclass
@@ -131,7 +139,7 @@ def _decorate_time_plot(ax, f: Flight, ylabel: str) -> None:
     twin.plot(f.t, f.closure, label="gripper closure", **CLOSURE_STYLE)
     twin.set_ylim(-0.05, 1.05)
     twin.set_yticks([0.0, 1.0], ["open", "closed"])
-    twin.tick_params(axis="y", colors="magenta", labelsize=7)
+    twin.tick_params(axis="y", colors="magenta", labelsize=8)
     ax.set_xlabel("t [s]")
     ax.set_ylabel(ylabel)
     ax.set_xlim(f.t[0], f.t[-1])
@@ -155,7 +163,7 @@ def draw_gripper_position(ax, f: Flight) -> None:
         ax.plot(f.t, f.gripper[:, j], color=AXIS_COLORS[j], linewidth=1.5, label=f"O_G {'xyz'[j]}")
     _carrier_lines(ax, f, lambda c: c.at(f.t))
     ax.set_title("gripper O_G and target position")
-    ax.legend(fontsize=6, ncol=2, loc="best")
+    ax.legend(fontsize=LEGEND_SIZE, ncol=2, loc="best")
     _decorate_time_plot(ax, f, "position [m]")
 
 
@@ -166,7 +174,7 @@ def draw_robot_position(ax, f: Flight) -> None:
         ax.plot(f.t, f.reference_position[:, j], color=AXIS_COLORS[j], linestyle=":", linewidth=1.0,
                 label=f"{'xyz'[j]} commanded")
     ax.set_title("robot position")
-    ax.legend(fontsize=6, ncol=2, loc="best")
+    ax.legend(fontsize=LEGEND_SIZE, ncol=2, loc="best")
     _decorate_time_plot(ax, f, "position [m]")
 
 
@@ -177,7 +185,7 @@ def draw_gripper_velocity(ax, f: Flight) -> None:
         ax.plot(f.t, f.target_velocity[:, j], color=AXIS_COLORS[j], linestyle="--", linewidth=1.0,
                 label=f"target v{'xyz'[j]}")
     ax.set_title("gripper O_G and target velocity")
-    ax.legend(fontsize=6, ncol=2, loc="best")
+    ax.legend(fontsize=LEGEND_SIZE, ncol=2, loc="best")
     _decorate_time_plot(ax, f, "velocity [m/s]")
 
 
@@ -186,7 +194,7 @@ def draw_orientation(ax, f: Flight) -> None:
     for j, name in enumerate(("roll", "pitch", "yaw")):
         ax.plot(f.t, f.euler[:, j], color=AXIS_COLORS[j], linewidth=1.5, label=name)
     ax.set_title("robot orientation")
-    ax.legend(fontsize=6, loc="best")
+    ax.legend(fontsize=LEGEND_SIZE, loc="best")
     _decorate_time_plot(ax, f, "angle [rad]")
 
 
@@ -214,18 +222,34 @@ def _draw_view(ax, f: Flight, axes: Tuple[int, int], title: str) -> None:
                     markersize=5, fillstyle="none", label=f"{action} start", zorder=5)
     for i in _strobe_rows(f):
         R, p = f.rotation[i], f.position[i]
-        color = "tab:purple" if in_grasp[i] else "tab:blue"
+        color, width = (GRASP_VEHICLE_COLOR, 2.2) if in_grasp[i] else (VEHICLE_COLOR, 1.2)
         for axis in (0, 1):  # the two rotor arms: rotors 1-3 along x_B, 2-4 along y_B
             ends = np.stack([p + f.arm_length * R[:, axis], p - f.arm_length * R[:, axis]])
-            ax.plot(ends[:, h], ends[:, v], color=color, linewidth=1.4)
+            ax.plot(ends[:, h], ends[:, v], color=color, linewidth=width)
         ax.plot([p[h], f.gripper[i, h]], [p[v], f.gripper[i, v]], color="magenta", linewidth=1.0)
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.plot([], [], color=VEHICLE_COLOR, linewidth=1.2, label=f"vehicle every {STROBE_PERIOD:g} s")
+    ax.plot([], [], color=GRASP_VEHICLE_COLOR, linewidth=2.2, label="vehicle during a grasp/release")
+    ax.plot([], [], color="magenta", linewidth=1.0, label="gripper arm")
+    _fit_view(ax, f, h, v)
     ax.set_xlabel(f"{'xyz'[h]} [m]")
     ax.set_ylabel(f"{'xyz'[v]} [m]")
-    ax.set_title(f"{title} (vehicle every {STROBE_PERIOD:g} s; purple during grasps, magenta: gripper arm)",
-                 fontsize=8)
-    ax.legend(fontsize=6, loc="best")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=LEGEND_SIZE, loc="best")
     ax.grid(True, alpha=0.3)
+
+
+def _fit_view(ax, f: Flight, h: int, v: int) -> None:
+    """Equal scales, spanning the vehicle and its gripper (not a carrier's whole path), with
+    neither axis narrower than a third of the other."""
+    both = np.vstack([f.position, f.gripper])
+    lo, hi = both.min(axis=0) - VIEW_MARGIN, both.max(axis=0) + VIEW_MARGIN
+    span = max(hi[h] - lo[h], hi[v] - lo[v]) / 3.0
+    for axis in (h, v):
+        grow = max(span - (hi[axis] - lo[axis]), 0.0) / 2.0
+        lo[axis], hi[axis] = lo[axis] - grow, hi[axis] + grow
+    ax.set_xlim(lo[h], hi[h])
+    ax.set_ylim(lo[v], hi[v])
+    ax.set_aspect("equal", adjustable="box")
 
 
 def side_axis(f: Flight) -> int:

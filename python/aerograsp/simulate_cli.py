@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from . import _core, io, plots
+from .help_format import ParagraphHelpFormatter
 from ._fields import integer
 from .mission import MissionPlan, rebuild_mission, sample_mission
 from .mission_cli import plan_with_bar
@@ -203,7 +204,7 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     """Add the ``simulate`` subcommand to the ``aerograsp`` parser."""
     p = subparsers.add_parser("simulate", help="fly a scenario's plan in closed-loop simulation, write files and figures",
                               description=DESCRIPTION, epilog=EPILOG,
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
+                              formatter_class=ParagraphHelpFormatter)
     p.add_argument("scenario", help="scenario file (.yaml, .yml or .json)")
     p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output directory (created if missing)")
     p.add_argument("--plan", metavar="PLAN_DIR", help="fly the plan of PLAN_DIR/plan.json (from `aerograsp plan` "

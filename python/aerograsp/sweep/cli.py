@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 from .._fields import fail
+from ..help_format import ParagraphHelpFormatter
 from .executors import DEFAULT_TIMEOUT, make_executor
 from .grid import Point, sweep_points
 from .runner import PointTask, Row
@@ -148,7 +149,7 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     """Add the ``sweep`` subcommand to the ``aerograsp`` parser."""
     p = subparsers.add_parser("sweep", help="plan and simulate a grid or random sample of scenario variants in parallel",
                               description=DESCRIPTION, epilog=EPILOG,
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
+                              formatter_class=ParagraphHelpFormatter)
     p.add_argument("spec", help="sweep spec file (.yaml, .yml or .json)")
     p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output directory (created if missing)")
     p.add_argument("--workers", type=int, metavar="N",

@@ -101,15 +101,25 @@ def _limits(panels: List[np.ndarray], metric: Metric) -> Tuple[float, float]:
 def _heatmap(ax, matrix: np.ndarray, x: Dimension, y: Dimension, metric: Metric, limits: Tuple[float, float]):
     image = ax.imshow(np.ma.masked_invalid(matrix), origin="lower", aspect="auto", cmap=metric.cmap,
                       vmin=limits[0], vmax=limits[1])
-    ax.set_xticks(range(len(x.labels)), x.labels, rotation=45, ha="right", fontsize=7)
-    ax.set_yticks(range(len(y.labels)), y.labels, fontsize=7)
+    ax.set_xticks(range(len(x.labels)), x.labels, rotation=45, ha="right", fontsize=8)
+    ax.set_yticks(range(len(y.labels)), y.labels, fontsize=8)
     ax.set_xlabel(x.name)
     ax.set_ylabel(y.name)
     if matrix.size <= MAX_ANNOTATED_CELLS:
         for (j, i), value in np.ndenumerate(matrix):
             if np.isfinite(value):
-                ax.text(i, j, f"{value:.2f}", ha="center", va="center", fontsize=7, color="black")
+                ax.text(i, j, f"{value:.2f}", ha="center", va="center", fontsize=8,
+                        color=label_color(image.cmap(image.norm(value))))
     return image
+
+
+def label_color(rgba: Sequence[float]) -> str:
+    """Black on a light cell, white on a dark one (relative luminance of the cell's colour,
+    ITU-R BT.709 weights on linearized sRGB), so that every label stays readable."""
+    def linear(c: float) -> float:
+        return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+    r, g, b = (linear(float(c)) for c in rgba[:3])
+    return "black" if 0.2126 * r + 0.7152 * g + 0.0722 * b > 0.179 else "white"
 
 
 def _pairs_figure(plt, rows: Sequence[Row], dims: List[Dimension], metric: Metric):
@@ -173,4 +183,4 @@ def write_plots(outdir: "str | Path", rows: Sequence[Row], names: Sequence[str])
     return paths
 
 
-__all__ = ["write_plots", "dimensions", "cell_means", "Dimension", "METRICS", "MAX_LEVELS", "BINS"]
+__all__ = ["write_plots", "dimensions", "cell_means", "label_color", "Dimension", "METRICS", "MAX_LEVELS", "BINS"]
