@@ -268,7 +268,7 @@ def test_the_console_script_reports_bad_flags_in_one_line(tmp_path):
 
 def test_help_documents_the_exit_codes(capsys):
     assert cli.main(["simulate", "--help"]) == 0
-    out = capsys.readouterr().out
+    out = " ".join(capsys.readouterr().out.split())  # the help is wrapped to the terminal's width
     for text in ("--plan", "--require-success", "--mass-scale", "--motor-lag", "--noise", "--seed", "--payload-mass",
                  "--rotor-speed-margin", "exit codes", "4 a grasp"):
         assert text in out, text
