@@ -181,8 +181,8 @@ RECIPES: Dict[str, Recipe] = {
 
 def commit() -> str:
     """The short commit, marked when files other than the docs differ from it."""
-    def git(*args: str) -> str:
-        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    def git(*args: str) -> str:  # only trailing newlines go: porcelain lines start with a status column
+        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True).stdout.rstrip("\n")
     head = git("rev-parse", "--short", "HEAD") or "unknown"
     changed = [line[3:] for line in git("status", "--porcelain", "--untracked-files=no").splitlines()]
     code_changed = [p for p in changed if not (p.startswith("docs/") or p == "README.md")]
