@@ -52,7 +52,13 @@ std::string grouped_case_reasons(const std::vector<CandidateOutcome>& candidates
 /// horizontal thrust takes to reach it: a user can tell a typo (1000 m/s) from a real limit.
 std::string infeasibility_reason(const GraspProblem& problem, const std::vector<CandidateOutcome>& candidates) {
     std::ostringstream reason;
-    reason << "no maneuver case is feasible (" << grouped_case_reasons(candidates) << ")";
+    const bool shared = candidates.size() > 1 && std::all_of(candidates.begin(), candidates.end(), [&](const auto& c) {
+        return c.reason == candidates.front().reason;
+    });
+    if (shared)
+        reason << "no maneuver case is feasible (every case): " << candidates.front().reason;
+    else
+        reason << "no maneuver case is feasible (" << grouped_case_reasons(candidates) << ")";
     const bool all_in_transfers = std::all_of(candidates.begin(), candidates.end(), [](const CandidateOutcome& c) {
         return c.reason.rfind("transfer", 0) == 0;
     });

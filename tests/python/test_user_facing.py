@@ -2,7 +2,8 @@
 
 - a scenario (or sweep spec) with another extension than .yaml/.yml/.json is refused by name,
   saying which files are expected (not a YAML parse error of a Markdown file);
-- an infeasible request names each distinct reason once and, when every case fails in a
+- an infeasible request names each distinct reason once ("(every case)" when they all
+  share it) and, when every case fails in a
   transfer, the target's speed and the time full horizontal thrust needs to reach it
   (checked against that time computed here from the vehicle's parameters);
 - every subcommand's --help fits in 80 columns;
@@ -71,8 +72,7 @@ def test_an_impossible_target_speed_is_named_once_with_the_time_to_reach_it(tmp_
     assert len(lines) == 1 and lines[0].startswith("infeasible: ")
     message = lines[0]
     assert message.count("transfer in:") == 1, message  # one clause for the three cases
-    for case in ("horizontal_ccw", "horizontal_cw", "vertical"):
-        assert case in message
+    assert "(every case)" in message
     assert "1000.0 m/s" in message and "target.velocity" in message
     # Independently: full thrust 4 k_f w_max^2 / m, minus gravity's share, horizontally.
     k_f, w_max, mass, g = 6.0e-6, 900.0, 1.0, 9.81
