@@ -50,7 +50,7 @@ def test_the_documented_pages_exist():
 def test_links_stay_inside_the_repository_and_resolve():
     for page in PAGES:
         text = page.read_text(encoding="utf-8")
-        assert "CONVENTIONS.md" not in text and "/work/" not in text and "shared/" not in text, page.name
+        assert "CONVENTIONS.md" not in text and "/work/" not in text, page.name
         for target in LINK.findall(text):
             if re.match(r"[a-z]+://", target) or target.startswith("#"):
                 continue

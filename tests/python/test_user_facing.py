@@ -88,6 +88,7 @@ def test_every_help_text_fits_in_80_columns(command, capsys, monkeypatch):
     assert code == 0
     too_long = [line for line in out.splitlines() if len(line) > 80]
     assert not too_long, too_long
+    assert "CONVENTIONS" not in out and "README" not in out  # a user has docs/, not those
 
 
 def test_a_missions_yaw_is_continuous_across_task_boundaries(tmp_path, capsys):
