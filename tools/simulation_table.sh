@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Re-measures the table of closed-loop grasp errors (docs/robustness.md, "Simulation"):
+# Re-measures the table of closed-loop grasp errors (docs/simulation.md and docs/robustness.md):
 # both paper examples, planned with rotor-speed margin 0 (minimum time) and 0.1, flown
 # nominally, with 20 ms motor lag alone, with a 5 % heavier or lighter vehicle, 20 ms lag and
 # the default sensor noise (seed 7), the same with linear rotor drag (0.3, 0.3, 0) 1/s, with

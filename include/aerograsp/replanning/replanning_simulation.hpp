@@ -9,7 +9,7 @@
 // flown from then on (latency 0: re-plans take no simulated time), blended in over
 // replanner.blend_time. The
 // replanner's deadline is wall-clock time: a run is reproducible bit for bit only when the
-// deadline is never reached (the tests and the README table set it to 10 s).
+// deadline is never reached (the tests and the table of docs/replanning.md set it to 10 s).
 #pragma once
 
 #include <limits>

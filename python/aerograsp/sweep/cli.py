@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 from .._fields import fail
+from ..help_format import ParagraphHelpFormatter
 from .executors import DEFAULT_TIMEOUT, make_executor
 from .grid import Point, sweep_points
 from .runner import PointTask, Row
@@ -136,7 +137,7 @@ as gripper.beta or vehicle.mass, and target.speed), in parallel: local processes
 Dask with --dask (an embedded LocalCluster, or a running scheduler's address). Every finished
 point is appended durably to OUTDIR/points.jsonl: the same command run again resumes,
 skipping them. OUTDIR receives results.parquet (results.csv without pyarrow), summary.json
-and the figures sweep_success_rate.png and sweep_total_time.png. See the README, "Sweeps"."""
+and the figures sweep_success_rate.png and sweep_total_time.png. See docs/sweeps.md."""
 
 EPILOG = """\
 exit codes: 0 the sweep ran (infeasible points are results); 2 bad input (one line
@@ -148,7 +149,7 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     """Add the ``sweep`` subcommand to the ``aerograsp`` parser."""
     p = subparsers.add_parser("sweep", help="plan and simulate a grid or random sample of scenario variants in parallel",
                               description=DESCRIPTION, epilog=EPILOG,
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
+                              formatter_class=ParagraphHelpFormatter)
     p.add_argument("spec", help="sweep spec file (.yaml, .yml or .json)")
     p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output directory (created if missing)")
     p.add_argument("--workers", type=int, metavar="N",
