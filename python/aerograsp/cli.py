@@ -106,7 +106,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _register_mavlink_tools(sub: "argparse._SubParsersAction") -> None:
     """export, fly, sitl (aerograsp.mavlink); their modules load pymavlink only when run."""
-    from .mavlink import export, fly, sitl
+    from .mavlink.flight import fly
+    from .mavlink.setpoints import export
+    from .mavlink.testvehicle import sitl
 
     for tool in (export, fly, sitl):
         tool.register(sub)

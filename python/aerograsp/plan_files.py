@@ -85,7 +85,7 @@ def load_plan_dir(directory: "str | Path") -> PlanFiles:
 
     Raises :class:`aerograsp.InvalidParameterError` (field ``PLAN_DIR``, ``plan.json...`` or
     ``trajectory.csv``) when a file is missing or malformed. Values are not judged here
-    (non-finite cells are read as NaN); see :mod:`aerograsp.mavlink.gate` for that.
+    (non-finite cells are read as NaN); see :mod:`aerograsp.mavlink.setpoints.gate` for that.
     """
     d = Path(directory)
     if not d.is_dir():

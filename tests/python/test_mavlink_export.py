@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from aerograsp import cli, io
-from aerograsp.mavlink import gate
-from aerograsp.mavlink.frames import LocalOrigin, position_w_to_ned, vector_w_to_ned, wrap_pi, yaw_w_to_ned
-from aerograsp.mavlink.tlog import read_tlog
+from aerograsp.mavlink.setpoints import gate
+from aerograsp.mavlink.transport.frames import LocalOrigin, position_w_to_ned, vector_w_to_ned, wrap_pi, yaw_w_to_ned
+from aerograsp.mavlink.setpoints.tlog import read_tlog
 from aerograsp.plan_files import load_plan_dir
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -213,7 +213,7 @@ def test_no_vehicle_is_link_lost(plan_dir, tmp_path):
 
 
 def test_leaving_guided_aborts_the_flight(plan_dir, sitl, tmp_path):
-    from aerograsp.mavlink.dialect import mavlink, mavutil
+    from aerograsp.mavlink.transport.dialect import mavlink, mavutil
 
     fly = start_fly(*fly_args(plan_dir, sitl.port, tmp_path / "out"))
     pilot = mavutil.mavlink_connection(f"udpout:{HOST}:{sitl.port}", source_system=250)

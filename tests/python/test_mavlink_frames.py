@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from aerograsp import _core
-from aerograsp.mavlink import frames as f
-from aerograsp.mavlink.dialect import mavlink, new_encoder
-from aerograsp.mavlink.resample import hermite, uniform_times
+from aerograsp.mavlink.transport import frames as f
+from aerograsp.mavlink.transport.dialect import mavlink, new_encoder
+from aerograsp.mavlink.setpoints.resample import hermite, uniform_times
 
 PI = math.pi
 
@@ -129,8 +129,8 @@ def test_uniform_times_end_exactly_at_the_end():
 
 
 def test_test_vehicle_attitude_in_ned():
-    from aerograsp.mavlink.copter_model import rotation_z
-    from aerograsp.mavlink.sitl_endpoint import attitude_ned
+    from aerograsp.mavlink.testvehicle.copter_model import rotation_z
+    from aerograsp.mavlink.testvehicle.sitl_endpoint import attitude_ned
 
     roll, pitch, yaw = attitude_ned(rotation_z(PI / 2))  # level, facing north
     assert (roll, pitch, yaw) == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)

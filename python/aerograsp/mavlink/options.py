@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Optional
 from .. import _core
 
 if TYPE_CHECKING:  # annotations only: importing frames loads pymavlink
-    from .frames import LocalOrigin, SetpointEncoder
+    from .transport.frames import LocalOrigin, SetpointEncoder
 
 YAW_MODES = ("yaw", "yaw-rate")  # the values of frames.YawMode
 
@@ -42,15 +42,15 @@ def positive(value: Optional[float], option: str) -> Optional[float]:
 
 
 def origin_from(args: argparse.Namespace) -> "LocalOrigin":
-    """The --origin-offset option as a :class:`~aerograsp.mavlink.frames.LocalOrigin`."""
-    from .frames import LocalOrigin
+    """The --origin-offset option as a :class:`~aerograsp.mavlink.transport.frames.LocalOrigin`."""
+    from .transport.frames import LocalOrigin
 
     return LocalOrigin() if args.origin_offset is None else LocalOrigin.parse(args.origin_offset)
 
 
 def encoder_from(args: argparse.Namespace, target_system: Optional[int] = None) -> "SetpointEncoder":
-    """A :class:`~aerograsp.mavlink.frames.SetpointEncoder` for the ids and yaw mode of the options."""
-    from .frames import SetpointEncoder, YawMode
+    """A :class:`~aerograsp.mavlink.transport.frames.SetpointEncoder` for the ids and yaw mode of the options."""
+    from .transport.frames import SetpointEncoder, YawMode
 
     system = args.target_system if args.target_system is not None else (1 if target_system is None else target_system)
     return SetpointEncoder(system, args.target_component, YawMode(args.yaw_mode))

@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Dict, Tuple
 
-from .. import _core
-from .dialect import mavlink, mavutil
+from ... import _core
+from ..transport.dialect import mavlink, mavutil
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from typing import List, Sequence, Tuple
 
 import numpy as np
 
-from .frames import wrap_pi
+from ..transport.frames import wrap_pi
 
 #: Peak speed of the minimum-jerk profile, in units of distance / duration.
 PEAK_SPEED_FACTOR = 1.875

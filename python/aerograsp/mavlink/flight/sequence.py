@@ -23,16 +23,16 @@ from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
+from ..autopilot.profiles import AutopilotProfile
+from ..errors import LinkLostError, VehicleAbortError
+from ..setpoints.trajectory import PlanTrajectory
+from ..transport.dialect import mavlink
+from ..transport.frames import (LocalOrigin, NedSetpoint, SetpointEncoder, position_ned_to_w, position_w_to_ned,
+                                 vector_ned_to_w, vector_w_to_ned, yaw_ned_to_w, yaw_rate_w_to_ned, yaw_w_to_ned)
+from ..transport.link import VehicleLink, result_name
 from .approach import ApproachPath, approach_waypoints, yaw_or
-from .autopilot import AutopilotProfile
 from .clock import VehicleClock
-from .dialect import mavlink
-from .errors import LinkLostError, VehicleAbortError
-from .frames import (LocalOrigin, NedSetpoint, SetpointEncoder, position_ned_to_w, position_w_to_ned,
-                     vector_ned_to_w, vector_w_to_ned, yaw_ned_to_w, yaw_rate_w_to_ned, yaw_w_to_ned)
-from .link import VehicleLink, result_name
 from .progress import FlightProgress
-from .setpoints import PlanTrajectory
 from .track import FlightRecorder
 
 #: Modes a pilot (or a failsafe) may have chosen on purpose: we never override them with a hold.

@@ -16,10 +16,10 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional
 
-from .. import _core
-from .autopilot import AutopilotProfile
+from ... import _core
+from ..autopilot.profiles import AutopilotProfile
+from ..errors import LinkLostError, VehicleAbortError
 from .dialect import mavlink, mavutil
-from .errors import LinkLostError, VehicleAbortError
 
 #: Our own identity: a companion computer (MAV_COMP_ID_ONBOARD_COMPUTER) of a ground system.
 SOURCE_SYSTEM = 255

@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .. import _core
+from ... import _core
 from .dialect import mavlink, new_encoder
 
 #: The W -> NED axis permutation (its own inverse): ``v_ned = W_TO_NED @ v_w``.

@@ -6,11 +6,11 @@ import sys
 from pathlib import Path
 from typing import Any, Dict
 
-from .autopilot import AutopilotProfile
-from .flight import PX4_PRESTREAM, Flight, FlyConfig
-from .frames import SetpointEncoder, describe_type_mask
-from .resample import uniform_times
-from .setpoints import PlanTrajectory, setpoint_from_table
+from ..autopilot.profiles import AutopilotProfile
+from ..setpoints.resample import uniform_times
+from ..setpoints.trajectory import PlanTrajectory, setpoint_from_table
+from ..transport.frames import SetpointEncoder, describe_type_mask
+from .sequence import PX4_PRESTREAM, Flight, FlyConfig
 from .track import write_summary
 
 

@@ -1,7 +1,7 @@
 """``aerograsp fly``: fly a plan on an ArduPilot Copter or PX4 vehicle over MAVLink.
 
-The plan passes the feasibility gate (:mod:`.gate`) before any connection is opened, so a
-refused plan never sends a byte. Then :class:`~aerograsp.mavlink.flight.Flight` runs the
+The plan passes the feasibility gate (:mod:`aerograsp.mavlink.setpoints.gate`) before any connection is opened, so a
+refused plan never sends a byte. Then :class:`~aerograsp.mavlink.flight.sequence.Flight` runs the
 sequence (connect, prepare, approach, settle, stream, hold), and the flown track and its
 summary are written to ``OUTDIR/flight.csv`` and ``OUTDIR/flight.json`` (also after an abort).
 
@@ -16,14 +16,14 @@ import argparse
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
-from .. import _core
-from ..plan_files import load_plan_dir
-from . import gate
-from .errors import EXIT_LINK_LOST, EXIT_REFUSED, EXIT_VEHICLE_ABORT, MavlinkToolError
-from .options import add_setpoint_options, encoder_from, positive
+from ... import _core
+from ...plan_files import load_plan_dir
+from ..errors import EXIT_LINK_LOST, EXIT_REFUSED, EXIT_VEHICLE_ABORT, MavlinkToolError
+from ..options import add_setpoint_options, encoder_from, positive
+from ..setpoints import gate
 
 if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
-    from .flight import FlyConfig
+    from .sequence import FlyConfig
 
 AUTOPILOTS = ("ardupilot", "px4")  # the keys of autopilot.PROFILES
 
@@ -40,8 +40,8 @@ def config_from(args: argparse.Namespace) -> "FlyConfig":
              "settle_speed": "--settle-speed",
              "settle_time": "--settle-time", "settle_timeout": "--settle-timeout", "hold_time": "--hold-time",
              "heartbeat_wait": "--heartbeat-timeout", "arm_timeout": "--arm-timeout"}
-    from .flight import FlyConfig
-    from .options import origin_from
+    from .sequence import FlyConfig
+    from ..options import origin_from
 
     values = {key: positive(getattr(args, key), option) for key, option in names.items()}
     if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
@@ -61,12 +61,12 @@ def _output_dir(args: argparse.Namespace) -> Path:
 def run(args: argparse.Namespace) -> int:
     """The ``fly`` command handler; returns the exit code."""
     # Imported here, not at the top: pymavlink is only loaded when a tool that needs it runs.
-    from .autopilot import profile_for
-    from .flight import Flight
-    from .link import VehicleLink
+    from ..autopilot.profiles import profile_for
+    from .sequence import Flight
+    from ..transport.link import VehicleLink
     from .progress import FlightProgress
     from .report import dry_run, write_outputs
-    from .setpoints import PlanTrajectory
+    from ..setpoints.trajectory import PlanTrajectory
 
     profile = profile_for(args.autopilot, args.hold_mode)
     config = config_from(args)

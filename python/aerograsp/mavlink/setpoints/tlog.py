@@ -12,7 +12,7 @@ import struct
 from pathlib import Path
 from typing import BinaryIO, Iterator, List, Tuple
 
-from .dialect import mavlink, mavutil, new_encoder
+from ..transport.dialect import mavlink, mavutil, new_encoder
 
 
 class _TimestampedFile:

@@ -29,10 +29,10 @@ from typing import Dict, List
 
 import numpy as np
 
-from .. import _core
-from ..planning import vehicle_from_dict
-from ..plan_files import PlanFiles
-from .errors import PlanRefusedError
+from ... import _core
+from ...plan_files import PlanFiles
+from ...planning import vehicle_from_dict
+from ..errors import PlanRefusedError
 
 #: Relative tolerance on the rotor-speed bounds.
 ROTOR_BOUND_TOLERANCE = 0.005

@@ -14,11 +14,11 @@ import sys
 import time
 from pathlib import Path
 
-from .. import _core
-from ..plan_files import load_plan_dir
+from ... import _core
+from ...plan_files import load_plan_dir
+from ..errors import MavlinkToolError
+from ..options import add_setpoint_options, encoder_from, origin_from, positive
 from . import gate
-from .errors import MavlinkToolError
-from .options import add_setpoint_options, encoder_from, origin_from, positive
 
 
 def _output_path(text: str) -> Path:
@@ -32,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
     """The ``export`` command handler; returns the exit code."""
     # Imported here, not at the top: pymavlink is only loaded when a tool that needs it runs.
     from .setpoint_files import setpoint_table, write_setpoint_csv, write_setpoint_tlog
-    from .setpoints import PlanTrajectory
+    from .trajectory import PlanTrajectory
 
     rate = positive(args.rate, "--rate")
     origin, encoder = origin_from(args), encoder_from(args)

@@ -34,9 +34,9 @@ from typing import Callable, Dict
 
 import numpy as np
 
+from ..transport.dialect import mavlink, mavutil
+from ..transport.frames import W_TO_NED, position_ned_to_w, position_w_to_ned, vector_ned_to_w, vector_w_to_ned, yaw_ned_to_w
 from .copter_model import FORCE_DISARM, MODE_NAMES, MODES, SimulatedCopter, Target
-from .dialect import mavlink, mavutil
-from .frames import W_TO_NED, position_ned_to_w, position_w_to_ned, vector_ned_to_w, vector_w_to_ned, yaw_ned_to_w
 
 M = mavlink
 EARTH_RADIUS = 6378137.0  # m (WGS-84 equatorial), for the flat-earth GLOBAL_POSITION_INT

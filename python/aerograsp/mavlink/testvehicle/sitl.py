@@ -15,24 +15,24 @@ import signal
 import sys
 from pathlib import Path
 
-from .. import _core
-from .options import positive
+from ... import _core
+from ..options import positive
 
 
 def _vehicle(path: "str | None") -> "_core.VehicleParams":
     """The model: plan.json's resolved vehicle, a scenario's, or the core's default."""
     if path is None:
         return _core.default_vehicle()
-    from ..planning import vehicle_from_dict
+    from ...planning import vehicle_from_dict
 
     p = Path(path)
     if p.is_dir():
         p = p / "plan.json"
     if p.suffix == ".json" and p.name == "plan.json":
-        from ..plan_files import read_plan_summary
+        from ...plan_files import read_plan_summary
 
         return vehicle_from_dict(read_plan_summary(p)["vehicle"])
-    from ..scenario import load_scenario
+    from ...scenario import load_scenario
 
     return vehicle_from_dict(load_scenario(p).vehicle)
 

@@ -1,6 +1,6 @@
 """A plan as a source of NED setpoints at any time (export, fly and dry-run share it).
 
-The plan's rows are interpolated with :func:`aerograsp.mavlink.resample.hermite`: position
+The plan's rows are interpolated with :func:`aerograsp.mavlink.setpoints.resample.hermite`: position
 from (p, v, a), velocity from (v, a, j), acceleration from (a, j, s), yaw from
 (psi, psi', psi'') after unwrapping, yaw rate from (psi', psi''). Rows that repeat a time
 (a phase boundary falling on a sample) are merged, keeping the later row's phase.
@@ -12,8 +12,8 @@ from typing import Dict, Optional
 
 import numpy as np
 
-from ..plan_files import PlanFiles
-from .frames import LocalOrigin, NedSetpoint, position_w_to_ned, vector_w_to_ned, wrap_pi, yaw_rate_w_to_ned, yaw_w_to_ned
+from ...plan_files import PlanFiles
+from ..transport.frames import LocalOrigin, NedSetpoint, position_w_to_ned, vector_w_to_ned, wrap_pi, yaw_rate_w_to_ned, yaw_w_to_ned
 from .resample import hermite, interval_index
 
 #: The NED setpoint columns of ``aerograsp export --format csv`` (and of the tlog's messages).

@@ -49,8 +49,8 @@ from typing import Optional
 
 import numpy as np
 
-from .. import _core
-from .approach import ApproachPath
+from ... import _core
+from ..flight.approach import ApproachPath
 
 #: ArduCopter's mode numbers (HEARTBEAT custom_mode) of the modes this vehicle has.
 MODES = {"STABILIZE": 0, "ALT_HOLD": 2, "GUIDED": 4, "LOITER": 5, "LAND": 9, "BRAKE": 17}

@@ -4,7 +4,7 @@
   time (s), the rest the local-NED setpoint (m, m/s, m/s^2, rad, rad/s), shortest
   round-trip floats.
 * tlog: one ``SET_POSITION_TARGET_LOCAL_NED`` per row (MAV_FRAME_LOCAL_NED, the type_mask of
-  :mod:`.frames`), ``time_boot_ms`` = ms since the first row, logged at Unix time
+  :mod:`aerograsp.mavlink.transport.frames`), ``time_boot_ms`` = ms since the first row, logged at Unix time
   ``log_start + (t - t_first)``.
 """
 from __future__ import annotations
@@ -15,10 +15,10 @@ from typing import Dict, Optional
 
 import numpy as np
 
-from .frames import LocalOrigin, SetpointEncoder
+from ..transport.frames import LocalOrigin, SetpointEncoder
 from .resample import uniform_times
-from .setpoints import NED_COLUMNS, PlanTrajectory, setpoint_from_table
 from .tlog import TlogWriter
+from .trajectory import NED_COLUMNS, PlanTrajectory, setpoint_from_table
 
 
 def setpoint_table(trajectory: PlanTrajectory, rate: Optional[float],
@@ -29,7 +29,7 @@ def setpoint_table(trajectory: PlanTrajectory, rate: Optional[float],
 
 
 def write_setpoint_csv(path: "str | Path", table: Dict[str, np.ndarray]) -> None:
-    """Write the NED table with the :data:`~aerograsp.mavlink.setpoints.NED_COLUMNS` header."""
+    """Write the NED table with the :data:`~aerograsp.mavlink.setpoints.trajectory.NED_COLUMNS` header."""
     with open(path, "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)
         writer.writerow(NED_COLUMNS)

@@ -1,0 +1,1 @@
+"""What differs between flight stacks (ArduPilot Copter, PX4): :mod:`.profiles`."""
