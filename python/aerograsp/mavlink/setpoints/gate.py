@@ -124,8 +124,8 @@ def _check_chain(plan: PlanFiles, chain: "tuple[str, ...]") -> None:
 
     From row i to i+1, ``q + q' h + ... + q^(k) h^k / k!`` (k: derivatives left in the
     chain) misses ``(q^(k)(xi) - q^(k)(t_i)) h^k / k!`` by the mean-value theorem; we allow
-    twice the change of the chain's last column over the step in its place, plus a
-    rounding floor. A column that does not belong with its derivatives fails by far more.
+    twice the largest change of the chain's last column over the step and its two
+    neighbours in its place, plus a rounding floor. A column that does not belong with its derivatives fails by far more.
     """
     h = np.diff(plan.times)
     step = h > 1e-12
@@ -133,6 +133,10 @@ def _check_chain(plan: PlanFiles, chain: "tuple[str, ...]") -> None:
     if chain[0] == "yaw":
         cols[0] = np.unwrap(cols[0], axis=0)  # a wrapped yaw jumps by 2 pi between rows
     last_change = np.max(np.abs(np.diff(cols[-1], axis=0)), axis=1)
+    # Near an extremum of the last column its change over one step can vanish while its
+    # excursion inside the step does not; the neighbouring steps' changes bound that.
+    padded = np.pad(last_change, 1, mode="edge")
+    last_change = np.maximum(np.maximum(padded[:-2], padded[1:-1]), padded[2:])
     for order in range(len(chain) - 1):
         k_max = len(chain) - 1 - order
         predicted = cols[order][:-1].copy()
