@@ -50,11 +50,12 @@ def plan_dir(tmp_path_factory) -> Path:
 class Sitl:
     """`aerograsp sitl` on a free port, stopped (or killed) at the end."""
 
-    def __init__(self, log: Path, flavour: str = "ardupilot") -> None:
+    def __init__(self, log: Path, flavour: str = "ardupilot", refuse: str = "") -> None:
         self.port = free_udp_port()
         self._log = open(log, "w")
+        extra = ["--refuse-param", refuse] if refuse else []
         self.proc = subprocess.Popen(aerograsp("sitl", "--listen", f"udpin:{HOST}:{self.port}", "--speedup", SPEEDUP,
-                                               "--duration", 1200, "--flavour", flavour),
+                                               "--duration", 1200, "--flavour", flavour, *extra),
                                      stdout=self._log, stderr=subprocess.STDOUT)
 
     def stop(self) -> None:
@@ -78,7 +79,31 @@ def sitl(tmp_path):
 def fly_args(plan: Path, port: int, outdir: Path, *extra: str) -> List[str]:
     return aerograsp("fly", plan, "--connect", f"udpout:{HOST}:{port}", "--autopilot", "ardupilot",
                      "--speedup", SPEEDUP, "--approach-speed", 2.0, "--settle-time", 0.5, "--hold-time", 1.0,
-                     "--heartbeat-timeout", 10, "-o", outdir, *extra)
+                     "--heartbeat-timeout", 10, "--configure-autopilot", "-o", outdir, *extra)
+
+
+def without(args: List[str], option: str) -> List[str]:
+    return [a for a in args if a != option]
+
+
+def read_parameters(port: int, names: List[str]) -> dict:
+    """The test vehicle's parameters as a second client reads them over MAVLink (independent of fly)."""
+    from aerograsp.mavlink.transport.dialect import mavutil
+
+    client = mavutil.mavlink_connection(f"udpout:{HOST}:{port}", source_system=251)
+    values, deadline = {}, time.monotonic() + 20
+    try:
+        while len(values) < len(names) and time.monotonic() < deadline:
+            for name in names:
+                if name not in values:
+                    client.mav.param_request_read_send(1, 1, name.encode(), -1)
+            msg = client.recv_match(type="PARAM_VALUE", blocking=True, timeout=0.5)
+            while msg is not None:
+                values[msg.param_id] = msg.param_value
+                msg = client.recv_match(type="PARAM_VALUE", blocking=False)
+    finally:
+        client.close()
+    return {name: round(value, 5) for name, value in values.items()}  # PARAM_VALUE is a float32
 
 
 def test_fly_paper_example_a_on_the_test_vehicle(plan_dir, sitl, tmp_path):
@@ -100,6 +125,59 @@ def test_fly_paper_example_a_on_the_test_vehicle(plan_dir, sitl, tmp_path):
     assert {r["phase"] for r in rows if r["stage"] == "plan"} == {"transfer_in", "grasp", "transfer_out"}
     print(f"\nflight: max {overall['max']:.3f} m, RMS {overall['rms']:.3f} m; grasp window max {grasp['max']:.3f} m, "
           f"RMS {grasp['rms']:.3f} m; {time.monotonic() - started:.1f} s wall")
+
+
+#: The test vehicle's (ArduCopter's) defaults of the limits GUIDED shapes a plan with.
+DEFAULTS = {"ANGLE_MAX": 3000.0, "WPNAV_ACCEL": 250.0, "PSC_JERK_XY": 5.0, "ATC_INPUT_TC": 0.15}
+
+
+def _peak_tilt_deg(plan: Path) -> float:
+    """The plan's largest tilt, from its CSV (computed here, not by fly)."""
+    import math
+    g = json.loads((plan / "plan.json").read_text())["vehicle"]["gravity"]
+    with open(plan / "trajectory.csv", newline="") as fh:
+        return max(math.degrees(math.atan2(math.hypot(float(r["ax"]), float(r["ay"])), float(r["az"]) + g))
+                   for r in csv.DictReader(fh))
+
+
+def test_limits_that_would_reshape_the_plan_refuse_it_before_arming(plan_dir, sitl, tmp_path):
+    done = subprocess.run(without(fly_args(plan_dir, sitl.port, tmp_path / "out"), "--configure-autopilot"),
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 3, done.stderr
+    line = [x for x in done.stderr.splitlines() if x.startswith("infeasible:")]
+    assert len(line) == 1, done.stderr
+    tilt = _peak_tilt_deg(plan_dir)
+    assert tilt > 30.0  # the plan leans further than ANGLE_MAX 3000 cdeg allows
+    for name, value in DEFAULTS.items():
+        assert f"{name} is {value:g}" in line[0], line[0]
+    assert "--configure-autopilot" in line[0]
+    assert "[fly] armed" not in done.stderr and "takeoff" not in done.stderr
+    assert json.loads((tmp_path / "out" / "flight.json").read_text())["setpoints_sent"] == 0
+    assert read_parameters(sitl.port, list(DEFAULTS)) == DEFAULTS  # nothing was written
+
+
+def test_configured_parameters_are_restored_after_the_flight(plan_dir, sitl, tmp_path):
+    done = subprocess.run(fly_args(plan_dir, sitl.port, tmp_path / "out"), capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "set ANGLE_MAX 3000 -> " in done.stderr and "autopilot parameters restored" in done.stderr
+    set_angle = json.loads((tmp_path / "out" / "flight.json").read_text())["autopilot_parameters"]["set"]["ANGLE_MAX"]
+    assert set_angle >= 100 * _peak_tilt_deg(plan_dir)
+    assert read_parameters(sitl.port, list(DEFAULTS)) == DEFAULTS
+
+
+def test_a_refused_parameter_write_aborts_and_restores_the_others(plan_dir, tmp_path):
+    vehicle = Sitl(tmp_path / "sitl.log", refuse="WPNAV_ACCEL")
+    try:
+        done = subprocess.run(fly_args(plan_dir, vehicle.port, tmp_path / "out"), capture_output=True, text=True,
+                              timeout=120)
+        after = read_parameters(vehicle.port, list(DEFAULTS))
+    finally:
+        vehicle.stop()
+    assert done.returncode == 5, done.stderr
+    assert "error: aborted: parameter WPNAV_ACCEL: writing" in done.stderr and "not confirmed" in done.stderr
+    assert "[fly] armed" not in done.stderr
+    assert after == DEFAULTS  # ANGLE_MAX and the rest were written back
 
 
 def test_fly_on_the_px4_flavour(plan_dir, tmp_path):

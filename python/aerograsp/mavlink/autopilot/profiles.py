@@ -9,11 +9,13 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Dict, Tuple
+from dataclasses import dataclass, replace
+from typing import Dict, Optional, Tuple
 
 from ... import _core
 from ..transport.dialect import mavlink, mavutil
+from .ardupilot import HOVER_THROTTLE, ardupilot_needs
+from .parameters import ParameterTable
 
 
 @dataclass(frozen=True)
@@ -21,7 +23,9 @@ class AutopilotProfile:
     """One flight stack's conventions. ``offboard_mode``: the mode that follows our setpoints;
     ``hold_mode``: the mode we ask for when we stop; ``takeoff_command``: take off with
     MAV_CMD_NAV_TAKEOFF (ArduPilot) rather than by streaming setpoints (PX4);
-    ``prestream``: setpoints must already be streaming when the offboard mode is requested."""
+    ``prestream``: setpoints must already be streaming when the offboard mode is requested;
+    ``parameter_table``: the parameters a flight depends on (:mod:`.parameters`), None when
+    the profile has none yet (then nothing is read, checked or configured)."""
 
     name: str
     autopilot_id: int
@@ -29,6 +33,8 @@ class AutopilotProfile:
     hold_mode: str
     takeoff_command: bool
     prestream: bool
+    parameter_table: Optional[ParameterTable] = None
+    hover_throttle_parameter: Optional[str] = None  # thrust fraction at hover (``--control attitude``)
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""
@@ -53,7 +59,8 @@ def _mode_table(profile: AutopilotProfile) -> Dict[str, Tuple[float, float, floa
 
 
 ARDUPILOT = AutopilotProfile("ardupilot", mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, offboard_mode="GUIDED",
-                             hold_mode="LOITER", takeoff_command=True, prestream=False)
+                             hold_mode="LOITER", takeoff_command=True, prestream=False,
+                             parameter_table=ardupilot_needs, hover_throttle_parameter=HOVER_THROTTLE)
 PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD", hold_mode="LOITER",
                        takeoff_command=False, prestream=True)
 PROFILES = {"ardupilot": ARDUPILOT, "px4": PX4}
@@ -71,8 +78,7 @@ def profile_for(name: str, hold_mode: "str | None" = None) -> AutopilotProfile:
         raise _core.InvalidParameterError(
             f"--hold-mode: {hold_mode!r} is not a {name} mode (known: {', '.join(profile.known_modes())})",
             "--hold-mode")
-    return AutopilotProfile(profile.name, profile.autopilot_id, profile.offboard_mode, hold_mode,
-                            profile.takeoff_command, profile.prestream)
+    return replace(profile, hold_mode=hold_mode)
 
 
 __all__ = ["AutopilotProfile", "ARDUPILOT", "PX4", "PROFILES", "profile_for"]

@@ -13,7 +13,9 @@ flight); 5 vehicle abort (a command refused, start not reached, commanded mode l
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 from ... import _core
@@ -23,9 +25,11 @@ from ..options import add_setpoint_options, encoder_from, positive
 from ..setpoints import gate
 
 if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
+    from .drag import DragModel
     from .sequence import FlyConfig
 
 AUTOPILOTS = ("ardupilot", "px4")  # the keys of autopilot.PROFILES
+CONTROLS = ("position", "attitude")  # FlyConfig.control
 
 EPILOG = (f"Exit codes: 0 flown, 2 bad input, {EXIT_REFUSED} plan refused by the feasibility gate (nothing is "
           f"sent), {EXIT_LINK_LOST} link lost (no heartbeat, or nothing heard for --link-timeout s), "
@@ -46,7 +50,28 @@ def config_from(args: argparse.Namespace) -> "FlyConfig":
     values = {key: positive(getattr(args, key), option) for key, option in names.items()}
     if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
         raise _core.InvalidParameterError(f"--rate: must be > 2 Hz, got {args.rate:g}", "--rate")
-    return FlyConfig(origin=origin_from(args), **values)
+    if args.control not in CONTROLS:
+        raise _core.InvalidParameterError(f"--control: must be one of {', '.join(CONTROLS)}, got {args.control!r}",
+                                          "--control")
+    return FlyConfig(origin=origin_from(args), configure_autopilot=bool(args.configure_autopilot),
+                     control=args.control, **values)
+
+
+def drag_from(args: argparse.Namespace, preset: "str | None") -> "DragModel":
+    """--drag LINEAR,QUADRATIC, or the plan's preset's drag model (none for presets without one)."""
+    from .drag import PRESET_DRAG, DragModel
+
+    if args.drag is None:
+        return PRESET_DRAG.get(preset or "", DragModel())
+    parts = args.drag.split(",")
+    try:
+        values = [float(x) for x in parts]
+    except ValueError:
+        values = []
+    if len(values) != 2:
+        raise _core.InvalidParameterError(f"--drag: expected LINEAR,QUADRATIC (two numbers), got {args.drag!r}",
+                                          "--drag")
+    return DragModel(*values)
 
 
 def _output_dir(args: argparse.Namespace) -> Path:
@@ -62,11 +87,13 @@ def run(args: argparse.Namespace) -> int:
     """The ``fly`` command handler; returns the exit code."""
     # Imported here, not at the top: pymavlink is only loaded when a tool that needs it runs.
     from ..autopilot.profiles import profile_for
-    from .sequence import Flight
+    from ..setpoints.demands import plan_demands
+    from ..setpoints.trajectory import PlanTrajectory
     from ..transport.link import VehicleLink
+    from .grasp import grasp_reference
     from .progress import FlightProgress
     from .report import dry_run, write_outputs
-    from ..setpoints.trajectory import PlanTrajectory
+    from .sequence import Flight
 
     profile = profile_for(args.autopilot, args.hold_mode)
     config = config_from(args)
@@ -75,6 +102,15 @@ def run(args: argparse.Namespace) -> int:
     if not args.dry_run and not args.connect:
         raise _core.InvalidParameterError("--connect: required (a pymavlink URL) unless --dry-run", "--connect")
     plan = load_plan_dir(args.plan_dir)
+    config.drag = drag_from(args, plan.vehicle.get("preset"))
+    if config.control == "attitude" and profile.hover_throttle_parameter is None:
+        raise _core.InvalidParameterError(f"--control: attitude is not available for {profile.name} "
+                                          "(no hover-throttle parameter to scale thrust by)", "--control")
+    if args.loop_lead is not None:
+        if not (math.isfinite(args.loop_lead) and 0.0 <= args.loop_lead <= 0.5):
+            raise _core.InvalidParameterError(f"--loop-lead: must be in [0, 0.5] s, got {args.loop_lead!r}",
+                                              "--loop-lead")
+        config.gains = replace(config.gains, lead=args.loop_lead)
     try:
         gate.check_plan(plan)  # before any connection: a refused plan sends nothing
     except MavlinkToolError as exc:
@@ -92,7 +128,8 @@ def run(args: argparse.Namespace) -> int:
     link = VehicleLink(args.connect, profile, target_system=args.target_system,
                        target_component=args.target_component, link_timeout=args.link_timeout,
                        log=progress.milestone)
-    flight = Flight(trajectory, config, link, encoder, progress)
+    flight = Flight(trajectory, config, link, encoder, progress, demands=plan_demands(plan),
+                    grasp=grasp_reference(plan, trajectory.grasp_window()))
     link.connect()
     status, message, code = "completed", "", 0
     try:
@@ -129,6 +166,20 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="pymavlink connection: udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT, or a serial "
                         "device[,baud] (required unless --dry-run)")
     p.add_argument("--autopilot", choices=AUTOPILOTS, required=True, help="the vehicle's flight stack")
+    p.add_argument("--configure-autopilot", action="store_true",
+                   help="set the autopilot parameters the plan needs (lean angle, speed, acceleration and jerk "
+                        "limits, ...), each write confirmed, and restore them afterwards (after an abort too). "
+                        f"Without it a plan those limits would reshape is refused (exit {EXIT_REFUSED}, before arming)")
+    p.add_argument("--control", choices=CONTROLS, default="position",
+                   help="position (default): position + velocity + acceleration setpoints through the autopilot's "
+                        "offboard mode; attitude: attitude + thrust + body-rate targets (SET_ATTITUDE_TARGET) from "
+                        "aerograsp's own SE(3) loop on the vehicle's telemetry (ArduPilot)")
+    p.add_argument("--drag", metavar="LINEAR,QUADRATIC",
+                   help="drag fed forward, N/(m/s) (rotor drag at hover thrust) and N/(m/s)^2 (bluff body), "
+                        "e.g. 0,0 for none (default: the plan's vehicle preset's model; arducopter_sitl: 0.728,0.102)")
+    p.add_argument("--loop-lead", type=float, metavar="S",
+                   help="--control attitude: how far ahead the feed-forward is taken, s (default 0.06: the "
+                        "autopilot's attitude lag)")
     p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2; default 50)")
     p.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
     p.add_argument("--speedup", type=float, default=1.0, metavar="K",

@@ -57,6 +57,10 @@ def flight_summary(flight: Flight, status: str, message: str, args: argparse.Nam
                            "connect": args.connect, "rate_hz": flight.cfg.rate, "speedup": flight.cfg.speedup,
                            "setpoints_sent": flight.sent, "plan_start": flight.plan.start_time,
                            "plan_end": flight.plan.end_time}
+    doc["control"] = flight.cfg.control
+    doc["drag_feedforward"] = flight.cfg.drag.as_dict()
+    doc["plan_demands"] = None if flight.demands is None else flight.demands.as_dict()
+    doc["autopilot_parameters"] = flight.parameters
     doc.update(flight.recorder.summary(flight.plan.grasp_window()))
     return doc
 
@@ -70,6 +74,11 @@ def write_outputs(flight: Flight, outdir: Path, status: str, message: str, args:
     if e["max"] is not None:
         grasp = "" if g["max"] is None else f"; grasp window max {g['max']:.3f} m, RMS {g['rms']:.3f} m"
         flight.progress.milestone(f"tracking error max {e['max']:.3f} m, RMS {e['rms']:.3f} m{grasp}")
+    for source, stats in summary["gripper_to_target_m"].items():
+        vel = summary["gripper_velocity_error_m_s"][source]
+        if stats["max"] is not None:
+            flight.progress.milestone(f"gripper to target over the closure ({source}): max {stats['max']:.3f} m, "
+                                      f"RMS {stats['rms']:.3f} m; velocity error max {vel['max']:.3f} m/s")
     flight.progress.milestone(f"{status}: track and summary -> {outdir / 'flight.csv'}, {outdir / 'flight.json'}")
 
 

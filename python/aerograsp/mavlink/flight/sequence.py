@@ -23,17 +23,24 @@ from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
+from ..autopilot.parameters import ParameterSession, check_configurable, refusal_message, unmet
 from ..autopilot.profiles import AutopilotProfile
-from ..errors import LinkLostError, VehicleAbortError
+from ..errors import LinkLostError, PlanRefusedError, VehicleAbortError
+from ..setpoints.demands import PlanDemands
 from ..setpoints.trajectory import PlanTrajectory
 from ..transport.dialect import mavlink
 from ..transport.frames import (LocalOrigin, NedSetpoint, SetpointEncoder, position_ned_to_w, position_w_to_ned,
                                  vector_ned_to_w, vector_w_to_ned, yaw_ned_to_w, yaw_rate_w_to_ned, yaw_w_to_ned)
+from ..transport.attitude import euler_ned_to_r, quaternion_ned_to_r, rates_frd_to_flu
 from ..transport.link import VehicleLink, result_name
 from .approach import ApproachPath, approach_waypoints, yaw_or
 from .clock import VehicleClock
+from .attitude_loop import AttitudeLoop, LoopGains, attitude_target_message
+from .drag import DragModel, drag_acceleration
+from .grasp import GraspReference
 from .progress import FlightProgress
-from .track import FlightRecorder
+from .track import TRUTH, FlightRecorder, TrackRow
+from .truth import LocalTruth
 
 #: Modes a pilot (or a failsafe) may have chosen on purpose: we never override them with a hold.
 DELIBERATE_MODES = ("LAND", "RTL", "SMART_RTL", "AUTO_RTL", "BRAKE", "LOITER")
@@ -59,6 +66,10 @@ class FlyConfig:
     arm_timeout: float = 60.0
     command_timeout: float = 5.0
     takeoff_timeout: float = 60.0
+    configure_autopilot: bool = False  # set the parameters the plan needs (restored afterwards)
+    drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
+    gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
+    control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our loop
 
 
 @dataclass
@@ -82,8 +93,17 @@ class Flight:
     """One flight of ``trajectory`` on the vehicle behind ``link``."""
 
     def __init__(self, trajectory: PlanTrajectory, config: FlyConfig, link: VehicleLink,
-                 encoder: SetpointEncoder, progress: FlightProgress) -> None:
+                 encoder: SetpointEncoder, progress: FlightProgress, demands: Optional[PlanDemands] = None,
+                 grasp: Optional[GraspReference] = None) -> None:
         self.plan = trajectory
+        self.demands = demands
+        vehicle = trajectory.summary.get("vehicle", {})
+        self.mass, self.gravity = float(vehicle.get("mass", 1.0)), float(vehicle.get("gravity", 9.81))
+        self.grasp = grasp
+        self.params = ParameterSession(link, self.wait_until, progress.milestone)
+        self.parameters: dict = {}  # what flight.json reports about the autopilot's parameters
+        self.truth = LocalTruth()
+        self.loop: Optional[AttitudeLoop] = None
         self.cfg = config
         self.link = link
         self.encoder = encoder
@@ -110,8 +130,11 @@ class Flight:
         seg = self.segments[-1] if self.segments else None
         if seg is not None and seg.streamed and now >= self._next_send:
             stamp_ms = int(round(now * 1000.0))
-            setpoint, _, _ = seg.point(stamp_ms / 1000.0)  # the content is exactly that of its stamp
-            self.link.send(self.encoder.message(stamp_ms, setpoint))
+            if seg.stage == "plan" and self.loop is not None:
+                self.link.send(self._attitude_target(stamp_ms))
+            else:
+                setpoint, _, _ = seg.point(stamp_ms / 1000.0)  # the content is exactly that of its stamp
+                self.link.send(self.encoder.message(stamp_ms, setpoint))
             self.sent += 1
             # keep the cadence; after a delay, start again from now rather than catch up in a burst
             self._next_send += 1.0 / self.cfg.rate
@@ -149,20 +172,81 @@ class Flight:
 
     def _on_message(self, msg: object) -> None:
         stamp = getattr(msg, "time_boot_ms", None)
+        kind = msg.get_type()
+        if kind == "GPS_GLOBAL_ORIGIN":
+            self.truth.set_origin(msg.latitude, msg.longitude, msg.altitude)
+        if kind == "SIM_STATE":
+            self._on_truth(msg)
+            return
         if stamp is None:
             return
         t = stamp / 1000.0
         self.clock.observe(t)
-        if msg.get_type() != "LOCAL_POSITION_NED" or not self.segments:
+        if kind != "LOCAL_POSITION_NED" or not self.segments:
             return
-        seg = next((s for s in reversed(self.segments) if s.t0 <= t), self.segments[0])
+        seg = self._segment_at(t)
         _, ref, phase = seg.point(t)
         p = position_ned_to_w([msg.x, msg.y, msg.z], self.cfg.origin)
         v = vector_ned_to_w([msg.vx, msg.vy, msg.vz])
         row = self.recorder.add(t, seg.stage, phase, p, v, ref)
+        att = self.link.state.attitude
+        if att is not None:
+            self._grasp_errors(row, euler_ned_to_r(att.roll, att.pitch, att.yaw),
+                               rates_frd_to_flu([att.rollspeed, att.pitchspeed, att.yawspeed]))
         if seg.stage == "plan":
             self._last_error = row.error
             self._max_error = row.error if self._max_error is None else max(self._max_error, row.error)
+
+    def _attitude_target(self, stamp_ms: int):
+        """SET_ATTITUDE_TARGET from our loop on the latest telemetry, extrapolated to ``stamp_ms``."""
+        lp, att = self.link.state.local_position, self.link.state.attitude
+        t = stamp_ms / 1000.0
+        latency = min(max(t - lp.time_boot_ms / 1000.0, 0.0), 0.1)
+        p = position_ned_to_w([lp.x, lp.y, lp.z], self.cfg.origin)
+        v = vector_ned_to_w([lp.vx, lp.vy, lp.vz])
+        cmd = self.loop.command(self.plan_time(t), p + v * latency, v, euler_ned_to_r(att.roll, att.pitch, att.yaw))
+        return attitude_target_message(self.encoder, stamp_ms, cmd)
+
+    def _make_loop(self) -> Optional[AttitudeLoop]:
+        """The attitude loop of ``--control attitude`` (thrust scale from the hover throttle)."""
+        if self.cfg.control != "attitude":
+            return None
+        name = self.profile.hover_throttle_parameter
+        hover = self.params.read([name])[name]
+        if not 0.05 <= hover <= 0.95:
+            raise VehicleAbortError(f"{name} is {hover:g}: not a hover throttle (0.05..0.95) to scale thrust by")
+        tilt = (self.demands.tilt if self.demands is not None else 0.5) + math.radians(8.0)
+        self.progress.milestone(f"attitude loop: full thrust {self.mass * self.gravity / hover:.1f} N "
+                                f"({name} {hover:.3f}), lead {self.cfg.gains.lead:g} s")
+        return AttitudeLoop(self.plan, self.mass, self.gravity, self.mass * self.gravity / hover, tilt,
+                            self.cfg.drag, self.cfg.gains)
+
+    def _segment_at(self, t: float) -> Segment:
+        return next((s for s in reversed(self.segments) if s.t0 <= t), self.segments[0])
+
+    def _on_truth(self, msg: object) -> None:
+        """A SIM_STATE sample (stamped on arrival) as a truth row."""
+        p_ned = self.truth.position_ned(msg)
+        if p_ned is None or not self.segments:
+            return
+        t = self.clock.now()
+        seg = self._segment_at(t)
+        _, ref, phase = seg.point(t)
+        row = self.recorder.add(t, seg.stage, phase, position_ned_to_w(p_ned, self.cfg.origin),
+                                vector_ned_to_w(self.truth.velocity_ned(msg)), ref, source=TRUTH)
+        self._grasp_errors(row, quaternion_ned_to_r(self.truth.quaternion(msg)),
+                           rates_frd_to_flu([msg.xgyro, msg.ygyro, msg.zgyro]))
+
+    def _grasp_errors(self, row: TrackRow, r_w: np.ndarray, omega_body: np.ndarray) -> None:
+        """Gripper-to-target position and velocity errors of a sample in the closure window."""
+        if self.grasp is None or row.stage != "plan":
+            return
+        tp = self.plan_time(row.t)
+        if not self.grasp.in_window(tp):
+            return
+        row.gripper_error = float(np.linalg.norm(self.grasp.gripper(row.position, r_w) - self.grasp.target(tp)))
+        row.gripper_velocity_error = float(np.linalg.norm(
+            self.grasp.gripper_velocity(row.velocity, r_w, omega_body) - self.grasp.target_velocity))
 
     def position_w(self) -> Optional[np.ndarray]:
         """The vehicle's last reported position in W."""
@@ -206,7 +290,9 @@ class Flight:
         def point(t: float):
             tp = self.plan.start_time + (t - t0)
             w = self.plan.world(np.array([tp]))
-            sp = ned_setpoint(w.position[0], w.velocity[0], w.acceleration[0], float(w.yaw[0]),
+            a_ff = w.acceleration[0] + drag_acceleration(self.cfg.drag, w.velocity[0], w.acceleration[0],
+                                                         float(w.yaw[0]), self.mass, self.gravity)
+            sp = ned_setpoint(w.position[0], w.velocity[0], a_ff, float(w.yaw[0]),
                               float(w.yaw_rate[0]), self.cfg.origin)
             return sp, w.position[0], str(self.plan.phase_at(np.array([tp]))[0])
         return point
@@ -221,7 +307,10 @@ class Flight:
                                 f"{'armed' if s.armed else 'disarmed'}")
         self.encoder.target_system = self.link.target_system
         self.link.request_interval(mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED, self.cfg.telemetry_rate)
-        self.link.request_interval(mavlink.MAVLINK_MSG_ID_ATTITUDE, 10.0)
+        self.link.request_interval(mavlink.MAVLINK_MSG_ID_ATTITUDE, self.cfg.telemetry_rate)
+        if self.profile.name == "ardupilot":  # its SITL's ground truth, and the EKF origin to place it
+            self.link.request_interval(mavlink.MAVLINK_MSG_ID_SIM_STATE, self.cfg.telemetry_rate)
+            self.link.command(mavlink.MAV_CMD_REQUEST_MESSAGE, float(mavlink.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN))
         # ArduPilot sends no LOCAL_POSITION_NED until its EKF has an origin: as long as arming may take
         self.wait_until(lambda: self.link.state.local_position is not None, self.cfg.arm_timeout,
                         "waiting for LOCAL_POSITION_NED (does the vehicle have a position estimate?)")
@@ -292,6 +381,8 @@ class Flight:
         self.set_mode(self.profile.offboard_mode)
         self.engaged = True
         self.arm()
+        if self.profile.name == "ardupilot":  # the EKF origin is set by now (arming needs it)
+            self.link.command(mavlink.MAV_CMD_REQUEST_MESSAGE, float(mavlink.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN))
         if self.profile.takeoff_command and self.altitude() < 0.5:  # on the ground
             start_altitude = -float(position_w_to_ned(start_w, self.cfg.origin)[2])
             self.takeoff(max(start_altitude, self.cfg.min_takeoff_altitude))
@@ -332,13 +423,16 @@ class Flight:
     def stream_plan(self) -> None:
         """Stream the plan in real time, then hold its final setpoint."""
         duration = self.plan.end_time - self.plan.start_time
-        self.progress.milestone(f"streaming the plan: {duration:.2f} s at {self.cfg.rate:g} Hz")
+        self.loop = self._make_loop()
+        self.progress.milestone(f"streaming the plan: {duration:.2f} s at {self.cfg.rate:g} Hz"
+                                + (" as attitude targets" if self.loop is not None else ""))
         t0 = self.clock.now()
         self.begin("plan", self.plan_point(t0), t0=t0)
         self.plan_stream_start = t0
         self.wait_until(lambda: self.clock.now() - t0 >= duration, duration + 10.0, "streaming",
                         stream_time=True)
         end = self.plan.world(np.array([self.plan.end_time]))
+        self.loop = None  # the hold is a position setpoint again
         self.begin("hold", self.hold_point(end.position[0], float(end.yaw[0]), phase="-"))
         t0 = self.segments[-1].t0
         self.wait_until(lambda: self.clock.now() - t0 >= self.cfg.hold_time, self.cfg.hold_time + 10.0,
@@ -365,17 +459,66 @@ class Flight:
         except OSError:
             pass
 
+    def check_parameters(self) -> None:
+        """Read the parameters the plan depends on; refuse (PlanRefusedError, before arming)
+        when they would reshape it, or, with ``configure_autopilot``, set them."""
+        table = self.profile.parameter_table
+        if table is None or self.demands is None:
+            return
+        needs = table(self.demands, self.cfg.control)
+        self.parameters = {"needs": [n.describe() for n in needs], "configure": self.cfg.configure_autopilot}
+        check_configurable(needs)
+        current = self.params.read([n.name for n in needs])
+        self.parameters["before"] = current
+        missing = unmet(needs, current)
+        if not missing:
+            self.progress.milestone("autopilot parameters: the plan's needs are met")
+            return
+        if not self.cfg.configure_autopilot:
+            raise PlanRefusedError(refusal_message(missing))
+        for line in self.params.apply(needs, current):
+            self.progress.milestone(f"set {line}")
+        self.parameters["set"] = {name: self.link.state.params.get(name) for name in self.params.changed}
+
+    def restore_parameters(self) -> List[str]:
+        """Write back what :meth:`check_parameters` changed; the failures (also in flight.json)."""
+        if not self.params.changed:
+            return []
+        failures = self.params.restore()
+        self.parameters["restored"] = not failures
+        self.parameters["restore_failures"] = failures
+        if not failures:
+            self.progress.milestone("autopilot parameters restored")
+        return failures
+
     def run(self) -> None:
-        """The whole sequence; on any failure, :meth:`abort` then re-raise."""
+        """The whole sequence; on any failure, :meth:`abort` then re-raise. The parameters
+        set for the flight are restored in every case; a failed restore after a completed
+        flight is a VehicleAbortError."""
         try:
             self.connect()
+            self.check_parameters()
             self.prepare()
             self.approach_and_settle()
             self.stream_plan()
             self.finish()
         except (LinkLostError, VehicleAbortError, KeyboardInterrupt) as exc:
             self.abort(exc)
+            self._restore_after_abort()
             raise
+        except PlanRefusedError:
+            self._restore_after_abort()
+            raise
+        failures = self.restore_parameters()
+        if failures:
+            raise VehicleAbortError("; ".join(failures))
+
+    def _restore_after_abort(self) -> None:
+        try:
+            for line in self.restore_parameters():
+                self.progress.milestone(f"warning: {line}")
+        except KeyboardInterrupt:  # a second Ctrl-C: say what is left changed
+            self.progress.milestone("warning: parameters not restored: " + ", ".join(self.params.changed))
 
     def plan_time(self, t_stream: float) -> float:
         """Plan time of a stream-clock time (relative to the start of the plan stage)."""

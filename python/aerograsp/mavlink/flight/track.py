@@ -13,7 +13,11 @@ Files (in W, SI units):
   ``t < t_start``), ``stage`` one of takeoff, approach, settle, plan, hold, and ``phase``
   the plan's phase (``-`` outside the plan).
 * ``flight.json``: status, counts, and max / RMS tracking error over the ``plan`` stage and
-  over its grasp window (plus the final hold error).
+  over its grasp window (plus the final hold error); for a plan with a target, the gripper
+  point's distance to the target and its velocity error over the closure window, from the
+  autopilot's estimate (LOCAL_POSITION_NED + ATTITUDE) and, where the vehicle is a simulator
+  that reports it, from its ground truth (SIM_STATE; ``truth`` rows, same columns).
+  ``gripper_error`` / ``gripper_velocity_error`` are empty outside the closure window.
 """
 from __future__ import annotations
 
@@ -26,7 +30,9 @@ from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
-TRACK_COLUMNS = ["t", "stage", "phase", "x", "y", "z", "vx", "vy", "vz", "x_ref", "y_ref", "z_ref", "error"]
+TRACK_COLUMNS = ["t", "source", "stage", "phase", "x", "y", "z", "vx", "vy", "vz", "x_ref", "y_ref", "z_ref", "error",
+                 "gripper_error", "gripper_velocity_error"]
+ESTIMATE, TRUTH = "estimate", "truth"
 
 
 @dataclass
@@ -37,6 +43,9 @@ class TrackRow:
     position: np.ndarray
     velocity: np.ndarray
     reference: np.ndarray
+    source: str = ESTIMATE
+    gripper_error: Optional[float] = None           # m, |O_G - O_T| in the closure window
+    gripper_velocity_error: Optional[float] = None  # m/s, |v_G - v_T| in the closure window
 
     @property
     def error(self) -> float:
@@ -60,16 +69,17 @@ class FlightRecorder:
     max_rows: int = 2_000_000  # a bound, not a limit anyone should reach (hours at 50 Hz)
 
     def add(self, t: float, stage: str, phase: str, position: np.ndarray, velocity: np.ndarray,
-            reference: np.ndarray) -> TrackRow:
+            reference: np.ndarray, source: str = ESTIMATE) -> TrackRow:
         """Append one sample (dropped beyond ``max_rows``)."""
-        row = TrackRow(t, stage, phase, position, velocity, reference)
+        row = TrackRow(t, stage, phase, position, velocity, reference, source)
         if len(self.rows) < self.max_rows:
             self.rows.append(row)
         return row
 
-    def errors(self, keep: Callable[[TrackRow], bool]) -> List[float]:
-        """Tracking errors of the rows ``keep`` selects."""
-        return [r.error for r in self.rows if keep(r)]
+    def errors(self, keep: Callable[[TrackRow], bool], source: str = ESTIMATE, what: str = "error") -> List[float]:
+        """The ``what`` values (error, gripper_error, ...) of the rows of ``source`` that ``keep`` selects."""
+        return [getattr(r, what) for r in self.rows
+                if r.source == source and keep(r) and getattr(r, what) is not None]
 
     def write_csv(self, path: "str | Path") -> None:
         """Write ``flight.csv`` (see the module doc)."""
@@ -77,22 +87,32 @@ class FlightRecorder:
             w = csv.writer(f)
             w.writerow(TRACK_COLUMNS)
             for r in self.rows:
-                w.writerow([repr(r.t), r.stage, r.phase, *(repr(float(v)) for v in r.position),
+                w.writerow([repr(r.t), r.source, r.stage, r.phase, *(repr(float(v)) for v in r.position),
                             *(repr(float(v)) for v in r.velocity), *(repr(float(v)) for v in r.reference),
-                            repr(r.error)])
+                            repr(r.error), _optional(r.gripper_error), _optional(r.gripper_velocity_error)])
 
     def summary(self, grasp_window: Optional["tuple[float, float]"]) -> Dict[str, Any]:
         """Tracking statistics: overall (the plan stage), grasp window, final hold."""
         in_plan = self.errors(lambda r: r.stage == "plan")
         in_grasp = self.errors(lambda r: r.stage == "plan" and grasp_window is not None
                                and grasp_window[0] <= r.t <= grasp_window[1])
+        def plan(r: TrackRow) -> bool:
+            return r.stage == "plan"
         return {
             "tracking_error_m": error_stats(in_plan),
             "grasp_window": None if grasp_window is None else list(grasp_window),
             "grasp_tracking_error_m": error_stats(in_grasp),
             "hold_tracking_error_m": error_stats(self.errors(lambda r: r.stage == "hold")),
+            "truth_tracking_error_m": error_stats(self.errors(plan, TRUTH)),
+            "gripper_to_target_m": {s: error_stats(self.errors(plan, s, "gripper_error")) for s in (ESTIMATE, TRUTH)},
+            "gripper_velocity_error_m_s": {s: error_stats(self.errors(plan, s, "gripper_velocity_error"))
+                                           for s in (ESTIMATE, TRUTH)},
             "samples": len(self.rows),
         }
+
+
+def _optional(value: Optional[float]) -> str:
+    return "" if value is None else repr(float(value))
 
 
 def write_summary(path: "str | Path", summary: Dict[str, Any]) -> None:
@@ -100,4 +120,4 @@ def write_summary(path: "str | Path", summary: Dict[str, Any]) -> None:
     Path(path).write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
 
 
-__all__ = ["FlightRecorder", "TrackRow", "TRACK_COLUMNS", "error_stats", "write_summary"]
+__all__ = ["FlightRecorder", "TrackRow", "TRACK_COLUMNS", "ESTIMATE", "TRUTH", "error_stats", "write_summary"]

@@ -84,6 +84,11 @@ class PlanTrajectory:
             yaw_rate=hermite(k, [self._yaw_rate, self._yaw_acc], tq),
         )
 
+    def jerk(self, times: np.ndarray) -> np.ndarray:
+        """W-frame jerk at ``times`` (N, 3), from (j, s)."""
+        tq = np.atleast_1d(np.asarray(times, dtype=float))
+        return hermite(self.knots, [self._j, self._s], tq)
+
     def ned_table(self, times: np.ndarray, origin: LocalOrigin = LocalOrigin()) -> Dict[str, np.ndarray]:
         """NED setpoints at ``times`` as one array per :data:`NED_COLUMNS` entry."""
         w = self.world(times)

@@ -51,6 +51,21 @@ def _home(text: "str | None"):
     return Home(*values)
 
 
+def _parameters(args: argparse.Namespace):
+    """The parameter store: ArduCopter's defaults for the ardupilot flavour (none for px4)."""
+    from .parameters import ParameterStore
+
+    if args.flavour != "ardupilot":
+        return ParameterStore(values={})
+    refused = frozenset(n.strip() for n in (args.refuse_param or "").split(",") if n.strip())
+    store = ParameterStore(refused=refused)
+    unknown = sorted(refused - set(store.values))
+    if unknown:
+        raise _core.InvalidParameterError(f"--refuse-param: no such parameter {unknown[0]!r} "
+                                          f"(known: {', '.join(sorted(store.values))})", "--refuse-param")
+    return store
+
+
 def run(args: argparse.Namespace) -> int:
     """The ``sitl`` command handler; serves until SIGINT/SIGTERM or --duration."""
     # Imported here: the simulator bindings and pymavlink load only when the vehicle runs.
@@ -65,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     copter = SimulatedCopter(_vehicle(args.vehicle), physics_rate=rate)
     try:
         endpoint = SitlEndpoint(args.listen, copter, speedup=speedup, home=_home(args.home), system_id=args.system_id,
-                                profile=PROFILES[args.flavour])
+                                profile=PROFILES[args.flavour], parameters=_parameters(args))
     except Exception as exc:  # pymavlink raises anything from ValueError to OSError for a bad URL
         raise _core.InvalidParameterError(f"--listen: cannot open {args.listen!r}: {exc}", "--listen") from None
 
@@ -115,6 +130,9 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     p.add_argument("--flavour", choices=("ardupilot", "px4"), default="ardupilot",
                    help="answer like ArduCopter (default) or like PX4 (its mode numbers, OFFBOARD granted only "
                         "to a running setpoint stream, no takeoff command: it lifts off in OFFBOARD)")
+    p.add_argument("--refuse-param", metavar="NAMES",
+                   help="comma-separated parameters whose PARAM_SET the vehicle does not take (it answers with "
+                        "the old value), to exercise fly's handling of a refused write")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S s of simulation time")
     p.add_argument("-q", "--quiet", action="store_true", help="no log lines on stderr")
     p.set_defaults(handler=run)

@@ -37,6 +37,7 @@ import numpy as np
 from ..transport.dialect import mavlink, mavutil
 from ..transport.frames import W_TO_NED, position_ned_to_w, position_w_to_ned, vector_ned_to_w, vector_w_to_ned, yaw_ned_to_w
 from .copter_model import FORCE_DISARM, MODE_NAMES, MODES, SimulatedCopter, Target
+from .parameters import ParameterStore
 
 M = mavlink
 EARTH_RADIUS = 6378137.0  # m (WGS-84 equatorial), for the flat-earth GLOBAL_POSITION_INT
@@ -118,6 +119,7 @@ class SitlEndpoint:
     system_id: int = 1
     component_id: int = 1
     profile: EndpointProfile = ARDUCOPTER
+    parameters: ParameterStore = field(default_factory=ParameterStore)
     log: Callable[[str], None] = lambda text: print(f"[sitl] {text}", file=sys.stderr, flush=True)
 
     def __post_init__(self) -> None:
@@ -175,6 +177,25 @@ class SitlEndpoint:
                 self._ack(msg, M.MAVLINK_MSG_ID_SET_MODE, M.MAV_RESULT_ACCEPTED if ok else M.MAV_RESULT_DENIED)
             elif kind == "SET_POSITION_TARGET_LOCAL_NED" and msg.target_system in (0, self.system_id):
                 self._position_target(msg)
+            elif kind in ("PARAM_REQUEST_READ", "PARAM_SET") and msg.target_system in (0, self.system_id):
+                self._parameter(msg, kind)
+
+    def _parameter(self, msg: object, kind: str) -> None:
+        """PARAM_REQUEST_READ (by name) and PARAM_SET, answered with a PARAM_VALUE (none for an
+        unknown name, as ArduPilot does)."""
+        name = msg.param_id.decode("ascii", "replace") if isinstance(msg.param_id, bytes) else msg.param_id
+        name = name.rstrip("\x00")
+        if kind == "PARAM_SET":
+            if not math.isfinite(msg.param_value):
+                return
+            value = self.parameters.set(name, msg.param_value)
+        else:
+            value = self.parameters.values.get(name)
+        if value is None:
+            return
+        names = sorted(self.parameters.values)
+        self.conn.mav.param_value_send(name.encode("ascii"), float(value), M.MAV_PARAM_TYPE_REAL32, len(names),
+                                       names.index(name))
 
     def _ack(self, msg: object, command: int, result: int) -> None:
         self.conn.mav.command_ack_send(command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent())

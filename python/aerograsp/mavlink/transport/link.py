@@ -40,6 +40,8 @@ class VehicleState:
     local_position: Optional[object] = None   # last LOCAL_POSITION_NED
     attitude: Optional[object] = None         # last ATTITUDE
     acks: Dict[int, List[int]] = field(default_factory=dict)  # command -> results received
+    params: Dict[str, float] = field(default_factory=dict)    # name -> value of its last PARAM_VALUE
+    sim_state: Optional[object] = None        # last SIM_STATE (a simulator's ground truth)
 
 
 def _is_vehicle_heartbeat(msg: object) -> bool:
@@ -113,6 +115,16 @@ class VehicleLink:
         """Ask for ``message_id`` at ``rate_hz`` (MAV_CMD_SET_MESSAGE_INTERVAL, interval in µs)."""
         self.command(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, float(message_id), 1e6 / rate_hz)
 
+    def request_param(self, name: str) -> None:
+        """Ask for parameter ``name`` (PARAM_REQUEST_READ by name); the answer is a PARAM_VALUE."""
+        self._conn.mav.param_request_read_send(self.target_system, self.target_component, name.encode("ascii"), -1)
+
+    def set_param(self, name: str, value: float) -> None:
+        """PARAM_SET ``name`` = ``value`` (REAL32: ArduPilot converts to the parameter's own type
+        and answers with a PARAM_VALUE of the value it now holds)."""
+        self._conn.mav.param_set_send(self.target_system, self.target_component, name.encode("ascii"), float(value),
+                                      mavlink.MAV_PARAM_TYPE_REAL32)
+
     def request_mode(self, name: str) -> None:
         """Ask for mode ``name`` (MAV_CMD_DO_SET_MODE with the profile's parameters)."""
         self.command(mavlink.MAV_CMD_DO_SET_MODE, *self.profile.set_mode_params(name))
@@ -148,6 +160,11 @@ class VehicleLink:
             self.state.local_position = msg
         elif kind == "ATTITUDE":
             self.state.attitude = msg
+        elif kind == "PARAM_VALUE":
+            name = msg.param_id.decode("ascii", "replace") if isinstance(msg.param_id, bytes) else msg.param_id
+            self.state.params[name.rstrip("\x00")] = float(msg.param_value)
+        elif kind == "SIM_STATE":
+            self.state.sim_state = msg
         elif kind == "STATUSTEXT":
             self.log(f"vehicle: {msg.text}")
         if self.on_message is not None:

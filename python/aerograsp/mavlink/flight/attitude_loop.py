@@ -1,0 +1,118 @@
+"""``fly --control attitude``: aerograsp's own SE(3) position loop, closed on the vehicle's telemetry.
+
+Instead of handing the plan to the autopilot's position controller (which shapes and lags
+it), the plan stage sends SET_ATTITUDE_TARGET: attitude, thrust and body-rate feed-forward
+computed here, 50 times a second, from the latest LOCAL_POSITION_NED (extrapolated to now
+by its own velocity) - the geometric controller of Lee et al. (2010) with the flat outputs
+as feed-forward (Mellinger & Kumar 2011):
+
+    a_cmd = a_ref(t + lead) + Kp (p_ref - p) + Kd (v_ref - v) + Ki int(p_ref - p) - D(v) / m
+    f = m (a_cmd + g e3),  z_B = f / |f| (tilt clamped),  R = R(z_B, yaw_ref),  thrust = |f|
+
+The autopilot's attitude controller lags the attitude it is given; ``lead`` evaluates the
+feed-forward (acceleration, jerk, yaw) that much ahead, the feedback stays at the present.
+Body rates come from the jerk: ``h = (m / |f|) (j - (z_B . j) z_B)``, ``p = -h . y_B``,
+``q = h . x_B``, ``r = yaw_rate z_B . e3``. Thrust is sent as a fraction of the full
+thrust, ``m g / hover_throttle`` (ArduPilot's MOT_THST_HOVER, learned in flight); the
+integrator absorbs what that misses. ArduPilot reads that fraction as thrust only with
+GUID_OPTIONS bit 3 and applies no angle boost with ATC_ANGLE_BOOST 0 (the parameter table
+asks for both).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Tuple
+
+import numpy as np
+
+from ... import _core
+from ..setpoints.trajectory import PlanTrajectory
+from ..transport.attitude import r_to_quaternion_ned
+from .drag import DragModel
+
+E3 = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class LoopGains:
+    """Per W axis (x, y, z): 1/s^2, 1/s, 1/s^3; ``lead`` s; ``integral_limit`` m/s^2."""
+
+    kp: Tuple[float, float, float] = (6.0, 6.0, 8.0)
+    kd: Tuple[float, float, float] = (4.0, 4.0, 5.0)
+    ki: Tuple[float, float, float] = (1.0, 1.0, 2.0)
+    lead: float = 0.06
+    integral_limit: float = 2.0
+
+
+@dataclass
+class AttitudeCommand:
+    """One SET_ATTITUDE_TARGET's content, in W / B (the encoder converts to NED / FRD)."""
+
+    attitude: np.ndarray       # R = W_R_B
+    body_rates: np.ndarray     # omega in B (FLU), rad/s
+    thrust_ratio: float        # of the full thrust, [0, 1]
+
+
+@dataclass
+class AttitudeLoop:
+    plan: PlanTrajectory
+    mass: float
+    gravity: float
+    full_thrust: float             # N at thrust_ratio 1
+    max_tilt: float                # rad
+    drag: DragModel = field(default_factory=DragModel)
+    gains: LoopGains = field(default_factory=LoopGains)
+    _integral: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    _last_t: float = math.nan
+
+    def command(self, t_plan: float, p: np.ndarray, v: np.ndarray, r_now: np.ndarray) -> AttitudeCommand:
+        """The command at plan time ``t_plan`` for a vehicle at ``p``, ``v`` (W, now) with attitude ``r_now``."""
+        g = self.gains
+        t_ff = min(t_plan + g.lead, self.plan.end_time)
+        now = self.plan.world(np.array([t_plan]))
+        ff = self.plan.world(np.array([t_ff]))
+        jerk = self.plan.jerk(np.array([t_ff]))[0]
+        e_p, e_v = now.position[0] - p, now.velocity[0] - v
+        dt = 0.0 if math.isnan(self._last_t) else min(max(t_plan - self._last_t, 0.0), 0.1)
+        self._last_t = t_plan
+        self._integral = np.clip(self._integral + np.asarray(g.ki) * e_p * dt, -g.integral_limit, g.integral_limit)
+        ratio = float(np.linalg.norm(ff.acceleration[0] + self.gravity * E3) / self.gravity)
+        a_cmd = (ff.acceleration[0] + np.asarray(g.kp) * e_p + np.asarray(g.kd) * e_v + self._integral
+                 - self.drag.force(v, r_now, ratio) / self.mass)
+        f = self.mass * (a_cmd + self.gravity * E3)
+        f = self._clamp_tilt(f)
+        thrust = float(np.linalg.norm(f))
+        z_b = f / thrust
+        r_des = np.asarray(_core.attitude_from_thrust_direction_and_yaw(z_b, float(ff.yaw[0])))
+        h = (self.mass / thrust) * (jerk - float(z_b @ jerk) * z_b)
+        rates = np.array([-float(h @ r_des[:, 1]), float(h @ r_des[:, 0]), float(ff.yaw_rate[0]) * float(z_b[2])])
+        return AttitudeCommand(r_des, rates, float(np.clip(thrust / self.full_thrust, 0.0, 1.0)))
+
+    def _clamp_tilt(self, f: np.ndarray) -> np.ndarray:
+        """Keep the thrust within ``max_tilt`` of the vertical (its vertical part kept)."""
+        horizontal = math.hypot(f[0], f[1])
+        vertical = max(f[2], 0.1 * self.mass * self.gravity)
+        limit = vertical * math.tan(self.max_tilt)
+        if horizontal <= limit:
+            return np.array([f[0], f[1], vertical])
+        s = limit / horizontal
+        return np.array([f[0] * s, f[1] * s, vertical])
+
+
+def attitude_target_message(encoder, time_boot_ms: int, cmd: AttitudeCommand):
+    """SET_ATTITUDE_TARGET (attitude + body rates + thrust, nothing ignored) for ``cmd``;
+    InvalidParameterError on a non-finite value (no NaN reaches the vehicle)."""
+    from ..transport.dialect import mavlink
+
+    q = r_to_quaternion_ned(cmd.attitude)
+    rates = cmd.body_rates * np.array([1.0, -1.0, -1.0])  # FLU -> FRD
+    values = [*q, *rates, cmd.thrust_ratio]
+    if not all(math.isfinite(x) for x in values):
+        raise _core.InvalidParameterError(f"SET_ATTITUDE_TARGET: non-finite value in {values}", "attitude_target")
+    return mavlink.MAVLink_set_attitude_target_message(
+        time_boot_ms, encoder.target_system, encoder.target_component, 0, list(map(float, q)),
+        float(rates[0]), float(rates[1]), float(rates[2]), float(cmd.thrust_ratio))
+
+
+__all__ = ["AttitudeLoop", "AttitudeCommand", "LoopGains", "attitude_target_message"]

@@ -1,0 +1,38 @@
+"""The test vehicle's parameters: ArduCopter's defaults for what ``aerograsp fly`` reads and sets.
+
+The test vehicle's controller ignores them (it follows setpoints with the core's SE(3)
+controller); they exist so that the parameter machinery of ``fly`` (read, refuse, set with
+confirmation, restore) is exercised without a real flight stack. A parameter named in
+``refused`` answers every PARAM_SET with its unchanged value, as ArduPilot does for a write
+it does not take (a read-only or out-of-range value).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, FrozenSet
+
+#: ArduCopter 4.7 defaults (the values the ArduCopter SITL of ../shared/sitl/ardupilot reports).
+ARDUCOPTER_DEFAULTS: Dict[str, float] = {
+    "ANGLE_MAX": 3000.0, "ATC_INPUT_TC": 0.15, "ATC_ANGLE_BOOST": 1.0, "GUID_OPTIONS": 0.0,
+    "WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150.0, "WPNAV_ACCEL": 250.0,
+    "WPNAV_ACCEL_Z": 100.0, "PSC_JERK_XY": 5.0, "PSC_JERK_Z": 5.0, "MOT_THST_HOVER": 0.39,
+}
+
+
+@dataclass
+class ParameterStore:
+    """name -> value; ``refused``: names whose writes are not taken."""
+
+    values: Dict[str, float] = field(default_factory=lambda: dict(ARDUCOPTER_DEFAULTS))
+    refused: FrozenSet[str] = frozenset()
+
+    def set(self, name: str, value: float) -> "float | None":
+        """Apply a PARAM_SET; the value now held (None: no such parameter, no answer)."""
+        if name not in self.values:
+            return None
+        if name not in self.refused:
+            self.values[name] = float(value)
+        return self.values[name]
+
+
+__all__ = ["ParameterStore", "ARDUCOPTER_DEFAULTS"]
