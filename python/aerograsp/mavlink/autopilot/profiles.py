@@ -16,6 +16,10 @@ from ... import _core
 from ..transport.dialect import mavlink, mavutil
 from .ardupilot import HOVER_THROTTLE, ardupilot_needs
 from .parameters import ParameterTable
+from .px4 import HOVER_THRUST as PX4_HOVER_THRUST
+from .px4 import SETTLE_SPEED as PX4_SETTLE_SPEED
+from .px4 import SETTLE_TOLERANCE as PX4_SETTLE_TOLERANCE
+from .px4 import px4_needs
 
 
 @dataclass(frozen=True)
@@ -25,7 +29,11 @@ class AutopilotProfile:
     MAV_CMD_NAV_TAKEOFF (ArduPilot) rather than by streaming setpoints (PX4);
     ``prestream``: setpoints must already be streaming when the offboard mode is requested;
     ``parameter_table``: the parameters a flight depends on (:mod:`.parameters`), None when
-    the profile has none yet (then nothing is read, checked or configured)."""
+    the profile has none yet (then nothing is read, checked or configured);
+    ``settle_tolerance`` / ``settle_speed``: the defaults of ``--settle-tolerance`` /
+    ``--settle-speed`` (m, m/s), from the hold noise measured on the stack's SITL;
+    ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
+    from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`)."""
 
     name: str
     autopilot_id: int
@@ -35,6 +43,9 @@ class AutopilotProfile:
     prestream: bool
     parameter_table: Optional[ParameterTable] = None
     hover_throttle_parameter: Optional[str] = None  # thrust fraction at hover (``--control attitude``)
+    settle_tolerance: float = 0.1
+    settle_speed: float = 0.1
+    start_correction: bool = False
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""
@@ -62,7 +73,9 @@ ARDUPILOT = AutopilotProfile("ardupilot", mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, o
                              hold_mode="LOITER", takeoff_command=True, prestream=False,
                              parameter_table=ardupilot_needs, hover_throttle_parameter=HOVER_THROTTLE)
 PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD", hold_mode="LOITER",
-                       takeoff_command=False, prestream=True)
+                       takeoff_command=False, prestream=True, parameter_table=px4_needs,
+                       hover_throttle_parameter=PX4_HOVER_THRUST, settle_tolerance=PX4_SETTLE_TOLERANCE,
+                       settle_speed=PX4_SETTLE_SPEED, start_correction=True)
 PROFILES = {"ardupilot": ARDUPILOT, "px4": PX4}
 
 

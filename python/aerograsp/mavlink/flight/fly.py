@@ -25,6 +25,7 @@ from ..options import add_setpoint_options, encoder_from, positive
 from ..setpoints import gate
 
 if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
+    from ..autopilot.profiles import AutopilotProfile
     from .drag import DragModel
     from .sequence import FlyConfig
 
@@ -37,8 +38,9 @@ EPILOG = (f"Exit codes: 0 flown, 2 bad input, {EXIT_REFUSED} plan refused by the
           "1 internal error, 130 interrupted.")
 
 
-def config_from(args: argparse.Namespace) -> "FlyConfig":
-    """The FlyConfig of the options (each checked > 0)."""
+def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = None) -> "FlyConfig":
+    """The FlyConfig of the options (each checked > 0); unset settle options and
+    ``--start-correction auto`` take ``profile``'s defaults."""
     names = {"rate": "--rate", "speedup": "--speedup", "telemetry_rate": "--telemetry-rate",
              "approach_speed": "--approach-speed", "settle_tolerance": "--settle-tolerance",
              "settle_speed": "--settle-speed",
@@ -48,6 +50,12 @@ def config_from(args: argparse.Namespace) -> "FlyConfig":
     from ..options import origin_from
 
     values = {key: positive(getattr(args, key), option) for key, option in names.items()}
+    for key in ("settle_tolerance", "settle_speed"):
+        if values[key] is None:
+            values[key] = getattr(profile, key) if profile is not None else getattr(FlyConfig, key)
+    choice = getattr(args, "start_correction", "auto")
+    values["start_correction"] = (choice == "on" or (choice == "auto" and profile is not None
+                                                     and profile.start_correction))
     if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
         raise _core.InvalidParameterError(f"--rate: must be > 2 Hz, got {args.rate:g}", "--rate")
     if args.control not in CONTROLS:
@@ -96,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     from .sequence import Flight
 
     profile = profile_for(args.autopilot, args.hold_mode)
-    config = config_from(args)
+    config = config_from(args, profile)
     positive(args.link_timeout, "--link-timeout")
     encoder = encoder_from(args)
     if not args.dry_run and not args.connect:
@@ -189,12 +197,18 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="LOCAL_POSITION_NED rate asked of the vehicle, Hz (default 50)")
     p.add_argument("--approach-speed", type=float, default=1.0, metavar="M_S",
                    help="peak speed on the way to the plan's start, m/s (default 1)")
-    p.add_argument("--settle-tolerance", type=float, default=0.1, metavar="M",
-                   help="settled: within this distance of the start, m (default 0.1) ...")
-    p.add_argument("--settle-speed", type=float, default=0.1, metavar="M_S", help="... below this speed (default 0.1)")
+    p.add_argument("--settle-tolerance", type=float, default=None, metavar="M",
+                   help="settled: within this distance of the start, m (default: ArduPilot 0.1, PX4 0.5, from "
+                        "the hold noise measured on its SITL) ...")
+    p.add_argument("--settle-speed", type=float, default=None, metavar="M_S",
+                   help="... below this speed (default: ArduPilot 0.1, PX4 0.8)")
     p.add_argument("--settle-time", type=float, default=1.0, metavar="S", help="... for this long, s (default 1)")
     p.add_argument("--settle-timeout", type=float, default=30.0, metavar="S",
                    help="give up (exit 5) when not settled within this time, s (default 30)")
+    p.add_argument("--start-correction", choices=("auto", "on", "off"), default="auto",
+                   help="on: stream the plan from the vehicle's measured state, the offset fading out (quintic) "
+                        "by the closure, which stays at the plan's times; auto (default): on for PX4, off for "
+                        "ArduPilot")
     p.add_argument("--hold-time", type=float, default=2.0, metavar="S",
                    help="how long the final setpoint is held, s (default 2)")
     p.add_argument("--hold-mode", metavar="MODE",

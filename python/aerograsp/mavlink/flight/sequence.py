@@ -40,7 +40,8 @@ from .drag import DragModel, drag_acceleration
 from .grasp import GraspReference
 from .progress import FlightProgress
 from .track import TRUTH, FlightRecorder, TrackRow
-from .truth import LocalTruth
+from .start_correction import StartCorrection
+from .truth import LocalTruth, SimStateOfHil
 
 #: Modes a pilot (or a failsafe) may have chosen on purpose: we never override them with a hold.
 DELIBERATE_MODES = ("LAND", "RTL", "SMART_RTL", "AUTO_RTL", "BRAKE", "LOITER")
@@ -67,6 +68,7 @@ class FlyConfig:
     command_timeout: float = 5.0
     takeoff_timeout: float = 60.0
     configure_autopilot: bool = False  # set the parameters the plan needs (restored afterwards)
+    start_correction: bool = False     # plan streamed from the measured state (start_correction.py)
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our loop
@@ -104,6 +106,8 @@ class Flight:
         self.parameters: dict = {}  # what flight.json reports about the autopilot's parameters
         self.truth = LocalTruth()
         self.loop: Optional[AttitudeLoop] = None
+        self.correction: Optional[StartCorrection] = None
+        self.start_offset: Optional[dict] = None  # what flight.json reports about the start correction
         self.cfg = config
         self.link = link
         self.encoder = encoder
@@ -177,6 +181,9 @@ class Flight:
             self.truth.set_origin(msg.latitude, msg.longitude, msg.altitude)
         if kind == "SIM_STATE":
             self._on_truth(msg)
+            return
+        if kind == "HIL_STATE_QUATERNION":  # PX4 SIH's ground truth
+            self._on_truth(SimStateOfHil(msg))
             return
         if stamp is None:
             return
@@ -290,11 +297,11 @@ class Flight:
         def point(t: float):
             tp = self.plan.start_time + (t - t0)
             w = self.plan.world(np.array([tp]))
-            a_ff = w.acceleration[0] + drag_acceleration(self.cfg.drag, w.velocity[0], w.acceleration[0],
-                                                         float(w.yaw[0]), self.mass, self.gravity)
-            sp = ned_setpoint(w.position[0], w.velocity[0], a_ff, float(w.yaw[0]),
-                              float(w.yaw_rate[0]), self.cfg.origin)
-            return sp, w.position[0], str(self.plan.phase_at(np.array([tp]))[0])
+            dp, dv, da = self.correction.at(tp) if self.correction is not None else (0.0, 0.0, 0.0)
+            p, v, a = w.position[0] + dp, w.velocity[0] + dv, w.acceleration[0] + da
+            a_ff = a + drag_acceleration(self.cfg.drag, v, a, float(w.yaw[0]), self.mass, self.gravity)
+            sp = ned_setpoint(p, v, a_ff, float(w.yaw[0]), float(w.yaw_rate[0]), self.cfg.origin)
+            return sp, p, str(self.plan.phase_at(np.array([tp]))[0])
         return point
 
     # --- the sequence -----------------------------------------------------------------
@@ -308,9 +315,10 @@ class Flight:
         self.encoder.target_system = self.link.target_system
         self.link.request_interval(mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED, self.cfg.telemetry_rate)
         self.link.request_interval(mavlink.MAVLINK_MSG_ID_ATTITUDE, self.cfg.telemetry_rate)
-        if self.profile.name == "ardupilot":  # its SITL's ground truth, and the EKF origin to place it
-            self.link.request_interval(mavlink.MAVLINK_MSG_ID_SIM_STATE, self.cfg.telemetry_rate)
-            self.link.command(mavlink.MAV_CMD_REQUEST_MESSAGE, float(mavlink.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN))
+        # the SITL's ground truth (a real vehicle sends none), and the EKF origin to place it
+        truth = {"ardupilot": mavlink.MAVLINK_MSG_ID_SIM_STATE, "px4": mavlink.MAVLINK_MSG_ID_HIL_STATE_QUATERNION}
+        self.link.request_interval(truth[self.profile.name], self.cfg.telemetry_rate)
+        self.link.command(mavlink.MAV_CMD_REQUEST_MESSAGE, float(mavlink.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN))
         # ArduPilot sends no LOCAL_POSITION_NED until its EKF has an origin: as long as arming may take
         self.wait_until(lambda: self.link.state.local_position is not None, self.cfg.arm_timeout,
                         "waiting for LOCAL_POSITION_NED (does the vehicle have a position estimate?)")
@@ -426,6 +434,8 @@ class Flight:
         self.loop = self._make_loop()
         self.progress.milestone(f"streaming the plan: {duration:.2f} s at {self.cfg.rate:g} Hz"
                                 + (" as attitude targets" if self.loop is not None else ""))
+        if self.cfg.start_correction and self.loop is None:
+            self.correction = self._start_correction()
         t0 = self.clock.now()
         self.begin("plan", self.plan_point(t0), t0=t0)
         self.plan_stream_start = t0
@@ -437,6 +447,23 @@ class Flight:
         t0 = self.segments[-1].t0
         self.wait_until(lambda: self.clock.now() - t0 >= self.cfg.hold_time, self.cfg.hold_time + 10.0,
                         "holding the final setpoint", stream_time=True)
+
+    def _start_correction(self) -> Optional[StartCorrection]:
+        """The correction from the measured state to the plan, gone by the closure (None
+        without a closure window)."""
+        window = self.plan.grasp_window()
+        if window is None:
+            return None
+        start = self.plan.world(np.array([self.plan.start_time]))
+        offset = self.position_w() - start.position[0]
+        velocity_offset = self.velocity_w() - start.velocity[0]
+        correction = StartCorrection.between(self.plan.start_time, window[0], offset, velocity_offset)
+        self.start_offset = {"position_offset_m": offset.tolist(), "velocity_offset_m_s": velocity_offset.tolist(),
+                             "until": window[0], "peak_acceleration_m_s2": correction.peak_acceleration()}
+        self.progress.milestone(f"start correction: {np.linalg.norm(offset):.3f} m and "
+                                f"{np.linalg.norm(velocity_offset):.3f} m/s off the plan's start, faded out by "
+                                f"t = {window[0]:.2f} s (adds <= {self.start_offset['peak_acceleration_m_s2']:.2f} m/s^2)")
+        return correction
 
     def finish(self) -> None:
         """Stop streaming; PX4 goes to HOLD first (it would fail-safe without a stream)."""

@@ -1,4 +1,4 @@
-"""A simulator's ground truth in the vehicle's local frame: SIM_STATE against GPS_GLOBAL_ORIGIN.
+"""A simulator's ground truth in the vehicle's local frame: SIM_STATE (PX4: HIL_STATE_QUATERNION) against GPS_GLOBAL_ORIGIN.
 
 ArduPilot's SITL sends SIM_STATE (id 108) on request: the simulated vehicle's true attitude
 (quaternion of the FRD body in NED), latitude / longitude (``lat_int``/``lon_int``, 1e-7
@@ -53,4 +53,27 @@ class LocalTruth:
         return (sim_state.q1, sim_state.q2, sim_state.q3, sim_state.q4)
 
 
-__all__ = ["LocalTruth", "LOCATION_SCALING"]
+
+
+class SimStateOfHil:
+    """PX4's SIH ground truth, HIL_STATE_QUATERNION (id 115), in SIM_STATE's fields, so that
+    :class:`LocalTruth` and the flight's truth rows take it unchanged.
+
+    HIL_STATE_QUATERNION carries lat/lon in 1e-7 deg, alt in mm AMSL, NED velocity in cm/s,
+    the FRD body's attitude quaternion (w, x, y, z) in NED and the body rates (rad/s); its time
+    field is 0 on PX4's SITL, so, as SIM_STATE, a sample is stamped when it arrives. PX4's
+    LOCAL_POSITION_NED is relative to its EKF origin, which GPS_GLOBAL_ORIGIN reports as on
+    ArduPilot; over the tens of metres of a flight, ArduPilot's flat-earth scaling and PX4's
+    azimuthal-equidistant projection differ by far less than a millimetre.
+    """
+
+    def __init__(self, msg: object) -> None:
+        self.lat_int, self.lon_int = int(msg.lat), int(msg.lon)
+        self.lat, self.lon = msg.lat * 1e-7, msg.lon * 1e-7
+        self.alt = msg.alt / 1000.0
+        self.vn, self.ve, self.vd = msg.vx / 100.0, msg.vy / 100.0, msg.vz / 100.0
+        self.q1, self.q2, self.q3, self.q4 = (float(q) for q in msg.attitude_quaternion)
+        self.xgyro, self.ygyro, self.zgyro = msg.rollspeed, msg.pitchspeed, msg.yawspeed
+
+
+__all__ = ["LocalTruth", "SimStateOfHil", "LOCATION_SCALING"]

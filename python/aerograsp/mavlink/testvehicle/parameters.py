@@ -1,4 +1,4 @@
-"""The test vehicle's parameters: ArduCopter's defaults for what ``aerograsp fly`` reads and sets.
+"""The test vehicle's parameters: ArduCopter's (or PX4's) defaults for what ``aerograsp fly`` reads and sets.
 
 The test vehicle's controller ignores them (it follows setpoints with the core's SE(3)
 controller); they exist so that the parameter machinery of ``fly`` (read, refuse, set with
@@ -18,6 +18,13 @@ ARDUCOPTER_DEFAULTS: Dict[str, float] = {
     "WPNAV_ACCEL_Z": 100.0, "PSC_JERK_XY": 5.0, "PSC_JERK_Z": 5.0, "MOT_THST_HOVER": 0.39,
 }
 
+#: PX4 1.17 defaults (the values the PX4 SIH SITL of ../shared/sitl/px4 reports), for the px4 flavour.
+PX4_DEFAULTS: Dict[str, float] = {
+    "MPC_TILTMAX_AIR": 45.0, "MPC_XY_VEL_MAX": 12.0, "MPC_Z_VEL_MAX_UP": 3.0, "MPC_Z_VEL_MAX_DN": 1.5,
+    "MPC_XY_P": 0.95, "MPC_Z_P": 1.0, "MPC_XY_VEL_P_ACC": 1.8, "MPC_XY_VEL_I_ACC": 0.4, "MPC_XY_VEL_D_ACC": 0.2,
+    "MPC_Z_VEL_P_ACC": 4.0, "MPC_Z_VEL_I_ACC": 2.0, "MPC_THR_HOVER": 0.5,
+}
+
 
 @dataclass
 class ParameterStore:
@@ -35,4 +42,4 @@ class ParameterStore:
         return self.values[name]
 
 
-__all__ = ["ParameterStore", "ARDUCOPTER_DEFAULTS"]
+__all__ = ["ParameterStore", "ARDUCOPTER_DEFAULTS", "PX4_DEFAULTS"]

@@ -52,13 +52,13 @@ def _home(text: "str | None"):
 
 
 def _parameters(args: argparse.Namespace):
-    """The parameter store: ArduCopter's defaults for the ardupilot flavour (none for px4)."""
-    from .parameters import ParameterStore
+    """The parameter store: ArduCopter's defaults for the ardupilot flavour, PX4's for px4."""
+    from .parameters import PX4_DEFAULTS, ParameterStore
 
-    if args.flavour != "ardupilot":
-        return ParameterStore(values={})
     refused = frozenset(n.strip() for n in (args.refuse_param or "").split(",") if n.strip())
     store = ParameterStore(refused=refused)
+    if args.flavour == "px4":
+        store = ParameterStore(values=dict(PX4_DEFAULTS), refused=refused)
     unknown = sorted(refused - set(store.values))
     if unknown:
         raise _core.InvalidParameterError(f"--refuse-param: no such parameter {unknown[0]!r} "
