@@ -32,8 +32,9 @@ InvalidParameterError = _core.InvalidParameterError
 
 MANEUVER_NAMES: Tuple[str, ...] = ("horizontal_ccw", "horizontal_cw", "vertical")
 
-#: Built-in vehicle parameter sets. ``default`` is the core's documented default vehicle.
-VEHICLE_PRESETS: Tuple[str, ...] = ("default",)
+#: Built-in vehicle parameter sets. ``default`` is the core's documented default vehicle;
+#: ``px4_sih_quadx`` PX4's SIH quadrotor (:mod:`aerograsp.px4_sih_preset`).
+VEHICLE_PRESETS: Tuple[str, ...] = ("default", "px4_sih_quadx")
 
 
 @dataclass
@@ -151,12 +152,25 @@ def _parse_vehicle(block: Mapping[str, Any]) -> Dict[str, Any]:
     preset = block.get("preset", "default")
     if preset not in VEHICLE_PRESETS:
         _fail("vehicle.preset", f"unknown preset {preset!r} (available: {', '.join(VEHICLE_PRESETS)})")
-    base = _core.default_vehicle()
+    base = _preset_values(preset)
     out: Dict[str, Any] = {"preset": preset}
-    out["inertia"] = _parse_inertia(block["inertia"], "vehicle.inertia") if "inertia" in block else base.inertia.tolist()
+    out["inertia"] = _parse_inertia(block["inertia"], "vehicle.inertia") if "inertia" in block else base["inertia"]
     for key in ("mass", "arm_length", "k_f", "k_m", "rotor_speed_min", "rotor_speed_max", "gravity"):
-        out[key] = _number(block[key], f"vehicle.{key}", positive=True) if key in block else float(getattr(base, key))
+        out[key] = _number(block[key], f"vehicle.{key}", positive=True) if key in block else float(base[key])
     return out
+
+
+def _preset_values(preset: str) -> Dict[str, Any]:
+    """The parameters of a preset as plain values (inertia a 3x3 list)."""
+    if preset == "px4_sih_quadx":
+        from .px4_sih_preset import PX4_SIH_QUADX
+
+        return {key: (list(map(list, value)) if key == "inertia" else value) for key, value in PX4_SIH_QUADX.items()}
+    base = _core.default_vehicle()
+    values: Dict[str, Any] = {key: float(getattr(base, key)) for key in
+                              ("mass", "arm_length", "k_f", "k_m", "rotor_speed_min", "rotor_speed_max", "gravity")}
+    values["inertia"] = base.inertia.tolist()
+    return values
 
 
 def _parse_gripper(block: Mapping[str, Any]) -> Dict[str, float]:
