@@ -54,6 +54,9 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
         if values[key] is None:
             values[key] = getattr(profile, key) if profile is not None else getattr(FlyConfig, key)
     choice = getattr(args, "start_correction", "auto")
+    if not (math.isfinite(args.lead) and 0.0 <= args.lead <= 0.5):
+        raise _core.InvalidParameterError(f"--lead: must be in [0, 0.5] s, got {args.lead!r}", "--lead")
+    values["lead"] = float(args.lead)
     values["start_correction"] = (choice == "on" or (choice == "auto" and profile is not None
                                                      and profile.start_correction))
     if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
@@ -209,6 +212,9 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="on: stream the plan from the vehicle's measured state, the offset fading out (quintic) "
                         "by the closure, which stays at the plan's times; auto (default): on for PX4, off for "
                         "ArduPilot")
+    p.add_argument("--lead", type=float, default=0.0, metavar="S",
+                   help="--control position: send the plan S s ahead of time, to make up for the autopilot's "
+                        "response lag (flight.csv's reference stays the plan at its time); default 0")
     p.add_argument("--hold-time", type=float, default=2.0, metavar="S",
                    help="how long the final setpoint is held, s (default 2)")
     p.add_argument("--hold-mode", metavar="MODE",

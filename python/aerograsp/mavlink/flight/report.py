@@ -62,6 +62,7 @@ def flight_summary(flight: Flight, status: str, message: str, args: argparse.Nam
     doc["plan_demands"] = None if flight.demands is None else flight.demands.as_dict()
     doc["autopilot_parameters"] = flight.parameters
     doc["start_correction"] = flight.start_offset
+    doc["lead_s"] = flight.cfg.lead
     doc.update(flight.recorder.summary(flight.plan.grasp_window()))
     return doc
 

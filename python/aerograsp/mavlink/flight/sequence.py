@@ -69,6 +69,7 @@ class FlyConfig:
     takeoff_timeout: float = 60.0
     configure_autopilot: bool = False  # set the parameters the plan needs (restored afterwards)
     start_correction: bool = False     # plan streamed from the measured state (start_correction.py)
+    lead: float = 0.0                  # s the position setpoints run ahead of the plan (--lead)
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our loop
@@ -296,12 +297,19 @@ class Flight:
         """A ``point`` function streaming the plan from stream time ``t0``."""
         def point(t: float):
             tp = self.plan.start_time + (t - t0)
-            w = self.plan.world(np.array([tp]))
-            dp, dv, da = self.correction.at(tp) if self.correction is not None else (0.0, 0.0, 0.0)
+            # the setpoint is the plan --lead s ahead (the autopilot's response lag), the
+            # recorded reference the plan now: where the vehicle should be
+            t_cmd = min(tp + self.cfg.lead, self.plan.end_time)
+            w = self.plan.world(np.array([t_cmd]))
+            dp, dv, da = self.correction.at(t_cmd) if self.correction is not None else (0.0, 0.0, 0.0)
             p, v, a = w.position[0] + dp, w.velocity[0] + dv, w.acceleration[0] + da
             a_ff = a + drag_acceleration(self.cfg.drag, v, a, float(w.yaw[0]), self.mass, self.gravity)
             sp = ned_setpoint(p, v, a_ff, float(w.yaw[0]), float(w.yaw_rate[0]), self.cfg.origin)
-            return sp, p, str(self.plan.phase_at(np.array([tp]))[0])
+            ref = p
+            if self.cfg.lead > 0.0:
+                now = self.plan.world(np.array([tp]))
+                ref = now.position[0] + (self.correction.at(tp)[0] if self.correction is not None else 0.0)
+            return sp, ref, str(self.plan.phase_at(np.array([tp]))[0])
         return point
 
     # --- the sequence -----------------------------------------------------------------
