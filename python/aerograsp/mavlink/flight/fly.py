@@ -111,6 +111,15 @@ def run(args: argparse.Namespace) -> int:
             raise _core.InvalidParameterError(f"--loop-lead: must be in [0, 0.5] s, got {args.loop_lead!r}",
                                               "--loop-lead")
         config.gains = replace(config.gains, lead=args.loop_lead)
+    if args.loop_gains is not None:
+        try:
+            kp, kd, ki = (float(x) for x in args.loop_gains.split(","))
+        except ValueError:
+            kp = kd = ki = math.nan
+        if not all(math.isfinite(k) and k >= 0.0 for k in (kp, kd, ki)) or kp <= 0.0 or kd <= 0.0:
+            raise _core.InvalidParameterError(f"--loop-gains: expected KP,KD,KI (KP, KD > 0, KI >= 0), "
+                                              f"got {args.loop_gains!r}", "--loop-gains")
+        config.gains = replace(config.gains, kp=(kp,) * 3, kd=(kd,) * 3, ki=(ki,) * 3)
     try:
         gate.check_plan(plan)  # before any connection: a refused plan sends nothing
     except MavlinkToolError as exc:
@@ -180,6 +189,9 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     p.add_argument("--loop-lead", type=float, metavar="S",
                    help="--control attitude: how far ahead the feed-forward is taken, s (default 0.06: the "
                         "autopilot's attitude lag)")
+    p.add_argument("--loop-gains", metavar="KP,KD,KI",
+                   help="--control attitude: position, velocity and integral gains of the loop, every axis, "
+                        "1/s^2, 1/s, 1/s^3 (default 6,4,1 horizontal and 8,5,2 vertical)")
     p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2; default 50)")
     p.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
     p.add_argument("--speedup", type=float, default=1.0, metavar="K",

@@ -59,6 +59,9 @@ def flight_summary(flight: Flight, status: str, message: str, args: argparse.Nam
                            "plan_end": flight.plan.end_time}
     doc["control"] = flight.cfg.control
     doc["drag_feedforward"] = flight.cfg.drag.as_dict()
+    if flight.cfg.control == "attitude":
+        g = flight.cfg.gains
+        doc["loop_gains"] = {"kp": list(g.kp), "kd": list(g.kd), "ki": list(g.ki), "lead_s": g.lead}
     doc["plan_demands"] = None if flight.demands is None else flight.demands.as_dict()
     doc["autopilot_parameters"] = flight.parameters
     doc.update(flight.recorder.summary(flight.plan.grasp_window()))

@@ -300,7 +300,7 @@ class Flight:
     # --- the sequence -----------------------------------------------------------------
 
     def connect(self) -> None:
-        """Wait for the vehicle, ask for telemetry, wait for a position."""
+        """Wait for the vehicle, ask for telemetry."""
         self.link.wait_heartbeat(self.cfg.heartbeat_wait, self._idle)
         s = self.link.state
         self.progress.milestone(f"heartbeat from system {s.system} ({self.profile.name}), mode {s.mode}, "
@@ -311,6 +311,9 @@ class Flight:
         if self.profile.name == "ardupilot":  # its SITL's ground truth, and the EKF origin to place it
             self.link.request_interval(mavlink.MAVLINK_MSG_ID_SIM_STATE, self.cfg.telemetry_rate)
             self.link.command(mavlink.MAV_CMD_REQUEST_MESSAGE, float(mavlink.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN))
+
+    def wait_for_position(self) -> None:
+        """Wait for the first LOCAL_POSITION_NED."""
         # ArduPilot sends no LOCAL_POSITION_NED until its EKF has an origin: as long as arming may take
         self.wait_until(lambda: self.link.state.local_position is not None, self.cfg.arm_timeout,
                         "waiting for LOCAL_POSITION_NED (does the vehicle have a position estimate?)")
@@ -497,7 +500,8 @@ class Flight:
         flight is a VehicleAbortError."""
         try:
             self.connect()
-            self.check_parameters()
+            self.check_parameters()  # before the EKF is ready: a refusal needs no position
+            self.wait_for_position()
             self.prepare()
             self.approach_and_settle()
             self.stream_plan()
