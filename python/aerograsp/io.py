@@ -11,6 +11,7 @@ import numpy as np
 
 from . import _core
 from . import mission as mission_module
+from .planning import problem_from_scenario
 from .scenario import Scenario, TargetSpec
 
 #: The trajectory.csv header, in order (CONVENTIONS.md).
@@ -96,6 +97,22 @@ def _target_doc(target: TargetSpec) -> Dict[str, Any]:
     return doc
 
 
+#: The plan's own peaks that plan.json reports under "envelope" (PlanEnvelope's fields).
+ENVELOPE_PEAKS = ("min_body_height", "min_gripper_height", "min_geofence_margin", "max_speed", "max_tilt",
+                  "max_horizontal_acceleration", "max_vertical_acceleration_up", "max_vertical_acceleration_down",
+                  "max_body_rate", "max_jerk")
+
+
+def envelope_doc(plan: _core.GraspPlan, problem: _core.GraspProblem) -> Dict[str, Any]:
+    """plan.json's "envelope": the plan's peaks against its limits (exact extrema), and the
+    limit it comes closest to (``binding_limit``; ``max_violation`` <= 0 means inside,
+    relative for rates, in m for positions)."""
+    e = _core.plan_envelope(plan, problem)
+    doc: Dict[str, Any] = {key: getattr(e, key) for key in ENVELOPE_PEAKS}
+    doc.update({"binding_limit": e.binding_limit, "max_violation": e.max_violation})
+    return {k: (float(v) if isinstance(v, float) else v) for k, v in doc.items()}
+
+
 def plan_summary(scenario: Scenario, result: _core.PlanResult, samples: "Dict[str, np.ndarray] | None") -> Dict[str, Any]:
     """The plan.json document of CONVENTIONS.md."""
     doc: Dict[str, Any] = {"name": scenario.name, "status": "ok" if result.feasible else "infeasible"}
@@ -110,6 +127,9 @@ def plan_summary(scenario: Scenario, result: _core.PlanResult, samples: "Dict[st
     doc["solve_time_s"] = result.solve_time_s
     doc["vehicle"] = {k: v for k, v in scenario.vehicle.items()}
     doc["gripper"] = dict(scenario.gripper)
+    doc["limits"] = scenario.limits
+    if result.feasible:
+        doc["envelope"] = envelope_doc(result.plan, problem_from_scenario(scenario)[0])
     doc["target"] = _target_doc(scenario.target)
     return doc
 
@@ -118,6 +138,7 @@ def _task_doc(scenario: Scenario, task: "mission_module.TaskPlan") -> Dict[str, 
     doc: Dict[str, Any] = {"action": task.action, "status": "ok" if task.result.feasible else "infeasible"}
     if task.result.feasible:
         doc.update(_timing(task.result))
+        doc["envelope"] = envelope_doc(task.result.plan, task.problem)
     else:
         doc["reason"] = task.result.reason
     doc["candidates"] = _candidates(task.result)
@@ -143,6 +164,7 @@ def mission_summary(scenario: Scenario, mission: "mission_module.MissionPlan",
     doc["solve_time_s"] = mission.solve_time_s
     doc["vehicle"] = {k: v for k, v in scenario.vehicle.items()}
     doc["gripper"] = dict(scenario.gripper)
+    doc["limits"] = scenario.limits
     return doc
 
 

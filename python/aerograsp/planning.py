@@ -6,7 +6,7 @@ from typing import Callable, Optional, Tuple
 import numpy as np
 
 from . import _core
-from .scenario import FlatBoundary, Scenario, TargetSpec, load_scenario
+from .scenario import FlatBoundary, Scenario, TargetSpec, limits_from_dict, load_scenario
 
 ProgressCallback = Callable[[_core.PlannerProgress], None]
 
@@ -65,6 +65,7 @@ def task_problem(scenario: Scenario, index: int, start: FlatBoundary, start_time
     problem.goal = flat_state_from_boundary(task.goal)
     problem.target = target_from_spec(task.target)
     problem.action = _core.GripperAction.release if task.action == "release" else _core.GripperAction.grasp
+    problem.limits = limits_from_dict(scenario.limits)
     problem.validate()
     return problem
 

@@ -32,8 +32,9 @@ InvalidParameterError = _core.InvalidParameterError
 
 MANEUVER_NAMES: Tuple[str, ...] = ("horizontal_ccw", "horizontal_cw", "vertical")
 
-#: Built-in vehicle parameter sets. ``default`` is the core's documented default vehicle.
-VEHICLE_PRESETS: Tuple[str, ...] = ("default",)
+#: Built-in vehicle presets (the core's registry, aerograsp.vehicle_preset_names()):
+#: ``default`` is the core's documented default vehicle with the ground at z = 0.
+VEHICLE_PRESETS: Tuple[str, ...] = tuple(_core.vehicle_preset_names())
 
 
 @dataclass
@@ -115,6 +116,9 @@ class Scenario:
     #: whose goal is ``goal``; a mission's last task ends at ``goal`` too.
     tasks: List[TaskSpec] = field(default_factory=list)
     simulation: SimulationSettings = field(default_factory=SimulationSettings)
+    #: The flight envelope (:func:`parse_limits`): the vehicle preset's limits with the
+    #: scenario's ``limits:`` keys on top, JSON-ready (``None`` = off).
+    limits: Dict[str, Any] = field(default_factory=lambda: limits_to_dict(_core.vehicle_preset("default").limits))
 
     @property
     def is_mission(self) -> bool:
@@ -134,7 +138,11 @@ _GLOBAL_STRATEGIES = ("none", "multistart", "direct_l")
 _GUESS_KEYS = ("zeta_g", "xi_g", "xi_dot_g", "grasp_duration")
 _TASK_KEYS = ("action", "target", "goal")
 _ACTIONS = ("grasp", "release")
-_TOP_KEYS = ("name", "vehicle", "gripper", "start", "goal", "target", "tasks", "planner", "simulation")
+_TOP_KEYS = ("name", "vehicle", "gripper", "start", "goal", "target", "tasks", "planner", "simulation", "limits")
+_LIMIT_KEYS = ("ground", "ground_clearance", "geofence", "max_speed", "max_tilt", "max_horizontal_acceleration",
+               "max_vertical_acceleration", "max_body_rate", "max_jerk")
+#: The bounds of the limits block that are off (None) unless set; each > 0.
+_LIMIT_BOUNDS = ("max_speed", "max_tilt", "max_horizontal_acceleration", "max_body_rate", "max_jerk")
 #: Upper bound of planner.rotor_speed_margin (PlannerOptions.validate's range).
 MAX_ROTOR_SPEED_MARGIN = 0.45
 
@@ -146,17 +154,111 @@ def _parse_inertia(value: Any, path: str) -> List[List[float]]:
     return [[diag[0], 0.0, 0.0], [0.0, diag[1], 0.0], [0.0, 0.0, diag[2]]]
 
 
+def _preset(block: Mapping[str, Any]) -> "_core.VehiclePreset":
+    preset = block.get("preset", "default")
+    if not isinstance(preset, str) or preset not in VEHICLE_PRESETS:
+        _fail("vehicle.preset", f"unknown preset {preset!r} (available: {', '.join(VEHICLE_PRESETS)})")
+    return _core.vehicle_preset(preset)
+
+
 def _parse_vehicle(block: Mapping[str, Any]) -> Dict[str, Any]:
     _check_keys(block, "vehicle", _VEHICLE_KEYS)
     preset = block.get("preset", "default")
-    if preset not in VEHICLE_PRESETS:
-        _fail("vehicle.preset", f"unknown preset {preset!r} (available: {', '.join(VEHICLE_PRESETS)})")
-    base = _core.default_vehicle()
+    base = _preset(block).vehicle
     out: Dict[str, Any] = {"preset": preset}
     out["inertia"] = _parse_inertia(block["inertia"], "vehicle.inertia") if "inertia" in block else base.inertia.tolist()
     for key in ("mass", "arm_length", "k_f", "k_m", "rotor_speed_min", "rotor_speed_max", "gravity"):
         out[key] = _number(block[key], f"vehicle.{key}", positive=True) if key in block else float(getattr(base, key))
     return out
+
+
+def _finite_or_none(x: float) -> Optional[float]:
+    return float(x) if math.isfinite(x) else None
+
+
+def limits_to_dict(limits: "_core.FlightLimits") -> Dict[str, Any]:
+    """The JSON-ready form of core :class:`FlightLimits` (the keys of the ``limits:`` block;
+    ``None`` = off), as plan.json reports it."""
+    lo, hi = [_finite_or_none(x) for x in limits.geofence_min], [_finite_or_none(x) for x in limits.geofence_max]
+    doc: Dict[str, Any] = {"ground": float(limits.ground), "ground_clearance": float(limits.ground_clearance),
+                           "geofence": {"min": lo, "max": hi}}
+    for key in _LIMIT_BOUNDS:
+        doc[key] = _finite_or_none(getattr(limits, key))
+    doc["max_vertical_acceleration"] = {"up": _finite_or_none(limits.max_vertical_acceleration_up),
+                                        "down": _finite_or_none(limits.max_vertical_acceleration_down)}
+    return doc
+
+
+def limits_from_dict(doc: Mapping[str, Any]) -> "_core.FlightLimits":
+    """Core :class:`FlightLimits` from :func:`limits_to_dict`'s form (validated)."""
+    def value(x: Optional[float], off: float = math.inf) -> float:
+        return off if x is None else float(x)
+
+    limits = _core.FlightLimits()
+    limits.ground = float(doc["ground"])
+    limits.ground_clearance = float(doc["ground_clearance"])
+    limits.geofence_min = [value(x, -math.inf) for x in doc["geofence"]["min"]]
+    limits.geofence_max = [value(x) for x in doc["geofence"]["max"]]
+    for key in _LIMIT_BOUNDS:
+        setattr(limits, key, value(doc[key]))
+    limits.max_vertical_acceleration_up = value(doc["max_vertical_acceleration"]["up"])
+    limits.max_vertical_acceleration_down = value(doc["max_vertical_acceleration"]["down"])
+    limits.validate()
+    return limits
+
+
+def _bound(value: Any, path: str) -> Optional[float]:
+    """A limit: a number > 0, or null (off)."""
+    return None if value is None else _number(value, path, positive=True)
+
+
+def _geofence_side(value: Any, path: str) -> List[Optional[float]]:
+    if value is None:
+        return [None, None, None]
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        _fail(path, f"must be a list of 3 numbers (null: unbounded on that axis), got {value!r}")
+    return [None if x is None else _number(x, f"{path}[{i}]") for i, x in enumerate(value)]
+
+
+def parse_limits(block: Mapping[str, Any], defaults: "_core.FlightLimits") -> Dict[str, Any]:
+    """The ``limits:`` block over ``defaults`` (the vehicle preset's limits), validated.
+
+    Keys: ``ground``, ``ground_clearance`` (m), ``geofence: {min: [x, y, z], max: [x, y, z]}``
+    (m; null entries unbounded), ``max_speed`` (m/s), ``max_tilt`` (rad),
+    ``max_horizontal_acceleration`` (m/s^2), ``max_vertical_acceleration`` (m/s^2: a number
+    for both directions or ``{up: .., down: ..}``), ``max_body_rate`` (rad/s), ``max_jerk``
+    (m/s^3). A bound given as null is off (also when the preset sets it).
+    """
+    _check_keys(block, "limits", _LIMIT_KEYS)
+    doc = limits_to_dict(defaults)
+    if "ground" in block:
+        doc["ground"] = _number(block["ground"], "limits.ground")
+    if "ground_clearance" in block:
+        doc["ground_clearance"] = _number(block["ground_clearance"], "limits.ground_clearance", nonnegative=True)
+    if "geofence" in block:
+        fence = block["geofence"]
+        if fence is None:
+            doc["geofence"] = {"min": [None] * 3, "max": [None] * 3}
+        else:
+            _check_keys(fence, "limits.geofence", ("min", "max"))
+            for side in ("min", "max"):
+                if side in fence:
+                    doc["geofence"][side] = _geofence_side(fence[side], f"limits.geofence.{side}")
+    for key in _LIMIT_BOUNDS:
+        if key in block:
+            doc[key] = _bound(block[key], f"limits.{key}")
+    if "max_vertical_acceleration" in block:
+        value = block["max_vertical_acceleration"]
+        if isinstance(value, Mapping):
+            _check_keys(value, "limits.max_vertical_acceleration", ("up", "down"))
+            for side in ("up", "down"):
+                if side in value:
+                    doc["max_vertical_acceleration"][side] = _bound(value[side], f"limits.max_vertical_acceleration.{side}")
+        else:
+            both = _bound(value, "limits.max_vertical_acceleration")
+            doc["max_vertical_acceleration"] = {"up": both, "down": both}
+    limits_from_dict(doc)  # the core's own checks (geofence order, tilt <= pi), naming the field
+    return doc
 
 
 def _parse_gripper(block: Mapping[str, Any]) -> Dict[str, float]:
@@ -315,9 +417,11 @@ def parse_scenario(data: Any) -> Scenario:
     start, start_time = _parse_state(data["start"], "start", with_time=True)
     goal, _ = _parse_state(data["goal"], "goal", with_time=False)
     target, tasks = _parse_targets(data, goal)
+    vehicle_block = data.get("vehicle", {}) or {}
+    limits_block = data.get("limits", {}) or {}
     return Scenario(
         name=name,
-        vehicle=_parse_vehicle(data.get("vehicle", {}) or {}),
+        vehicle=_parse_vehicle(vehicle_block),
         gripper=_parse_gripper(data["gripper"]),
         start=start,
         start_time=start_time,
@@ -326,6 +430,7 @@ def parse_scenario(data: Any) -> Scenario:
         planner=_parse_planner(data.get("planner", {}) or {}),
         tasks=tasks,
         simulation=parse_simulation(data.get("simulation", {}) or {}),
+        limits=parse_limits(limits_block, _preset(vehicle_block).limits),
     )
 
 

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <functional>
 #include <sstream>
+#include <vector>
 
 #include "aerograsp/errors.hpp"
+#include "aerograsp/planning/plan_envelope.hpp"
 #include "aerograsp/maneuvers/horizontal_maneuver.hpp"
 #include "aerograsp/maneuvers/vertical_maneuver.hpp"
 
@@ -25,11 +28,31 @@ Evaluation infeasible(std::string reason, double violation) {
     return e;
 }
 
+// How far an infeasible transfer stays from feasible (the least violation its scan met),
+// so that the search sees a slope back towards feasibility (issue 10, item 6).
+double transfer_violation(const TransferResult& r) {
+    return std::isfinite(r.max_violation) && r.max_violation > 0.0 ? r.max_violation : 1.0;
+}
+
 // Rotor-speed violation of a maneuver, normalized as in feasibility.hpp.
 double maneuver_violation(const GraspManeuver& m) {
     const Eigen::Vector2d r = m.rotor_speed_range();
     const VehicleParams& v = m.vehicle();
     return std::max((r[1] - v.rotor_speed_max) / v.rotor_speed_max, (v.rotor_speed_min - r[0]) / v.rotor_speed_min);
+}
+
+// The closure inside the envelope, or why not.
+std::string closure_outside(const GraspManeuver& m, const FlightLimits& limits, const Eigen::Vector3d& offset,
+                            double* violation) {
+    EnvelopeOptions o;
+    o.samples_per_piece = 32;  // one piece for the whole closure
+    o.stop_at_first_violation = true;
+    const EnvelopeReport r = check_closure_envelope(m, limits, offset, o);
+    if (r.feasible) return {};
+    *violation = r.max_violation;
+    if (r.binding == EnvelopeQuantity::GripperHeight)
+        return "maneuver: the target is below the ground during the closure (limits.ground)";
+    return "maneuver: the closure leaves the flight envelope (binding limit: " + r.binding_limit() + ")";
 }
 
 }  // namespace
@@ -54,7 +77,9 @@ FlatState shifted(FlatState s, const Eigen::Vector3d& offset, double yaw_offset)
 }
 
 CandidateEvaluator::CandidateEvaluator(const GraspProblem& problem, ManeuverKind kind, const TransferOptions& transfer)
-: p_(problem), kind_(kind), transfer_(transfer) {}
+: p_(problem), kind_(kind), transfer_(transfer) {
+    transfer_.envelope = TransferEnvelope{problem.limits, problem.gripper.offset_body()};
+}
 
 Evaluation CandidateEvaluator::operator()(const ManeuverParameters& q) const {
     try {
@@ -69,10 +94,13 @@ Evaluation CandidateEvaluator::evaluate_free(const ManeuverParameters& q) const 
     const std::shared_ptr<GraspManeuver> m = make_maneuver(p_, kind_, q, 0.0, target);
     if (const double mv = maneuver_violation(*m); mv > 0.0)
         return infeasible("maneuver: rotor speeds leave [w_min, w_max] during the grasp", mv);
+    double ev = 0.0;
+    if (std::string why = closure_outside(*m, p_.limits, Eigen::Vector3d::Zero(), &ev); !why.empty())
+        return infeasible(std::move(why), ev);
     TransferResult in = plan_transfer(p_.start, m->start_flat_state(), p_.vehicle, transfer_);
-    if (!in.feasible()) return infeasible("transfer in: " + in.reason, 1.0);
+    if (!in.feasible()) return infeasible("transfer in: " + in.reason, transfer_violation(in));
     TransferResult out = plan_transfer(m->end_flat_state(), p_.goal, p_.vehicle, transfer_);
-    if (!out.feasible()) return infeasible("transfer out: " + out.reason, 1.0);
+    if (!out.feasible()) return infeasible("transfer out: " + out.reason, transfer_violation(out));
     return assemble(q, target, *m, std::move(*in.trajectory), std::move(*out.trajectory), out.shape, in.duration);
 }
 
@@ -95,12 +123,18 @@ Evaluation CandidateEvaluator::evaluate_fixed(const ManeuverParameters& q) const
     const FlatState goal_at_zero = shifted(m0->start_flat_state(), tg.velocity * (p_.start_time - tg.reference_time));
     TransferResult in = plan_transfer_to_drifting_goal(p_.start, goal_at_zero, tg.velocity, p_.vehicle, window);
     if (!in.feasible())
-        return infeasible("transfer in: no duration reaches the target inside its window within the rotor bounds",
-                          in.max_violation > 0.0 ? in.max_violation : 1.0);
+        return infeasible("transfer in: no duration reaches the target inside its window within the " +
+                              (in.binding.empty() || in.binding == "rotor speeds" ? std::string("rotor bounds")
+                                                                                  : "envelope (binding limit: " +
+                                                                                        in.binding + ")"),
+                          transfer_violation(in));
     const Eigen::Vector3d shift = tg.velocity * (p_.start_time + in.duration - tg.reference_time);
     const TargetMotion target{tg.position + shift, tg.velocity};
+    double ev = 0.0;
+    if (std::string why = closure_outside(*m0, p_.limits, shift, &ev); !why.empty())
+        return infeasible(std::move(why), ev);
     TransferResult out = plan_transfer(shifted(m0->end_flat_state(), shift), p_.goal, p_.vehicle, transfer_);
-    if (!out.feasible()) return infeasible("transfer out: " + out.reason, 1.0);
+    if (!out.feasible()) return infeasible("transfer out: " + out.reason, transfer_violation(out));
     return assemble(q, target, *m0, std::move(*in.trajectory), std::move(*out.trajectory), out.shape, in.duration);
 }
 

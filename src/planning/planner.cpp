@@ -6,6 +6,7 @@
 #include <exception>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 #include "aerograsp/errors.hpp"
 #include "planning/candidate_evaluation.hpp"
@@ -18,6 +19,17 @@ using detail::Evaluation;
 
 void require_finite_vector(const Eigen::Vector3d& v, const std::string& field) {
     for (int i = 0; i < 3; ++i) require_finite(v[i], field);
+}
+
+// O_B inside the position envelope: above ground + clearance and inside the geofence.
+void require_inside_envelope(const Eigen::Vector3d& r, const FlightLimits& limits, const std::string& field) {
+    std::ostringstream why;
+    if (r.z() < limits.lowest_body_height())
+        why << "z = " << r.z() << " m is below ground + ground_clearance = " << limits.lowest_body_height()
+            << " m (limits.ground_clearance)";
+    else if ((r.array() < limits.geofence_min.array()).any() || (r.array() > limits.geofence_max.array()).any())
+        why << "(" << r.transpose() << ") m is outside the geofence (limits.geofence)";
+    if (!why.str().empty()) throw InvalidParameter(field, why.str());
 }
 
 void require_finite_flat(const FlatState& s, const std::string& name) {
@@ -92,6 +104,33 @@ void GraspProblem::validate() const {
             !(target.window_start < target.window_end))
             throw InvalidParameter("target.window", "must be [start, end] with start < end");
     }
+    limits.validate();
+    require_inside_envelope(start.position, limits, "start.position");
+    require_inside_envelope(goal.position, limits, "goal.position");
+    // The gripper is at the target during the closure: a target path below the ground
+    // where it may be grasped is bad input. Linear in time, so its ends decide; an end at
+    // infinity is checked by the closure maneuvers themselves (they see the target height).
+    // Times since the target's reference: free timing, the grasp start and T_g^min later;
+    // fixed timing, the finite ends of the window (the reference when both are infinite).
+    std::vector<double> times;
+    if (target.timing == TargetTiming::Free) times = {0.0, gripper.grasp_time_min};
+    else {
+        for (double t : {target.window_start, target.window_end})
+            if (std::isfinite(t)) times.push_back(t - target.reference_time);
+        if (times.empty()) times.push_back(0.0);
+    }
+    // A target may rest on the ground (a ground-transported object at z = ground); the
+    // estimates of such a target that re-planning passes in scatter by millimetres.
+    constexpr double kTargetOnGroundTolerance = 0.01;  // m
+    for (double t : times) {
+        const double z = target.position.z() + target.velocity.z() * t;
+        if (z < limits.ground - kTargetOnGroundTolerance) {
+            std::ostringstream why;
+            why << "the target is below the ground (limits.ground = " << limits.ground << " m) where it may be "
+                << "grasped: z = " << z << " m, " << t << " s after its reference";
+            throw InvalidParameter("target.position", why.str());
+        }
+    }
 }
 
 void PlannerOptions::validate() const {
@@ -163,7 +202,12 @@ PlanResult plan_grasp(const GraspProblem& original, const PlannerOptions& option
     } else {
         std::ostringstream reason;
         reason << "no maneuver case is feasible";
-        for (const CandidateOutcome& c : result.candidates) reason << "; " << to_string(c.kind) << ": " << c.reason;
+        // One reason shared by every case is said once (issue 10: the binding limit, once).
+        const bool shared = std::all_of(result.candidates.begin(), result.candidates.end(),
+                                        [&](const CandidateOutcome& c) { return c.reason == result.candidates[0].reason; });
+        if (shared && result.candidates.size() > 1) reason << " (every case): " << result.candidates[0].reason;
+        else
+            for (const CandidateOutcome& c : result.candidates) reason << "; " << to_string(c.kind) << ": " << c.reason;
         result.reason = reason.str();
     }
     result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -83,6 +83,7 @@ void bind_problem(py::module_& m) {
         .def_readwrite("goal", &GraspProblem::goal)
         .def_readwrite("target", &GraspProblem::target)
         .def_readwrite("action", &GraspProblem::action)
+        .def_readwrite("limits", &GraspProblem::limits, "FlightLimits: the envelope of the whole plan")
         .def("validate", &GraspProblem::validate, "Raises InvalidParameterError naming the field.");
 
     py::class_<ManeuverParameters>(m, "ManeuverParameters", "Parameters of a gripper-closure maneuver.")

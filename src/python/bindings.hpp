@@ -10,6 +10,7 @@
 
 void bind_errors(pybind11::module_& m);     // errors.hpp: exception classes and translation
 void bind_vehicle(pybind11::module_& m);    // vehicle.hpp
+void bind_limits(pybind11::module_& m);     // flight_limits.hpp, vehicle_presets.hpp
 void bind_gripper(pybind11::module_& m);    // gripper.hpp
 void bind_flatness(pybind11::module_& m);   // flatness.hpp (+ vectorised flat_to_full_states)
 void bind_maneuvers(pybind11::module_& m);  // maneuver.hpp, horizontal_/vertical_maneuver.hpp

@@ -14,6 +14,7 @@ PYBIND11_MODULE(_core, m) {
 
     bind_errors(m);
     bind_vehicle(m);
+    bind_limits(m);
     bind_gripper(m);
     bind_flatness(m);
     bind_maneuvers(m);

@@ -121,7 +121,12 @@ ReplanOutcome Replanner::replan(double t, const TargetEstimate& estimate) {
 
     const Clock::time_point t0 = Clock::now();
     const GraspProblem problem = replanning_problem(t, estimate);
-    const PlanResult result = plan_grasp(problem, replan_options(t));
+    PlanResult result;
+    try {
+        result = plan_grasp(problem, replan_options(t));
+    } catch (const InvalidParameter& e) {  // an estimate outside the envelope (a target below the ground)
+        result.reason = e.what();
+    }
     out.solve_time_s = seconds_since(t0);
     out.deadline_reached = result.time_budget_spent;
     out.evaluations = result.candidates.empty() ? 0 : result.candidates.front().evaluations;

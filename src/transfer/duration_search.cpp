@@ -6,8 +6,51 @@
 
 namespace aerograsp::detail {
 
+EnvelopeOptions envelope_options(const TransferOptions& o, int samples_per_piece, bool exact) {
+    EnvelopeOptions eo;
+    eo.samples_per_piece = samples_per_piece;
+    eo.refine_band = o.feasibility.refine_band;
+    eo.refine_time_tolerance = exact ? o.feasibility.refine_time_tolerance
+                                     : std::max(o.feasibility.refine_time_tolerance, 1e-4);
+    eo.stop_at_first_violation = true;
+    return eo;
+}
+
+bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& v, const TransferOptions& o,
+                     int* evaluations) {
+    if (!o.envelope) return true;
+    const EnvelopeReport r =
+        check_flight_envelope(trajectory.position_polynomial(), trajectory.yaw_polynomial(), v, o.envelope->limits,
+                              o.envelope->gripper_offset, envelope_options(o, o.feasibility.samples_per_piece, true));
+    if (evaluations) *evaluations += r.evaluations;
+    return r.feasible;
+}
+
+// The envelope half of a full check (issue 10), run first: it is cheaper than the rotor
+// speeds' (no snap, mostly polynomials), and a trajectory outside it needs no rotor check.
+// On a violation `report` becomes the failed check (max_violation: the envelope's).
+bool DurationSearch::outside_envelope(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
+                                      const EnvelopeOptions& eo, FeasibilityReport* report) {
+    envelope_failed_ = false;
+    if (!o_.envelope) return false;
+    const EnvelopeReport e = check_flight_envelope(position, yaw, v_, o_.envelope->limits, o_.envelope->gripper_offset, eo);
+    if (e.feasible) {
+        counters_.rotor_speeds += e.evaluations;
+        return false;
+    }
+    *report = FeasibilityReport{};
+    report->max_violation = e.max_violation;
+    report->evaluations = e.evaluations;
+    report->stopped_early = true;
+    envelope_failed_ = true;
+    envelope_binding_ = e.binding_limit();
+    return true;
+}
+
 FeasibilityReport DurationSearch::check(double T) {
     ev_.set_duration(T);
+    FeasibilityReport outside;
+    if (outside_envelope(ev_.position(), ev_.yaw(), envelope_fast_, &outside)) return counted(outside, T);
     return counted(check_rotor_speeds(ev_.position(), ev_.yaw(), v_, fast_, hint_ >= 0.0 ? hint_ * T : -1.0), T);
 }
 
@@ -16,7 +59,7 @@ FeasibilityReport DurationSearch::check(double T) {
 FeasibilityReport DurationSearch::counted(FeasibilityReport r, double T) {
     ++counters_.durations;
     counters_.rotor_speeds += r.evaluations;
-    if (r.max_violation > 0.0) hint_ = r.worst(v_).time / T;
+    if (r.max_violation > 0.0 && !envelope_failed_) hint_ = r.worst(v_).time / T;
     return r;
 }
 
@@ -26,6 +69,9 @@ FeasibilityReport DurationSearch::confirm(double T) {
     ev_.set_duration(T);
     auto [position, yaw] = ev_.splines();
     TransferTrajectory trajectory(std::move(position), std::move(yaw));
+    FeasibilityReport outside;
+    if (outside_envelope(trajectory.position_polynomial(), trajectory.yaw_polynomial(), envelope_exact_, &outside))
+        return counted(outside, T);
     const FeasibilityReport r = counted(trajectory.check_rotor_speeds(v_, exact_), T);
     if (r.feasible) {
         certified_.emplace(std::move(trajectory));
@@ -220,6 +266,7 @@ double DurationSearch::refine(double lo, double hi) {
             break;
         }
         infeasible_ = candidate_;
+        if (envelope_failed_) break;  // not a rotor extremum to follow: full checks close the bracket
         track(r, candidate_, false);  // the violation the tracked extrema did not see
     }
     while (best_ - infeasible_ > tol * best_) {  // full checks, should the rounds run out
@@ -261,6 +308,7 @@ MinimumDuration DurationSearch::minimum() {
         const FeasibilityReport r = check(T);
         out.least_violation = std::min(out.least_violation, r.max_violation);
         if (r.feasible) return finish(out, previous, failed, T, r);
+        out.binding = envelope_failed_ ? envelope_binding_ : "rotor speeds";
         if (T >= o_.duration_max) return out;
         previous = T;
         failed = r;
@@ -291,6 +339,7 @@ MinimumDuration DurationSearch::minimum_near(double reference) {
         FeasibilityReport above = check(upper);
         ++out.scanned;
         out.least_violation = std::min(out.least_violation, above.max_violation);
+        if (!above.feasible) out.binding = envelope_failed_ ? envelope_binding_ : "rotor speeds";
         if (above.feasible) return finish(out, T, r, upper, above);
         T = upper;
         r = above;

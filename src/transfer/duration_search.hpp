@@ -10,6 +10,7 @@
 
 #include <nlopt.h>
 
+#include "aerograsp/model/envelope_check.hpp"
 #include "aerograsp/model/feasibility.hpp"
 #include "aerograsp/transfer/transfer.hpp"
 #include "transfer/transfer_evaluator.hpp"
@@ -31,7 +32,18 @@ struct MinimumDuration {
     FeasibilityReport certified_report;
     // The smallest violation the scan met (> 0), a measure of how far from feasible.
     double least_violation = std::numeric_limits<double>::infinity();
+    // What the last failed check of the scan violated ("rotor speeds" or a limit's key).
+    std::string binding;
 };
+
+// Whether a finished trajectory stays inside o.envelope (true without one): the
+// certification's half for the envelope, at o.feasibility's density with exact extrema.
+bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& v, const TransferOptions& o,
+                     int* evaluations = nullptr);
+
+// The envelope options of a transfer search's checks (`samples_per_piece`, stop at the
+// first violation) and of its certification (exact: o.feasibility's density).
+EnvelopeOptions envelope_options(const TransferOptions& o, int samples_per_piece, bool exact);
 
 // An extremum of one side of Constraint 2 that the refinement follows as T changes; its
 // time is kept normalized (s = t / T), where the knots, hence the pieces, stay put.
@@ -67,6 +79,8 @@ public:
         exact_ = o.feasibility;
         exact_.stop_at_first_violation = true;  // a completed check still has the exact range
         exact_.exact_range = true;
+        envelope_fast_ = envelope_options(o, fast_.samples_per_piece, false);
+        envelope_exact_ = envelope_options(o, o.feasibility.samples_per_piece, true);
     }
 
     /// The scan from duration_min up (plan_transfer's step 2), then the refinement.
@@ -78,6 +92,8 @@ public:
 
 private:
     bool reachable(double T) const;
+    bool outside_envelope(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
+                          const EnvelopeOptions& eo, FeasibilityReport* report);
     FeasibilityReport check(double T);
     FeasibilityReport counted(FeasibilityReport r, double T);
     MinimumDuration& finish(MinimumDuration& out, double lo, const FeasibilityReport& failed, double hi,
@@ -100,6 +116,11 @@ private:
     Counters& counters_;
     bool certify_;
     FeasibilityOptions fast_, exact_;
+    EnvelopeOptions envelope_fast_, envelope_exact_;
+    // Whether the last full check failed on the envelope (not tracked by the refinement:
+    // the bracket is then closed by full checks), and the limit it violated.
+    bool envelope_failed_ = false;
+    std::string envelope_binding_;
     std::optional<TransferTrajectory> certified_;  // the last trajectory that passed confirm()
     FeasibilityReport certified_report_;
     std::vector<TrackedExtremum> tracked_;

@@ -141,7 +141,7 @@ bool certify(const TransferEnds& ends, const TransferShape& shape, double T, con
         const FeasibilityReport r = trajectory.check_rotor_speeds(v, exact);
         ++counters.durations;
         counters.rotor_speeds += r.evaluations;
-        if (r.feasible) {
+        if (r.feasible && detail::within_envelope(trajectory, v, o, &counters.rotor_speeds)) {
             accept(std::move(trajectory), r, shape, result);
             return true;
         }
@@ -233,6 +233,7 @@ void TransferOptions::validate() const {
     if (max_shape_evaluations < 1) throw InvalidParameter("transfer.max_shape_evaluations", "must be >= 1");
     if (search_samples_per_piece < 2 || search_samples_per_piece > 512)
         throw InvalidParameter("transfer.search_samples_per_piece", "must be in [2, 512]");
+    if (envelope) envelope->limits.validate();
     feasibility.validate();
 }
 
@@ -279,6 +280,8 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
         result.reason = format("no feasible duration in [%g, %g] s (scanned %.0f durations on a geometric grid)",
                                options.duration_min, options.duration_max, m.scanned);
         result.max_violation = m.least_violation;
+        result.binding = m.binding.empty() ? "rotor speeds" : m.binding;
+        if (result.binding != "rotor speeds") result.reason += "; binding limit: " + result.binding;
         return finish(result);
     };
     if (!minimal.found) return not_found(minimal);

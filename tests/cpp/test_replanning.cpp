@@ -275,9 +275,14 @@ TEST_CASE("replanner: keeps a plan that still grasps unless faster, and commits 
     const double t = plan.start_time() + 0.4 * plan.transfer_in_duration();
     const ReplanOutcome out = replanner.replan(t, exact);
     REQUIRE(out.predicted_miss < 1e-9);
-    REQUIRE((out.decision == ReplanDecision::NotFaster || out.decision == ReplanDecision::Adopted));
+    INFO("replan reason: " << out.reason);
+    // With the ground limit (issue 10) the minimal transfer from mid-flight may find no
+    // duration that stays above the ground: the re-plan is then infeasible, and the plan
+    // that still grasps is kept just the same.
+    REQUIRE((out.decision == ReplanDecision::NotFaster || out.decision == ReplanDecision::Adopted ||
+             out.decision == ReplanDecision::Infeasible));
     REQUIRE(replanner.plan().end_time() <= plan.end_time() + 1e-12);
-    if (out.decision == ReplanDecision::NotFaster) REQUIRE(replanner.plan().end_time() == plan.end_time());
+    if (out.decision != ReplanDecision::Adopted) REQUIRE(replanner.plan().end_time() == plan.end_time());
 
     // Once the grasp has started the maneuver is committed.
     const double end_before = replanner.plan().end_time();
@@ -354,7 +359,12 @@ ReplanningSimulationOptions closed_loop_options() {
 ReplanningSimulationResult fly(const TargetTruth& truth, bool replanning = true) {
     ReplanningSimulationOptions o = closed_loop_options();
     o.replanning = replanning;
-    return simulate_with_replanning(paper_example_a(), initial_plan_a(), truth, o);
+    // The sinking directions below (-z at 0.5 m/s) take the target from 0.478 m under z = 0
+    // before the grasp: these flights happen over a ground 5 m lower (a pit), so that every
+    // direction is a target the gripper may reach (issue 10's ground limit).
+    GraspProblem problem = paper_example_a();
+    problem.limits.ground = -5.0;
+    return simulate_with_replanning(problem, initial_plan_a(), truth, o);
 }
 
 // Independent judge from the record alone: |O_G - O_T| over the closure of the plan flown.

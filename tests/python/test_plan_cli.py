@@ -68,7 +68,10 @@ def random_scenario(rng: np.random.Generator, index: int) -> dict:
         "planner": {"sample_rate": 1000, "max_evaluations": 40},
     }
     if index % 4 == 3:  # fixed timing: the target is at `position` at t = 2 s, seen in [1, 12] s
-        scenario["target"].update({"timing": "fixed", "time": 2.0, "window": [1.0, 12.0]})
+        # ... while it is above the ground (a sinking target reaches z = 0 at 2 s + z / -v_z).
+        z, vz = scenario["target"]["position"][2], scenario["target"]["velocity"][2]
+        end = min(12.0, 2.0 + z / -vz) if vz < 0.0 else 12.0
+        scenario["target"].update({"timing": "fixed", "time": 2.0, "window": [1.0, end]})
     return scenario
 
 

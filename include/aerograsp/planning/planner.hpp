@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "aerograsp/model/flight_limits.hpp"
 #include "aerograsp/model/gripper.hpp"
 #include "aerograsp/maneuvers/maneuver.hpp"
 #include "aerograsp/planning/plan.hpp"
@@ -42,7 +43,13 @@ struct GraspProblem {
     FlatState goal;
     TargetSpec target;
     GripperAction action = GripperAction::Grasp;
-    /// Throws InvalidParameter naming the field on any non-finite or inconsistent value.
+    /// The flight envelope every part of the plan stays inside (transfers and closure). It
+    /// lives in the problem, not in the planner options, because it describes the vehicle
+    /// and its environment, like `vehicle`: the ground at z = 0 by default.
+    FlightLimits limits;
+    /// Throws InvalidParameter naming the field on any non-finite or inconsistent value,
+    /// on invalid limits, and ("start.position", "goal.position", "target.position") on a
+    /// start or goal outside the position envelope or a target below the ground.
     void validate() const;
 };
 

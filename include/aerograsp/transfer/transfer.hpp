@@ -24,6 +24,7 @@
 #include "aerograsp/transfer/bspline.hpp"
 #include "aerograsp/model/feasibility.hpp"
 #include "aerograsp/model/flatness.hpp"
+#include "aerograsp/model/flight_limits.hpp"
 #include "aerograsp/transfer/piecewise_polynomial.hpp"
 #include "aerograsp/model/vehicle.hpp"
 
@@ -95,6 +96,13 @@ private:
     PiecewisePolynomial yaw_pp_;
 };
 
+/// The flight envelope a transfer stays inside besides Constraint 2 (issue 10).
+struct TransferEnvelope {
+    FlightLimits limits;
+    /// r_G^B (m): when set, the gripper point O_G keeps above limits.ground too.
+    std::optional<Eigen::Vector3d> gripper_offset;
+};
+
 /// Knobs of the minimum-duration search (plan_transfer).
 struct TransferOptions {
     /// Control points beyond the minimal 8 (position) and 4 (yaw). When > 0 their
@@ -117,6 +125,10 @@ struct TransferOptions {
     /// there too, so the samples only have to find each extremum's basin). The returned
     /// trajectory is always certified with feasibility.samples_per_piece.
     int search_samples_per_piece = 8;
+    /// The flight envelope every checked T must also respect (envelope_check.hpp), with the
+    /// same sampling densities as the rotor check; empty: rotor speeds only (the paper's
+    /// Algorithm 2). The planner sets it from GraspProblem::limits.
+    std::optional<TransferEnvelope> envelope;
     /// Throws InvalidParameter ("transfer.<name>") on out-of-range values.
     void validate() const;
 };
@@ -135,6 +147,9 @@ struct TransferResult {
     /// Normalized (feasibility.hpp): <= 0 when feasible. When no duration of the range is
     /// feasible, the smallest violation the scan met (how far from feasible it stays).
     double max_violation = 0.0;
+    /// When infeasible: what bound the longest duration scanned violated ("rotor speeds" or
+    /// the envelope limit's scenario key, e.g. "limits.max_tilt"); empty otherwise.
+    std::string binding;
     int duration_evaluations = 0; ///< trajectories checked (Algorithm 2 iterations)
     int rotor_speed_evaluations = 0;  ///< flatness-map evaluations spent
     bool feasible() const { return status == TransferStatus::Feasible; }

@@ -1,0 +1,235 @@
+// The flight envelope (issue 10): the check finds the true extrema, Algorithm 2 and the
+// planner honour every limit. Every quantity is re-derived here from the sampled flat
+// outputs with its own formulas (attitude from CONVENTIONS.md's construction, body rates by
+// central differences of it), never with the library's envelope or flatness code.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "aerograsp/model/envelope_check.hpp"
+#include "aerograsp/planning/paper_examples.hpp"
+#include "aerograsp/planning/plan_envelope.hpp"
+#include "aerograsp/planning/planner.hpp"
+#include "aerograsp/transfer/transfer.hpp"
+#include "test_support.hpp"
+
+using namespace aerograsp;
+using test::uniform;
+
+namespace {
+
+const double kPi = 3.141592653589793;
+
+Eigen::Matrix3d attitude_of(const Eigen::Vector3d& acc, double yaw, double g) {
+    const Eigen::Vector3d z = (acc + Eigen::Vector3d(0, 0, g)).normalized();
+    const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
+    const Eigen::Vector3d x = y_c.cross(z).normalized();
+    Eigen::Matrix3d R;
+    R << x, z.cross(x), z;
+    return R;
+}
+
+// The envelope quantities at one flat state, independently: heights, speed, tilt,
+// accelerations, jerk, and the body rate from a central difference of the attitude.
+struct Independent {
+    double body_z, gripper_z, speed, tilt, horizontal, up, down, rate, jerk;
+    Eigen::Vector3d position;
+};
+
+Independent independent(const FlatState& s, const VehicleParams& v, const Eigen::Vector3d& rg) {
+    const double h = 1e-5;
+    auto R_at = [&](double tau) {
+        const Eigen::Vector3d a = s.acceleration + tau * s.jerk + 0.5 * tau * tau * s.snap;
+        return attitude_of(a, s.yaw + tau * s.yaw_rate + 0.5 * tau * tau * s.yaw_acc, v.gravity);
+    };
+    const Eigen::Matrix3d R = R_at(0.0);
+    const Eigen::Matrix3d dR = (R_at(h) - R_at(-h)) / (2 * h);
+    const Eigen::Matrix3d W = R.transpose() * dR;
+    const Eigen::Vector3d omega(0.5 * (W(2, 1) - W(1, 2)), 0.5 * (W(0, 2) - W(2, 0)), 0.5 * (W(1, 0) - W(0, 1)));
+    Independent q;
+    q.position = s.position;
+    q.body_z = s.position.z();
+    q.gripper_z = (s.position + R * rg).z();
+    q.speed = s.velocity.norm();
+    q.tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
+    q.horizontal = std::hypot(s.acceleration.x(), s.acceleration.y());
+    q.up = s.acceleration.z();
+    q.down = -s.acceleration.z();
+    q.rate = omega.norm();
+    q.jerk = s.jerk.norm();
+    return q;
+}
+
+// Worst excess over each limit on a 1 kHz grid (plus the end): rates relative to their
+// bound, positions in m. Returns the largest, naming it in `which`.
+double worst_excess_1khz(const TransferTrajectory& tr, const VehicleParams& v, const FlightLimits& l,
+                         const Eigen::Vector3d& rg, std::string* which) {
+    double worst = -1e9;
+    auto consider = [&](double excess, const char* name) {
+        if (excess > worst) worst = excess, *which = name;
+    };
+    const int n = static_cast<int>(std::ceil(tr.duration() * 1000.0));
+    for (int i = 0; i <= n; ++i) {
+        const Independent q = independent(tr.evaluate(std::min(i * 1e-3, tr.duration())), v, rg);
+        consider(l.ground + l.ground_clearance - q.body_z, "ground_clearance");
+        consider(l.ground - q.gripper_z, "ground (gripper)");
+        consider(((l.geofence_min - q.position).cwiseMax(q.position - l.geofence_max)).maxCoeff(), "geofence");
+        consider(q.speed / l.max_speed - 1.0, "max_speed");
+        consider(q.tilt / l.max_tilt - 1.0, "max_tilt");
+        consider(q.horizontal / l.max_horizontal_acceleration - 1.0, "max_horizontal_acceleration");
+        consider(q.up / l.max_vertical_acceleration_up - 1.0, "max_vertical_acceleration.up");
+        consider(q.down / l.max_vertical_acceleration_down - 1.0, "max_vertical_acceleration.down");
+        consider(q.rate / l.max_body_rate - 1.0, "max_body_rate");
+        consider(q.jerk / l.max_jerk - 1.0, "max_jerk");
+    }
+    return worst;
+}
+
+FlatState random_state(std::mt19937& rng, double speed, double acc, double jerk) {
+    FlatState s;
+    s.position = Eigen::Vector3d(uniform(rng, -3, 3), uniform(rng, -3, 3), uniform(rng, 0.6, 3));
+    s.velocity = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * speed;
+    s.acceleration = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * acc;
+    s.jerk = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)) * jerk;
+    s.yaw = uniform(rng, -kPi, kPi);
+    s.yaw_rate = uniform(rng, -0.5, 0.5);
+    return s;
+}
+
+// A random envelope around the states (they must lie inside it): some limits on, some off.
+FlightLimits random_limits(std::mt19937& rng, int trial) {
+    FlightLimits l;
+    l.ground = uniform(rng, -0.3, 0.2);
+    l.ground_clearance = uniform(rng, 0.0, 0.3);
+    if (trial % 3 == 0) l.max_tilt = uniform(rng, 0.5, 1.0);
+    if (trial % 4 == 1) l.max_speed = uniform(rng, 4.0, 8.0);
+    if (trial % 5 == 2) l.max_horizontal_acceleration = uniform(rng, 6.0, 10.0);
+    if (trial % 5 == 3) l.max_vertical_acceleration_up = uniform(rng, 4.0, 8.0);
+    if (trial % 5 == 4) l.max_vertical_acceleration_down = uniform(rng, 4.0, 8.0);
+    if (trial % 6 == 5) l.max_body_rate = uniform(rng, 3.0, 6.0);
+    if (trial % 7 == 6) l.max_jerk = uniform(rng, 40.0, 80.0);
+    if (trial % 4 == 2) l.geofence_min = {-6, -6, -1}, l.geofence_max = {6, 6, 4.5};
+    return l;
+}
+
+}  // namespace
+
+TEST_CASE("envelope check: its peaks are the true extrema (vs 100 kHz independent sampling)", "[envelope]") {
+    std::mt19937 rng(11);
+    const VehicleParams v = default_vehicle();
+    const GripperParams g;
+    const Eigen::Vector3d rg = g.offset_body();
+    FlightLimits l;  // every quantity gets its exact peak, whether bounded or not
+    l.geofence_min = {-10, -10, -10}, l.geofence_max = {10, 10, 10};
+    EnvelopeOptions o;
+    o.exact_peaks = true;
+    for (int trial = 0; trial < 20; ++trial) {
+        const FlatState a = random_state(rng, 2.0, 3.0, 3.0), b = random_state(rng, 2.0, 3.0, 3.0);
+        const TransferTrajectory tr(a, b, uniform(rng, 1.0, 4.0));
+        const EnvelopeReport r = check_flight_envelope(tr.position_polynomial(), tr.yaw_polynomial(), v, l, rg, o);
+        double low_body = 1e9, low_gripper = 1e9, speed = 0, tilt = 0, rate = 0, jerk = 0, up = -1e9;
+        const int n = static_cast<int>(tr.duration() * 100000);
+        for (int i = 0; i <= n; ++i) {
+            const Independent q = independent(tr.evaluate(tr.duration() * i / n), v, rg);
+            low_body = std::min(low_body, q.body_z);
+            low_gripper = std::min(low_gripper, q.gripper_z);
+            speed = std::max(speed, q.speed);
+            tilt = std::max(tilt, q.tilt);
+            rate = std::max(rate, q.rate);
+            jerk = std::max(jerk, q.jerk);
+            up = std::max(up, q.up);
+        }
+        const auto peak = [&](EnvelopeQuantity q) { return r.peaks[static_cast<int>(q)]; };
+        INFO("trial " << trial);
+        CHECK(std::abs((l.lowest_body_height() - peak(EnvelopeQuantity::BodyHeight)) - low_body) < 1e-6);
+        CHECK(std::abs((l.ground - peak(EnvelopeQuantity::GripperHeight)) - low_gripper) < 1e-6);
+        CHECK(std::abs(peak(EnvelopeQuantity::Speed) - speed) < 1e-6 * std::max(1.0, speed));
+        CHECK(std::abs(peak(EnvelopeQuantity::Tilt) - tilt) < 1e-6);
+        CHECK(std::abs(peak(EnvelopeQuantity::VerticalAccelerationUp) - up) < 1e-6 * std::max(1.0, std::abs(up)));
+        // Jerk is continuous at the knots only up to the round-off of the two pieces' polynomials.
+        CHECK(std::abs(peak(EnvelopeQuantity::Jerk) - jerk) < 1e-4 * std::max(1.0, jerk));
+        CHECK(std::abs(peak(EnvelopeQuantity::BodyRate) - rate) < 1e-4 * std::max(1.0, rate));  // finite differences
+    }
+}
+
+TEST_CASE("Algorithm 2 with an envelope: an independent 1 kHz check finds no limit exceeded", "[envelope][algorithm2]") {
+    std::mt19937 rng(5);
+    const VehicleParams v = default_vehicle();
+    const Eigen::Vector3d rg = GripperParams{}.offset_body();
+    int feasible = 0, bound_by_envelope = 0;
+    for (int trial = 0; trial < 40; ++trial) {
+        const FlightLimits l = random_limits(rng, trial);
+        FlatState a = random_state(rng, 2.0, 2.0, 2.0), b = random_state(rng, 2.0, 2.0, 2.0);
+        a.position.z() = std::max(a.position.z(), l.lowest_body_height() + 0.5);
+        b.position.z() = std::max(b.position.z(), l.lowest_body_height() + 0.5);
+        TransferOptions free, limited;
+        limited.envelope = TransferEnvelope{l, rg};
+        const TransferResult unconstrained = plan_transfer(a, b, v, free);
+        const TransferResult r = plan_transfer(a, b, v, limited);
+        INFO("trial " << trial << ": " << r.reason);
+        if (!r.feasible()) {
+            CHECK(!r.binding.empty());  // an infeasible transfer names what bound it
+            continue;
+        }
+        ++feasible;
+        std::string which;
+        const double excess = worst_excess_1khz(*r.trajectory, v, l, rg, &which);
+        INFO("worst: " << which << " " << excess);
+        // Positions: 1 mm; rates: 0.5 % of the bound.
+        CHECK(excess <= (which == "ground_clearance" || which == "ground (gripper)" || which == "geofence" ? 1e-3 : 5e-3));
+        if (unconstrained.feasible()) {
+            CHECK(r.duration >= unconstrained.duration * (1.0 - 2.0 * free.duration_tolerance));
+            std::string w;
+            if (worst_excess_1khz(*unconstrained.trajectory, v, l, rg, &w) > 0.01) ++bound_by_envelope;
+        }
+    }
+    CHECK(feasible >= 20);
+    CHECK(bound_by_envelope >= 5);  // the envelope did change what the search returned
+}
+
+TEST_CASE("planner: the issue's fast targets stay above ground or are refused naming the limit", "[envelope][planner]") {
+    for (double speed : {10.0, 50.0}) {
+        GraspProblem p = paper_example_a();
+        p.target.velocity = {0.0, speed, 0.0};
+        PlannerOptions o;
+        o.global_strategy = GlobalStrategy::None;
+        o.polish_extra_control_points = 0;
+        o.max_evaluations = 60;
+        const PlanResult r = plan_grasp(p, o);
+        INFO("target at " << speed << " m/s: " << r.reason);
+        if (!r.feasible) {
+            CHECK(r.reason.find("limit") != std::string::npos);
+            continue;
+        }
+        const GraspPlan& plan = *r.plan;
+        const Eigen::Vector3d rg = p.gripper.offset_body();
+        double low_body = 1e9, low_gripper = 1e9;
+        for (double t = plan.start_time(); t <= plan.end_time(); t += 1e-3) {
+            const Independent q = independent(plan.flat_state(t), p.vehicle, rg);
+            low_body = std::min(low_body, q.body_z);
+            if (plan.phase(t) != Phase::Grasp) low_gripper = std::min(low_gripper, q.gripper_z);
+        }
+        CHECK(low_body >= p.limits.lowest_body_height() - 1e-3);
+        CHECK(low_gripper >= p.limits.ground - 1e-3);
+        const PlanEnvelope e = plan_envelope(plan, p);
+        CHECK(e.report.feasible);
+        CHECK(std::abs(e.min_body_height - low_body) < 2e-3);  // the 1 kHz grid sees a little less
+    }
+}
+
+TEST_CASE("planner: a limit every case must break is said once, naming it", "[envelope][planner]") {
+    GraspProblem p = paper_example_a();
+    p.limits.max_speed = 0.5;  // the target moves at 1 m/s, and the gripper with it during the closure
+    PlannerOptions o;
+    o.global_strategy = GlobalStrategy::None;
+    o.polish_extra_control_points = 0;
+    o.max_evaluations = 20;
+    const PlanResult r = plan_grasp(p, o);
+    REQUIRE_FALSE(r.feasible);
+    INFO(r.reason);
+    CHECK(r.reason.find("limits.max_speed") != std::string::npos);
+    CHECK(r.reason.find("(every case)") != std::string::npos);
+}
