@@ -33,7 +33,7 @@ def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyCo
               f"settle: within {config.settle_tolerance:g} m and {config.settle_speed:g} m/s for "
               f"{config.settle_time:g} s",
               f"stream {len(times)} setpoints over {trajectory.end_time - trajectory.start_time:.3f} s "
-              f"at {config.rate:g} Hz",
+              f"at {config.rate:g} Hz" + _stream_note(trajectory, config),
               f"hold the final setpoint NED ({end.position[0]:.3f}, {end.position[1]:.3f}, "
               f"{end.position[2]:.3f}) for {config.hold_time:g} s"]
     if profile.prestream:
@@ -47,6 +47,17 @@ def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyCo
     for i in shown:
         print(f"  t = {times[i]:8.3f} s  {encoder.message(int(round((times[i] - times[0]) * 1000)), setpoint_from_table(table, i))}",
               file=out)
+
+
+def _stream_note(trajectory: PlanTrajectory, config: FlyConfig) -> str:
+    """What is added to the plan as it is streamed (start correction, lead)."""
+    notes = []
+    window = trajectory.grasp_window()
+    if config.start_correction and window is not None:
+        notes.append(f"from the measured state, the offset faded out by t = {window[0]:.3f} s (start correction)")
+    if config.lead > 0.0:
+        notes.append(f"{config.lead:g} s ahead (--lead)")
+    return "" if not notes else ", " + "; ".join(notes)
 
 
 def flight_summary(flight: Flight, status: str, message: str, args: argparse.Namespace) -> Dict[str, Any]:
