@@ -20,6 +20,9 @@ Usage (PX4 SITL running, e.g. `../shared/sitl/px4/start.sh -i 1`: its offboard p
     python3 tools/px4_sih_identify.py --connect udpin:0.0.0.0:14541 [--json out.json]
 
 The vehicle takes off to 3 m above its start and is left in HOLD (AUTO LOITER) at the end.
+``--set NAME=VALUE,...`` sets float parameters for the experiments (each write confirmed by its
+PARAM_VALUE) and restores them at the end, e.g. to measure the hold noise with the gains that
+``aerograsp fly --configure-autopilot`` uses.
 Needs pymavlink and numpy only (not the aerograsp package). Every command is sent with a
 timeout; exit 1 with one `error:` line when the vehicle does not answer.
 """
@@ -89,6 +92,19 @@ class Vehicle:
     def command(self, command: int, *params: float) -> None:
         p = list(params) + [0.0] * (7 - len(params))
         self.m.mav.command_long_send(self.ts, 1, command, 0, *p)
+
+    def set_param(self, name: str, value: float) -> None:
+        """PARAM_SET (REAL32), confirmed by the PARAM_VALUE echoing ``value``."""
+        for _ in range(3):
+            self.params.pop(name, None)
+            self.m.mav.param_set_send(self.ts, 1, name.encode(), float(value), mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
+            deadline = time.monotonic() + 1.0
+            while time.monotonic() < deadline:
+                self.poll()
+                if name in self.params and math.isclose(self.params[name], value, rel_tol=1e-5, abs_tol=1e-6):
+                    return
+                time.sleep(0.005)
+        raise SystemExit(f"error: parameter {name}: writing {value:g} not confirmed")
 
     def param(self, name: str) -> float:
         """One parameter (float params only: every name this tool reads is a float)."""
@@ -233,9 +249,37 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--connect", default="udpin:0.0.0.0:14540", help="pymavlink URL of PX4's offboard link")
     ap.add_argument("--hover-time", type=float, default=10.0, help="s of position hold measured (default 10)")
     ap.add_argument("--json", help="also write the results to this file")
+    ap.add_argument("--set", default="", metavar="NAME=VALUE,...",
+                    help="float parameters to set for the experiments (confirmed; restored at the end), e.g. "
+                         "the tracking gains fly --configure-autopilot sets: MPC_XY_P=2.0,MPC_XY_VEL_P_ACC=5.0")
     args = ap.parse_args(argv)
 
     v = Vehicle(args.connect)
+    changes = _parse_set(args.set)
+    before = {name: v.param(name) for name in changes}
+    for name, value in changes.items():
+        v.set_param(name, value)
+    try:
+        return _identify(v, args)
+    finally:
+        for name, value in before.items():
+            v.set_param(name, value)
+
+
+def _parse_set(text: str) -> Dict[str, float]:
+    out: Dict[str, float] = {}
+    for item in filter(None, (x.strip() for x in text.split(","))):
+        name, sep, value = item.partition("=")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise SystemExit(f"error: --set: expected NAME=VALUE, got {item!r}") from None
+        if not sep or not math.isfinite(out[name.strip()]):
+            raise SystemExit(f"error: --set: expected NAME=VALUE (a finite number), got {item!r}")
+    return out
+
+
+def _identify(v: Vehicle, args: argparse.Namespace) -> int:
     p = {name: v.param(name) for name in SIH_NAMES + MPC_NAMES}
     g = wgs84_gravity(p["SIH_LOC_LAT0"])
     m, t_max, kdv = p["SIH_MASS"], p["SIH_T_MAX"], p["SIH_KDV"]

@@ -3,7 +3,7 @@
 The SITL is found at ``$AEROGRASP_PX4_SITL`` or ``<repo>/../shared/sitl/px4`` (its
 ``start.sh``); where neither exists this test alone is skipped, with one line saying so.
 It starts its own PX4 on a free instance (ports 14540 + i ...) in a fresh run directory
-(default parameters), and kills it afterwards. About 60-90 s of wall time.
+(default parameters), and kills it afterwards. About 35 s of wall time.
 
 Checked independently of fly: the exit code and flight.json's status; the autopilot's
 parameters, read back over MAVLink by a second client after the flight, are PX4's defaults
@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[2]
 #: What fly sets on PX4 for this plan and must restore (PX4 defaults in a fresh run directory).
 RESTORED = {"MPC_XY_P": 0.95, "MPC_XY_VEL_P_ACC": 1.8, "MPC_TILTMAX_AIR": 45.0, "MPC_Z_VEL_MAX_DN": 1.5}
 #: Gripper-to-target bounds over the closure asserted here, m (estimate, truth). Not the grasp's
-#: 10 cm, which this SITL does not reach (its estimator, docs/flying-px4.md: 0.17-0.61 m by the
+#: 10 cm, which this SITL does not reach (its estimator, docs/flying-px4.md: 0.15-0.61 m by the
 #: estimate, 0.31-1.03 m by the truth on the paper's plans): bounds that every measured flight
 #: met and that a flight gone wrong (a frame or sign error, a limit left unconfigured, a stale
 #: clock) exceeds by metres.
