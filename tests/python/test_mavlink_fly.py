@@ -183,7 +183,9 @@ def test_a_refused_parameter_write_aborts_and_restores_the_others(plan_dir, tmp_
 def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
     vehicle = Sitl(tmp_path / "sitl.log", flavour="px4")
     try:
-        args = fly_args(plan_dir, vehicle.port, tmp_path / "out")
+        # the test vehicle holds its start exactly: settle as tightly as on ArduPilot (PX4's
+        # defaults, 0.5 m / 0.8 m/s, come from the SIH vehicle's hold noise)
+        args = fly_args(plan_dir, vehicle.port, tmp_path / "out", "--settle-tolerance", "0.1", "--settle-speed", "0.1")
         args[args.index("ardupilot")] = "px4"
         done = subprocess.run(args, capture_output=True, text=True, timeout=120)
     finally:
