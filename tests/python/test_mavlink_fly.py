@@ -79,7 +79,8 @@ def sitl(tmp_path):
 def fly_args(plan: Path, port: int, outdir: Path, *extra: str) -> List[str]:
     return aerograsp("fly", plan, "--connect", f"udpout:{HOST}:{port}", "--autopilot", "ardupilot",
                      "--speedup", SPEEDUP, "--approach-speed", 2.0, "--settle-time", 0.5, "--hold-time", 1.0,
-                     "--heartbeat-timeout", 10, "--configure-autopilot", "-o", outdir, *extra)
+                     "--heartbeat-timeout", 10, "--configure-autopilot", "--control", "position", "-o", outdir,
+                     *extra)
 
 
 def without(args: List[str], option: str) -> List[str]:

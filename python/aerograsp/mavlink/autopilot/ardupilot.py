@@ -11,7 +11,9 @@ tracking errors needs room on top of the plan's own peaks.
 
 With ``--control attitude`` (SET_ATTITUDE_TARGET from our own loop) the position limits do
 not act on the plan; the lean angle still does, and GUID_OPTIONS bit 3 (value 8) must be set
-so that the target's thrust field is read as thrust (0..1 of the maximum), not as a climb rate.
+so that the target's thrust field is read as thrust (0..1 of the maximum), not as a climb rate;
+ATC_ANGLE_BOOST 0 (the thrust sent already includes the tilt) and GUID_TIMEOUT 0.3 s (GUIDED
+levels the vehicle and holds its height when targets stop coming for that long).
 ATC_INPUT_TC, the attitude controller's input time constant, lags every attitude the
 position controller or we ask for (0.15 s by default); it is lowered for both paths
 (:data:`INPUT_TC`).
@@ -34,6 +36,9 @@ ANGLE_MAX_LIMIT = 8000.0
 INPUT_TC = 0.05
 #: GUID_OPTIONS bit: SET_ATTITUDE_TARGET's thrust is thrust (not a climb rate).
 GUID_THRUST_IS_THRUST = 8
+#: GUID_TIMEOUT asked for with --control attitude, s (default 3 s): the last attitude target
+#: is flown until then, and a stalled sender once flew the SITL into the ground that way.
+GUIDED_TIMEOUT = 0.3
 #: The hover throttle ArduCopter learns in flight (MOT_HOVER_LEARN): our loop's thrust scale.
 HOVER_THROTTLE = "MOT_THST_HOVER"
 #: Never ask for less than ArduCopter's own defaults (cm/s, cm/s^2, m/s^3).
@@ -58,6 +63,8 @@ def ardupilot_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
         needs.append(ParameterNeed("GUID_OPTIONS", BITS_SET, GUID_THRUST_IS_THRUST,
                                    "SET_ATTITUDE_TARGET thrust read as thrust"))
         needs.append(ParameterNeed("ATC_ANGLE_BOOST", AT_MOST, 0.0, "the thrust sent already includes the tilt"))
+        needs.append(ParameterNeed("GUID_TIMEOUT", AT_MOST, GUIDED_TIMEOUT,
+                                   "level and hold height soon if our targets stop (a starved process)"))
         return needs
     x = f"x{h:g}"
     needs += [

@@ -30,6 +30,8 @@ if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
 
 AUTOPILOTS = ("ardupilot", "px4")  # the keys of autopilot.PROFILES
 CONTROLS = ("position", "attitude")  # FlyConfig.control
+#: The control path of each autopilot when --control is not given (measured: docs/flying-ardupilot.md).
+DEFAULT_CONTROL = {"ardupilot": "attitude", "px4": "position"}
 
 EPILOG = (f"Exit codes: 0 flown, 2 bad input, {EXIT_REFUSED} plan refused by the feasibility gate (nothing is "
           f"sent), {EXIT_LINK_LOST} link lost (no heartbeat, or nothing heard for --link-timeout s), "
@@ -50,11 +52,12 @@ def config_from(args: argparse.Namespace) -> "FlyConfig":
     values = {key: positive(getattr(args, key), option) for key, option in names.items()}
     if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
         raise _core.InvalidParameterError(f"--rate: must be > 2 Hz, got {args.rate:g}", "--rate")
-    if args.control not in CONTROLS:
+    control = args.control if args.control is not None else DEFAULT_CONTROL.get(args.autopilot, "position")
+    if control not in CONTROLS:
         raise _core.InvalidParameterError(f"--control: must be one of {', '.join(CONTROLS)}, got {args.control!r}",
                                           "--control")
     return FlyConfig(origin=origin_from(args), configure_autopilot=bool(args.configure_autopilot),
-                     control=args.control, **values)
+                     control=control, **values)
 
 
 def drag_from(args: argparse.Namespace, preset: "str | None") -> "DragModel":
@@ -179,10 +182,11 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="set the autopilot parameters the plan needs (lean angle, speed, acceleration and jerk "
                         "limits, ...), each write confirmed, and restore them afterwards (after an abort too). "
                         f"Without it a plan those limits would reshape is refused (exit {EXIT_REFUSED}, before arming)")
-    p.add_argument("--control", choices=CONTROLS, default="position",
-                   help="position (default): position + velocity + acceleration setpoints through the autopilot's "
-                        "offboard mode; attitude: attitude + thrust + body-rate targets (SET_ATTITUDE_TARGET) from "
-                        "aerograsp's own SE(3) loop on the vehicle's telemetry (ArduPilot)")
+    p.add_argument("--control", choices=CONTROLS, default=None,
+                   help="attitude (default for ardupilot): attitude + thrust + body-rate targets "
+                        "(SET_ATTITUDE_TARGET) from aerograsp's own SE(3) loop on the vehicle's telemetry; "
+                        "position (default for px4): position + velocity + acceleration setpoints through the "
+                        "autopilot's offboard mode")
     p.add_argument("--drag", metavar="LINEAR,QUADRATIC",
                    help="drag fed forward, N/(m/s) (rotor drag at hover thrust) and N/(m/s)^2 (bluff body), "
                         "e.g. 0,0 for none (default: the plan's vehicle preset's model; arducopter_sitl: 0.728,0.102)")

@@ -69,7 +69,7 @@ class FlyConfig:
     configure_autopilot: bool = False  # set the parameters the plan needs (restored afterwards)
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
-    control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our loop
+    control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
 
 
 @dataclass

@@ -1,7 +1,7 @@
 """The test vehicle's parameters: ArduCopter's defaults for what ``aerograsp fly`` reads and sets.
 
-The test vehicle's controller ignores them (it follows setpoints with the core's SE(3)
-controller); they exist so that the parameter machinery of ``fly`` (read, refuse, set with
+The test vehicle's controller ignores them (it follows position setpoints with the core's
+SE(3) controller, so fly's ``--control attitude`` is not for it); they exist so that the parameter machinery of ``fly`` (read, refuse, set with
 confirmation, restore) is exercised without a real flight stack. A parameter named in
 ``refused`` answers every PARAM_SET with its unchanged value, as ArduPilot does for a write
 it does not take (a read-only or out-of-range value).
@@ -16,6 +16,7 @@ ARDUCOPTER_DEFAULTS: Dict[str, float] = {
     "ANGLE_MAX": 3000.0, "ATC_INPUT_TC": 0.15, "ATC_ANGLE_BOOST": 1.0, "GUID_OPTIONS": 0.0,
     "WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150.0, "WPNAV_ACCEL": 250.0,
     "WPNAV_ACCEL_Z": 100.0, "PSC_JERK_XY": 5.0, "PSC_JERK_Z": 5.0, "MOT_THST_HOVER": 0.39,
+    "GUID_TIMEOUT": 3.0,
 }
 
 
