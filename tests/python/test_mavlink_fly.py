@@ -308,6 +308,8 @@ def test_leaving_guided_aborts_the_flight(plan_dir, sitl, tmp_path):
             fly.kill()
     assert code == 5, err
     assert "left GUIDED (now in BRAKE)" in err
+    assert "autopilot parameters restored" in err
+    assert read_parameters(sitl.port, list(DEFAULTS)) == DEFAULTS  # written back after the abort
 
 
 def _headroom(plan: Path) -> float:
