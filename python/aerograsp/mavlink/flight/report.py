@@ -21,7 +21,11 @@ def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyCo
     table = trajectory.ned_table(times, config.origin)
     start, end = setpoint_from_table(table, 0), setpoint_from_table(table, len(times) - 1)
     steps = ["wait for the vehicle's HEARTBEAT; send ours at 1 Hz",
-             f"MAV_CMD_SET_MESSAGE_INTERVAL: LOCAL_POSITION_NED at {config.telemetry_rate:g} Hz, ATTITUDE at 10 Hz"]
+             f"MAV_CMD_SET_MESSAGE_INTERVAL: LOCAL_POSITION_NED and ATTITUDE at {config.telemetry_rate:g} Hz"]
+    if profile.parameter_table is not None:
+        steps.append("read the parameters the plan depends on; " + (
+            "set the unmet ones (each confirmed by PARAM_VALUE), restored after the flight"
+            if config.configure_autopilot else "refuse the plan (exit 3) if any is unmet"))
     if profile.prestream:
         steps.append(f"stream a hold setpoint at the current position for {PX4_PRESTREAM:g} s")
     steps += [f"MAV_CMD_DO_SET_MODE {profile.offboard_mode}", "MAV_CMD_COMPONENT_ARM_DISARM (arm)"]
@@ -32,8 +36,9 @@ def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyCo
               f"yaw {start.yaw:.4f} rad",
               f"settle: within {config.settle_tolerance:g} m and {config.settle_speed:g} m/s for "
               f"{config.settle_time:g} s",
-              f"stream {len(times)} setpoints over {trajectory.end_time - trajectory.start_time:.3f} s "
-              f"at {config.rate:g} Hz",
+              f"stream {len(times)} " + ("SET_ATTITUDE_TARGET (aerograsp's SE(3) loop on LOCAL_POSITION_NED)"
+                                         if config.control == "attitude" else "setpoints")
+              + f" over {trajectory.end_time - trajectory.start_time:.3f} s at {config.rate:g} Hz",
               f"hold the final setpoint NED ({end.position[0]:.3f}, {end.position[1]:.3f}, "
               f"{end.position[2]:.3f}) for {config.hold_time:g} s"]
     if profile.prestream:

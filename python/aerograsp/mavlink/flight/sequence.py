@@ -211,6 +211,8 @@ class Flight:
         """The attitude loop of ``--control attitude`` (thrust scale from the hover throttle)."""
         if self.cfg.control != "attitude":
             return None
+        if self.link.state.attitude is None:
+            raise VehicleAbortError("--control attitude: the vehicle sends no ATTITUDE to close the loop on")
         name = self.profile.hover_throttle_parameter
         hover = self.params.read([name])[name]
         if not 0.05 <= hover <= 0.95:
