@@ -79,7 +79,8 @@ def sitl(tmp_path):
 def fly_args(plan: Path, port: int, outdir: Path, *extra: str) -> List[str]:
     return aerograsp("fly", plan, "--connect", f"udpout:{HOST}:{port}", "--autopilot", "ardupilot",
                      "--speedup", SPEEDUP, "--approach-speed", 2.0, "--settle-time", 0.5, "--hold-time", 1.0,
-                     "--heartbeat-timeout", 10, "--configure-autopilot", "-o", outdir, *extra)
+                     "--heartbeat-timeout", 10, "--configure-autopilot", "--control", "position", "-o", outdir,
+                     *extra)
 
 
 def without(args: List[str], option: str) -> List[str]:
@@ -309,6 +310,8 @@ def test_leaving_guided_aborts_the_flight(plan_dir, sitl, tmp_path):
             fly.kill()
     assert code == 5, err
     assert "left GUIDED (now in BRAKE)" in err
+    assert "autopilot parameters restored" in err
+    assert read_parameters(sitl.port, list(DEFAULTS)) == DEFAULTS  # written back after the abort
 
 
 def _headroom(plan: Path) -> float:

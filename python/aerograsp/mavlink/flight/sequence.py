@@ -72,7 +72,7 @@ class FlyConfig:
     lead: float = 0.0                  # s the position setpoints run ahead of the plan (--lead)
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
-    control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our loop
+    control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
 
 
 @dataclass
@@ -219,6 +219,8 @@ class Flight:
         """The attitude loop of ``--control attitude`` (thrust scale from the hover throttle)."""
         if self.cfg.control != "attitude":
             return None
+        if self.link.state.attitude is None:
+            raise VehicleAbortError("--control attitude: the vehicle sends no ATTITUDE to close the loop on")
         name = self.profile.hover_throttle_parameter
         hover = self.params.read([name])[name]
         if not 0.05 <= hover <= 0.95:
