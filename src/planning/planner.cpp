@@ -23,6 +23,17 @@ void require_finite_vector(const Eigen::Vector3d& v, const std::string& field) {
     for (int i = 0; i < 3; ++i) require_finite(v[i], field);
 }
 
+// O_B inside the position envelope: above ground + clearance and inside the geofence.
+void require_inside_envelope(const Eigen::Vector3d& r, const FlightLimits& limits, const std::string& field) {
+    std::ostringstream why;
+    if (r.z() < limits.lowest_body_height())
+        why << "z = " << r.z() << " m is below ground + ground_clearance = " << limits.lowest_body_height()
+            << " m (limits.ground_clearance)";
+    else if ((r.array() < limits.geofence_min.array()).any() || (r.array() > limits.geofence_max.array()).any())
+        why << "(" << r.transpose() << ") m is outside the geofence (limits.geofence)";
+    if (!why.str().empty()) throw InvalidParameter(field, why.str());
+}
+
 void require_finite_flat(const FlatState& s, const std::string& name) {
     require_finite_vector(s.position, name + ".position");
     require_finite_vector(s.velocity, name + ".velocity");
@@ -141,6 +152,33 @@ void GraspProblem::validate() const {
         if (std::isnan(target.window_start) || std::isnan(target.window_end) ||
             !(target.window_start < target.window_end))
             throw InvalidParameter("target.window", "must be [start, end] with start < end");
+    }
+    limits.validate();
+    require_inside_envelope(start.position, limits, "start.position");
+    require_inside_envelope(goal.position, limits, "goal.position");
+    // The gripper is at the target during the closure: a target path below the ground
+    // where it may be grasped is bad input. Linear in time, so its ends decide; an end at
+    // infinity is checked by the closure maneuvers themselves (they see the target height).
+    // Times since the target's reference: free timing, the grasp start and T_g^min later;
+    // fixed timing, the finite ends of the window (the reference when both are infinite).
+    std::vector<double> times;
+    if (target.timing == TargetTiming::Free) times = {0.0, gripper.grasp_time_min};
+    else {
+        for (double t : {target.window_start, target.window_end})
+            if (std::isfinite(t)) times.push_back(t - target.reference_time);
+        if (times.empty()) times.push_back(0.0);
+    }
+    // A target may rest on the ground (a ground-transported object at z = ground); the
+    // estimates of such a target that re-planning passes in scatter by millimetres.
+    constexpr double kTargetOnGroundTolerance = 0.01;  // m
+    for (double t : times) {
+        const double z = target.position.z() + target.velocity.z() * t;
+        if (z < limits.ground - kTargetOnGroundTolerance) {
+            std::ostringstream why;
+            why << "the target is below the ground (limits.ground = " << limits.ground << " m) where it may be "
+                << "grasped: z = " << z << " m, " << t << " s after its reference";
+            throw InvalidParameter("target.position", why.str());
+        }
     }
 }
 
