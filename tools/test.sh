@@ -39,7 +39,7 @@ fi
 echo "[test] install the Python package"
 if tools/setup.sh --package; then
     echo "[test] pytest"
-    python3 -m pytest -q tests/python || failed+=(pytest)
+    python3 -m pytest -q -rs tests/python || failed+=(pytest)  # -rs: one line per skip (a SITL not found)
 else
     failed+=("Python package install")
 fi
