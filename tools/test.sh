@@ -28,7 +28,7 @@ if AEROGRASP_PY_BUILD_DIR="$build_dir" AEROGRASP_JOBS="$jobs" \
     echo "[test] ctest"
     (cd "$build_dir" && ctest --output-on-failure -j "$jobs") || failed+=(ctest)
     echo "[test] pytest"
-    python3 -m pytest -q tests/python || failed+=(pytest)
+    python3 -m pytest -q -rs tests/python || failed+=(pytest)  # -rs: one line per skip (a SITL not found)
 else
     failed+=("build and install")
 fi
