@@ -135,7 +135,17 @@ if(AEROGRASP_BUILD_TESTS)
                           Boost::headers Catch2::Catch2)
     set_target_properties(aerograsp_tests PROPERTIES CXX_EXTENSIONS OFF)
     aerograsp_set_warnings(aerograsp_tests)
-    catch_discover_tests(aerograsp_tests)
+    # --warn NoTests: an entry whose name matches no test case fails instead of passing
+    # with "No tests ran" (a ';' in a name once split one test case into two such entries).
+    catch_discover_tests(aerograsp_tests EXTRA_ARGS --warn NoTests)
+    # The suite checks its own registration: every entry of aerograsp_tests runs exactly
+    # the test case it is named after, and every test case has an entry.
+    add_test(NAME ctest.every_entry_runs_a_test_case
+        COMMAND "${CMAKE_COMMAND}"
+            -D "CTEST_COMMAND=${CMAKE_CTEST_COMMAND}"
+            -D "BUILD_DIR=${PROJECT_BINARY_DIR}"
+            -D "TEST_EXECUTABLE=$<TARGET_FILE:aerograsp_tests>"
+            -P "${PROJECT_SOURCE_DIR}/tests/cpp/check_discovery.cmake")
 
     # The numbered C++ example is built and run with the tests so that it cannot rot.
     add_executable(example_01_plan examples/01_plan.cpp)

@@ -191,7 +191,7 @@ TEST_CASE("Class II: eq. (15) with the azimuth alpha for a symmetric quadrotor",
     }
 }
 
-TEST_CASE("Class II: hovering start stays hovering; longest admissible duration", "[maneuver][class2]") {
+TEST_CASE("Class II: hovering start stays hovering and the longest admissible duration is the bound", "[maneuver][class2]") {
     const VehicleParams v = default_vehicle();
     GripperParams g;
     const VerticalCircularManeuver hover(v, g, 0.0, M_PI - g.beta, 0.0, 0.5, 0.0, TargetMotion{});

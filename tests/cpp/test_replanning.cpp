@@ -148,7 +148,7 @@ TEST_CASE("estimator: converges to a constant velocity within the least-squares 
     REQUIRE(filter_rms > 0.5 * std_sum / runs);
 }
 
-TEST_CASE("estimator: a velocity change is detected and followed; noise alone rarely triggers", "[replanning][estimator]") {
+TEST_CASE("estimator: a velocity change is detected and followed while noise alone rarely triggers", "[replanning][estimator]") {
     std::mt19937 rng(3);
     std::normal_distribution<double> noise(0.0, 0.01);
     const Eigen::Vector3d v0(0, 1, 0), dv(0.35, 0.0, -0.35);
