@@ -208,7 +208,16 @@ FlatState TransferTrajectory::evaluate(double t) const {
     if (!(t >= -kTolerance && t <= duration() + kTolerance))
         throw InvalidParameter("t", format("time %.9g s outside [0, %.9g] s", t, duration()));
     const double tc = std::clamp(t, 0.0, duration());
-    return flat_state_on_pieces(position_pp_, position_pp_.piece_index(tc), yaw_pp_, yaw_pp_.piece_index(tc), tc);
+    // A break shared by both splines is computed as, e.g., 3T/6 in one and T/2 in the
+    // other, an ulp apart: t on it would take the position piece on one side and the yaw
+    // piece on the other, a state that neither side has (snap and yaw_acc jump there).
+    // Breaks within round-off of t count as passed in both splines (the check in
+    // feasibility.cpp merges such breaks the same way), so every quantity is the right
+    // limit; past the last break, piece_index clamps to the last piece.
+    constexpr double kBreakRoundOff = 1e-12;  // relative to T
+    const double probe = tc + kBreakRoundOff * duration();
+    return flat_state_on_pieces(position_pp_, position_pp_.piece_index(probe), yaw_pp_, yaw_pp_.piece_index(probe),
+                                tc);
 }
 
 FeasibilityReport TransferTrajectory::check_rotor_speeds(const VehicleParams& vehicle,

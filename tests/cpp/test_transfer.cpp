@@ -440,3 +440,35 @@ TEST_CASE("transfer options are validated", "[transfer]") {
     CHECK_THROWS_AS(plan_transfer(a, b, v, bad([](TransferOptions& o) { o.feasibility.samples_per_piece = 1; })),
                     InvalidParameter);
 }
+
+TEST_CASE("evaluate at a break shared by the position and yaw splines takes both from the same side",
+          "[transfer][breaks]") {
+    // A break of both splines (e.g. T/2 of 6 position and 2 yaw spans) is computed as 3T/6
+    // in one and T/2 in the other, which can differ by an ulp. Every quantity at the break
+    // must then still come from one side: snap (degree 4) and yaw_acc (degree 2) are
+    // constant on each piece, so the right limit is the value a little after the break.
+    std::mt19937 rng(2024);
+    int shared = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+        const double T = uniform(rng, 0.5, 6.0);
+        TransferShape shape;
+        shape.position_control_points = 8 + trial % 5;  // 4..8 position spans
+        shape.yaw_control_points = 4 + trial % 3;       // 2..4 yaw spans
+        const TransferTrajectory tr(random_state(rng, 1.0, 2.0, 1.0), random_state(rng, 1.0, 2.0, 1.0), T, shape);
+        const int np = shape.position_control_points - 4, ny = shape.yaw_control_points - 2;
+        for (int i = 1; i < np; ++i) {
+            for (int j = 1; j < ny; ++j) {
+                if (i * ny != j * np) continue;  // the same break in exact arithmetic
+                ++shared;
+                for (const double b : {T * i / np, T * j / ny, tr.position_polynomial().breaks()(i),
+                                       tr.yaw_polynomial().breaks()(j)}) {
+                    const FlatState at = tr.evaluate(b), right = tr.evaluate(b + 1e-6 * T);
+                    INFO("T = " << T << ", break " << b);
+                    CHECK((at.snap - right.snap).norm() <= 1e-9 * (1.0 + right.snap.norm()));
+                    CHECK(std::abs(at.yaw_acc - right.yaw_acc) <= 1e-9 * (1.0 + std::abs(right.yaw_acc)));
+                }
+            }
+        }
+    }
+    CHECK(shared > 300);
+}

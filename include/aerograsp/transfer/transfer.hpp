@@ -71,7 +71,9 @@ public:
 
     /// Flat state at t in [0, T] (s): r up to snap, psi up to psi''. Snap and psi'' are
     /// discontinuous at the knots; there the value of the piece on the right is returned
-    /// (at T, the left limit). Throws InvalidParameter "t" outside [0, T] (1e-9 s slack).
+    /// (at T, the left limit), for both splines alike: a break of the position and one of
+    /// the yaw within round-off (1e-12 T) of each other are the same break. Throws
+    /// InvalidParameter "t" outside [0, T] (1e-9 s slack).
     FlatState evaluate(double t) const;
 
     FlatState start_state() const { return evaluate(0.0); }
