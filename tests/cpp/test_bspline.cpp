@@ -9,6 +9,7 @@
 
 #include "aerograsp/transfer/bspline.hpp"
 #include "aerograsp/errors.hpp"
+#include "independent_checker.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;
@@ -16,22 +17,9 @@ using aerograsp::test::uniform;
 
 namespace {
 
-// N_{i,p}(t) by the textbook recursion on an arbitrary knot vector; the last non-empty
-// span is closed on the right so that t = T is inside the domain.
-double cox_de_boor(const std::vector<double>& U, int i, int p, double t) {
-    if (p == 0) {
-        const double last = U.back();
-        if (t == last) {  // closed right end: the last span with U[i] < U[i+1] == T
-            return (U[i] < U[i + 1] && U[i + 1] == last) ? 1.0 : 0.0;
-        }
-        return (U[i] <= t && t < U[i + 1]) ? 1.0 : 0.0;
-    }
-    double value = 0.0;
-    const double d1 = U[i + p] - U[i], d2 = U[i + p + 1] - U[i + 1];
-    if (d1 > 0.0) value += (t - U[i]) / d1 * cox_de_boor(U, i, p - 1, t);
-    if (d2 > 0.0) value += (U[i + p + 1] - t) / d2 * cox_de_boor(U, i + 1, p - 1, t);
-    return value;
-}
+using independent::clamped_uniform_knots;
+using independent::cox_de_boor;
+using aerograsp::test::random_matrix;
 
 // Value of sum_j P_j N_{j,p}(t) on knots U.
 Eigen::VectorXd reference_value(const std::vector<double>& U, int p, const Eigen::MatrixXd& P, double t) {
@@ -57,12 +45,11 @@ Eigen::VectorXd reference_derivative(std::vector<double> U, int p, Eigen::Matrix
     return reference_value(U, p, P, t);
 }
 
-std::vector<double> to_vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
 }  // namespace
 
 TEST_CASE("clamped uniform knots", "[bspline]") {
     const BSplineBasis b(4, 8, 2.0);
+    // By hand: degree 4, 8 control points on [0, 2] has 4 spans of 0.5 s.
     REQUIRE(b.knots().size() == 13);
     for (int i = 0; i <= 4; ++i) {
         CHECK(b.knots()(i) == 0.0);
@@ -80,9 +67,11 @@ TEST_CASE("B-spline values match the Cox-de Boor recursion", "[bspline]") {
         const int p = trial % 6;
         const int n = p + 1 + static_cast<int>(uniform(rng, 0, 6.99));
         const double T = uniform(rng, 0.2, 5.0);
-        const Eigen::MatrixXd P = Eigen::MatrixXd::Random(2, n) * 3.0;
+        const Eigen::MatrixXd P = random_matrix(rng, 2, n, 3.0);
         const BSpline c(p, T, P);
-        const std::vector<double> U = to_vector(c.knots());
+        // The reference's knots come from their definition, not from the library.
+        const std::vector<double> U = clamped_uniform_knots(p, n, T);
+        CHECK((c.knots() - Eigen::Map<const Eigen::VectorXd>(U.data(), n + p + 1)).norm() < 1e-14 * T);
         std::vector<double> times = {0.0, T};
         for (double u : U) times.push_back(u);  // at the knots themselves
         for (int k = 0; k < 10; ++k) times.push_back(uniform(rng, 0.0, T));
@@ -100,9 +89,9 @@ TEST_CASE("B-spline derivatives up to order 4 match the derivative formula and f
         const int p = 2 + trial % 4;
         const int n = p + 1 + static_cast<int>(uniform(rng, 0, 5.99));
         const double T = uniform(rng, 0.5, 4.0);
-        const Eigen::MatrixXd P = Eigen::MatrixXd::Random(3, n);
+        const Eigen::MatrixXd P = random_matrix(rng, 3, n);
         const BSpline c(p, T, P);
-        const std::vector<double> U = to_vector(c.knots());
+        const std::vector<double> U = clamped_uniform_knots(p, n, T);
         for (int k = 0; k < 8; ++k) {
             const double t = uniform(rng, 0.0, T);
             const Eigen::MatrixXd d = c.derivatives(t, 4);
@@ -136,7 +125,7 @@ TEST_CASE("basis: partition of unity, derivative rows sum to zero, end interpola
             for (int order = 1; order <= p; ++order)
                 CHECK(std::abs(b.basis_row(t, order).sum()) < 1e-9 * std::pow(n / T, order));
         }
-        const Eigen::MatrixXd P = Eigen::MatrixXd::Random(2, n);
+        const Eigen::MatrixXd P = random_matrix(rng, 2, n);
         const BSpline c(p, T, P);
         CHECK((c.evaluate(0.0) - P.col(0)).norm() < 1e-14);
         CHECK((c.evaluate(T) - P.col(n - 1)).norm() < 1e-13);
@@ -149,7 +138,7 @@ TEST_CASE("piecewise form equals the B-spline, with one-sided limits at knots", 
         const int p = 1 + trial % 5;
         const int n = p + 1 + trial % 6;
         const double T = uniform(rng, 0.3, 6.0);
-        const BSpline c(p, T, Eigen::MatrixXd::Random(3, n));
+        const BSpline c(p, T, random_matrix(rng, 3, n));
         const PiecewisePolynomial pp = c.to_piecewise();
         REQUIRE(pp.num_pieces() == n - p);
         CHECK(pp.start_time() == 0.0);
@@ -179,7 +168,8 @@ TEST_CASE("B-spline and piecewise polynomial reject bad input", "[bspline]") {
     CHECK_THROWS_AS(BSplineBasis(3, 3, 1.0), InvalidParameter);
     CHECK_THROWS_AS(BSplineBasis(2, 4, 0.0), InvalidParameter);
     CHECK_THROWS_AS(BSplineBasis(2, 4, std::nan("")), InvalidParameter);
-    const BSpline c(2, 1.0, Eigen::MatrixXd::Random(1, 4));
+    std::mt19937 rng(15);
+    const BSpline c(2, 1.0, random_matrix(rng, 1, 4));
     CHECK_THROWS_AS(c.evaluate(1.1), InvalidParameter);
     CHECK_THROWS_AS(c.evaluate(-0.1), InvalidParameter);
     CHECK_NOTHROW(c.evaluate(1.0 + 1e-12));

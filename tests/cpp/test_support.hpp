@@ -17,6 +17,15 @@ inline double uniform(std::mt19937& rng, double lo, double hi) {
     return std::uniform_real_distribution<double>(lo, hi)(rng);
 }
 
+/// A rows x cols matrix of seeded uniform draws in [-scale, scale] (Eigen's Random is not
+/// seeded by the test and would make a failure irreproducible across runs and platforms).
+inline Eigen::MatrixXd random_matrix(std::mt19937& rng, int rows, int cols, double scale = 1.0) {
+    Eigen::MatrixXd m(rows, cols);
+    for (int j = 0; j < cols; ++j)
+        for (int i = 0; i < rows; ++i) m(i, j) = uniform(rng, -scale, scale);
+    return m;
+}
+
 /// r(t) = c + A sin(w t + phi) per axis, psi(t) = p0 + pa sin(pw t): every derivative analytic.
 struct SineTrajectory {
     Eigen::Vector3d center{0.2, -0.1, 2.0}, amplitude{0.6, 0.4, 0.3}, frequency{1.3, 0.9, 1.7}, phase{0.1, 0.7, 1.2};

@@ -1,8 +1,8 @@
-// Transfer trajectories and Algorithm 2. Rotor speeds are re-derived here independently
-// of the library's flatness map: attitude from the CONVENTIONS.md construction, body rates
-// and accelerations by finite differences of R(t) (using the exact local Taylor expansion of
-// the sampled flat outputs, degree 4 / 2 polynomials), torques by eq. (3), rotor speeds by
-// solving eq. (1) with a general LU factorization.
+// Transfer trajectories and Algorithm 2. Rotor speeds are re-derived independently of the
+// library's splines and flatness map (independent_checker.hpp): the splines rebuilt from the
+// control points by Cox-de Boor, attitude from the conventions' construction, body rates and
+// accelerations by finite differences of R(t), torques by eq. (3), rotor speeds by solving
+// eq. (1) with a general LU factorization.
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -13,6 +13,7 @@
 #include "aerograsp/errors.hpp"
 #include "aerograsp/model/feasibility.hpp"
 #include "aerograsp/transfer/transfer.hpp"
+#include "independent_checker.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;
@@ -22,53 +23,21 @@ namespace {
 
 const double kPi = 3.141592653589793;
 
-Eigen::Matrix3d attitude_of(const Eigen::Vector3d& acc, double yaw, double g) {
-    const Eigen::Vector3d z = (acc + Eigen::Vector3d(0, 0, g)).normalized();
-    const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
-    const Eigen::Vector3d x = y_c.cross(z).normalized();
-    Eigen::Matrix3d R;
-    R << x, z.cross(x), z;
-    return R;
-}
-
-Eigen::Vector3d vee_skew(const Eigen::Matrix3d& m) {
-    const Eigen::Matrix3d s = 0.5 * (m - m.transpose());
-    return {s(2, 1), s(0, 2), s(1, 0)};
-}
+using independent::check_transfer;
 
 // Rotor speeds (signed) at one sampled flat state, without the library's flatness code.
 Eigen::Vector4d independent_rotor_speeds(const FlatState& s, const VehicleParams& v) {
-    const double h = 1e-4;  // s
-    auto R_at = [&](double tau) {
-        const Eigen::Vector3d a = s.acceleration + tau * s.jerk + 0.5 * tau * tau * s.snap;
-        return attitude_of(a, s.yaw + tau * s.yaw_rate + 0.5 * tau * tau * s.yaw_acc, v.gravity);
-    };
-    const Eigen::Matrix3d Rm = R_at(-h), R0 = R_at(0.0), Rp = R_at(h);
-    const Eigen::Vector3d omega = vee_skew(R0.transpose() * (Rp - Rm) / (2 * h));
-    const Eigen::Vector3d omega_dot = vee_skew(R0.transpose() * (Rp - 2 * R0 + Rm) / (h * h));
-    const double thrust = v.mass * (s.acceleration + Eigen::Vector3d(0, 0, v.gravity)).norm();
-    const Eigen::Vector3d torque = v.inertia * omega_dot + omega.cross(v.inertia * omega);
-    const double kf = v.k_f, l = v.arm_length, km = v.k_m;
-    Eigen::Matrix4d A;
-    A << kf, kf, kf, kf, 0, kf * l, 0, -kf * l, -kf * l, 0, kf * l, 0, km, -km, km, -km;
-    const Eigen::Vector4d sq = A.partialPivLu().solve(Eigen::Vector4d(thrust, torque.x(), torque.y(), torque.z()));
-    Eigen::Vector4d w;
-    for (int i = 0; i < 4; ++i) w(i) = std::copysign(std::sqrt(std::abs(sq(i))), sq(i));
-    return w;
+    return independent::rotor_speeds(s, v);
 }
 
-// Largest normalized violation over samples at 1 kHz (plus the final time).
+// Largest normalized violation at 1 kHz, T and both limits of every break, on splines
+// rebuilt from the control points by Cox-de Boor (independent_checker.hpp). The library's
+// evaluate(t) must agree with those splines at every sample.
 double independent_violation_1khz(const TransferTrajectory& tr, const VehicleParams& v) {
-    double worst = -1e9;
-    const double T = tr.duration();
-    const int n = static_cast<int>(std::floor(T * 1000.0));
-    for (int k = 0; k <= n + 1; ++k) {
-        const double t = std::min(k * 1e-3, T);
-        const Eigen::Vector4d w = independent_rotor_speeds(tr.evaluate(t), v);
-        worst = std::max(worst, std::max((w.maxCoeff() - v.rotor_speed_max) / v.rotor_speed_max,
-                                         (v.rotor_speed_min - w.minCoeff()) / v.rotor_speed_min));
-    }
-    return worst;
+    const independent::TransferCheck c = check_transfer(tr, v);
+    INFO("evaluate(t) differs from the Cox-de Boor state by " << c.state_mismatch << " at t = " << c.mismatch_time);
+    CHECK(c.state_mismatch < 1e-8);
+    return c.worst_violation;
 }
 
 FlatState hover(double x, double y, double z, double yaw) {
@@ -148,8 +117,8 @@ TEST_CASE("transfer meets both boundary states for any duration and shape", "[tr
         if (trial % 2 == 1) {
             shape.position_control_points = 8 + trial % 4;
             shape.yaw_control_points = 4 + trial % 3;
-            shape.position_offsets = Eigen::Matrix3Xd::Random(3, shape.position_control_points - 8);
-            shape.yaw_offsets = Eigen::VectorXd::Random(shape.yaw_control_points - 4);
+            shape.position_offsets = aerograsp::test::random_matrix(rng, 3, shape.position_control_points - 8);
+            shape.yaw_offsets = aerograsp::test::random_matrix(rng, shape.yaw_control_points - 4, 1);
         }
         const TransferTrajectory tr(a, b, T, shape);
         CHECK(tr.duration() == T);
@@ -199,15 +168,18 @@ TEST_CASE("yaw is unwrapped to the equivalent nearest the start", "[transfer]") 
 
 TEST_CASE("evaluate returns the spline's flat outputs and rejects times outside [0, T]", "[transfer]") {
     const TransferTrajectory tr(hover(0, 0, 2, 0.0), maneuver_start(), 1.3);
+    // The reference: the control points on knots rebuilt in the test, by Cox-de Boor.
+    const independent::TransferSplines ref(tr);
     for (double t : {0.0, 0.2, 0.65, 0.9999, 1.3}) {
-        const FlatState s = tr.evaluate(t);
-        const Eigen::MatrixXd d = tr.position_spline().derivatives(t, 4);
-        CHECK((s.position - d.col(0)).norm() < 1e-10);
-        CHECK((s.velocity - d.col(1)).norm() < 1e-9);
-        CHECK((s.acceleration - d.col(2)).norm() < 1e-8);
-        CHECK((s.jerk - d.col(3)).norm() < 1e-7);
-        CHECK(s.yaw == Approx(tr.yaw_spline().evaluate(t)(0)));
-        CHECK(s.yaw_acc == Approx(tr.yaw_spline().evaluate(t, 2)(0)));
+        const FlatState s = tr.evaluate(t), r = ref.state(t, t == 1.3);
+        CHECK((s.position - r.position).norm() < 1e-10);
+        CHECK((s.velocity - r.velocity).norm() < 1e-9);
+        CHECK((s.acceleration - r.acceleration).norm() < 1e-8);
+        CHECK((s.jerk - r.jerk).norm() < 1e-7);
+        CHECK((s.snap - r.snap).norm() < 1e-6);
+        CHECK(s.yaw == Approx(r.yaw).margin(1e-12));
+        CHECK(s.yaw_rate == Approx(r.yaw_rate).margin(1e-12));
+        CHECK(s.yaw_acc == Approx(r.yaw_acc).margin(1e-12));
     }
     CHECK_THROWS_AS(tr.evaluate(-0.01), InvalidParameter);
     CHECK_THROWS_AS(tr.evaluate(1.31), InvalidParameter);

@@ -1,0 +1,228 @@
+// An independent checker of transfer trajectories, shared by the C++ tests and the stress
+// target (tools/stress_transfer.cpp). Nothing here calls the library's spline, flatness or
+// feasibility code: the knot vector is rebuilt from its definition, the basis functions come
+// from the textbook Cox-de Boor recursion (with derivatives by the derivative formula of a
+// B-spline), the attitude from the construction of the conventions (z_B along a + g e3,
+// x_B = y_C x z_B normalized), body rates and accelerations from finite differences of R(t),
+// torques from eq. (3) and the rotor speeds from solving eq. (1) with a general LU.
+// Only the data under test are taken from the library: the control points and the duration.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "aerograsp/model/flatness.hpp"
+#include "aerograsp/model/vehicle.hpp"
+#include "aerograsp/transfer/transfer.hpp"
+
+namespace aerograsp::independent {
+
+/// Knots of a clamped B-spline of degree p with n control points and uniform interior
+/// knots on [0, T]: 0 (p + 1 times), T / (n - p), ..., T (p + 1 times).
+inline std::vector<double> clamped_uniform_knots(int p, int n, double T) {
+    std::vector<double> U;
+    for (int i = 0; i <= p; ++i) U.push_back(0.0);
+    for (int j = 1; j < n - p; ++j) U.push_back(T * j / (n - p));
+    for (int i = 0; i <= p; ++i) U.push_back(T);
+    return U;
+}
+
+/// N_{i,p}(t) by the textbook recursion on an arbitrary knot vector. Spans are half-open
+/// [U_i, U_i+1) (the right limit at a knot) unless `left`, then (U_i, U_i+1] (the left
+/// limit); the last non-empty span is closed at T and the first at 0 either way.
+inline double cox_de_boor(const std::vector<double>& U, int i, int p, double t, bool left = false) {
+    if (p == 0) {
+        if (!(U[i] < U[i + 1])) return 0.0;
+        if (t == U.back()) return U[i + 1] == U.back() ? 1.0 : 0.0;
+        if (t == U.front()) return U[i] == U.front() ? 1.0 : 0.0;
+        return left ? (U[i] < t && t <= U[i + 1] ? 1.0 : 0.0) : (U[i] <= t && t < U[i + 1] ? 1.0 : 0.0);
+    }
+    double value = 0.0;
+    const double d1 = U[i + p] - U[i], d2 = U[i + p + 1] - U[i + 1];
+    if (d1 > 0.0) value += (t - U[i]) / d1 * cox_de_boor(U, i, p - 1, t, left);
+    if (d2 > 0.0) value += (U[i + p + 1] - t) / d2 * cox_de_boor(U, i + 1, p - 1, t, left);
+    return value;
+}
+
+/// A B-spline sum_j P_j N_{j,p}(t) with its derivative splines precomputed: the k-th
+/// derivative is a B-spline of degree p - k on U without its k first and last knots, with
+/// control points Q_j = p (P_j+1 - P_j) / (U_j+p+1 - U_j+1) applied k times.
+class Spline {
+public:
+    Spline(int degree, std::vector<double> knots, Eigen::MatrixXd control_points, int max_order) {
+        std::vector<double> U = std::move(knots);
+        Eigen::MatrixXd P = std::move(control_points);
+        int p = degree;
+        for (int k = 0; k <= max_order; ++k) {
+            levels_.push_back({p, U, P});
+            if (p == 0) {
+                P = Eigen::MatrixXd::Zero(P.rows(), 1);
+                U = {U.front(), U.back()};
+                continue;
+            }
+            Eigen::MatrixXd Q(P.rows(), P.cols() - 1);
+            for (int j = 0; j + 1 < P.cols(); ++j) {
+                const double d = U[j + p + 1] - U[j + 1];
+                Q.col(j) = d > 0.0 ? Eigen::VectorXd(p * (P.col(j + 1) - P.col(j)) / d)
+                                   : Eigen::VectorXd::Zero(P.rows());
+            }
+            U = std::vector<double>(U.begin() + 1, U.end() - 1);
+            P = Q;
+            --p;
+        }
+    }
+
+    /// The `order`-th derivative at t (right limit at a knot, or the left one if `left`).
+    Eigen::VectorXd derivative(double t, int order, bool left = false) const {
+        const Level& l = levels_.at(order);
+        Eigen::VectorXd v = Eigen::VectorXd::Zero(l.P.rows());
+        if (static_cast<int>(l.U.size()) < 2 * (l.p + 1)) return v;  // derivative above the degree
+        for (int j = 0; j < l.P.cols(); ++j) v += l.P.col(j) * cox_de_boor(l.U, j, l.p, t, left);
+        return v;
+    }
+
+private:
+    struct Level {
+        int p;
+        std::vector<double> U;
+        Eigen::MatrixXd P;
+    };
+    std::vector<Level> levels_;
+};
+
+/// The flat state at t from a position spline (dimension 3) and a yaw spline (dimension 1).
+inline FlatState flat_state(const Spline& position, const Spline& yaw, double t, bool left = false) {
+    FlatState s;
+    s.position = position.derivative(t, 0, left);
+    s.velocity = position.derivative(t, 1, left);
+    s.acceleration = position.derivative(t, 2, left);
+    s.jerk = position.derivative(t, 3, left);
+    s.snap = position.derivative(t, 4, left);
+    s.yaw = yaw.derivative(t, 0, left)(0);
+    s.yaw_rate = yaw.derivative(t, 1, left)(0);
+    s.yaw_acc = yaw.derivative(t, 2, left)(0);
+    return s;
+}
+
+/// R = [x_B y_B z_B] with z_B along a + g e3 and x_B = y_C x z_B normalized (ZYX yaw).
+inline Eigen::Matrix3d attitude_of(const Eigen::Vector3d& acc, double yaw, double g) {
+    const Eigen::Vector3d z = (acc + Eigen::Vector3d(0, 0, g)).normalized();
+    const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
+    const Eigen::Vector3d x = y_c.cross(z).normalized();
+    Eigen::Matrix3d R;
+    R << x, z.cross(x), z;
+    return R;
+}
+
+inline Eigen::Vector3d vee_skew(const Eigen::Matrix3d& m) {
+    const Eigen::Matrix3d s = 0.5 * (m - m.transpose());
+    return {s(2, 1), s(0, 2), s(1, 0)};
+}
+
+/// Rotor speeds (signed, rad/s) at one flat state: the body rate and acceleration are
+/// central differences of R along the state's own Taylor expansion (exact for the
+/// transfer's degree 4 / 2 pieces up to the difference error).
+inline Eigen::Vector4d rotor_speeds(const FlatState& s, const VehicleParams& v) {
+    const double h = 1e-4;  // s
+    auto R_at = [&](double tau) {
+        const Eigen::Vector3d a = s.acceleration + tau * s.jerk + 0.5 * tau * tau * s.snap;
+        return attitude_of(a, s.yaw + tau * s.yaw_rate + 0.5 * tau * tau * s.yaw_acc, v.gravity);
+    };
+    const Eigen::Matrix3d Rm = R_at(-h), R0 = R_at(0.0), Rp = R_at(h);
+    const Eigen::Vector3d omega = vee_skew(R0.transpose() * (Rp - Rm) / (2 * h));
+    const Eigen::Vector3d omega_dot = vee_skew(R0.transpose() * (Rp - 2 * R0 + Rm) / (h * h));
+    const double thrust = v.mass * (s.acceleration + Eigen::Vector3d(0, 0, v.gravity)).norm();
+    const Eigen::Vector3d torque = v.inertia * omega_dot + omega.cross(v.inertia * omega);
+    const double kf = v.k_f, l = v.arm_length, km = v.k_m;
+    Eigen::Matrix4d A;  // eq. (1), rotors 1..4 on +x_B, +y_B, -x_B, -y_B
+    A << kf, kf, kf, kf, 0, kf * l, 0, -kf * l, -kf * l, 0, kf * l, 0, km, -km, km, -km;
+    const Eigen::Vector4d sq = A.partialPivLu().solve(Eigen::Vector4d(thrust, torque.x(), torque.y(), torque.z()));
+    Eigen::Vector4d w;
+    for (int i = 0; i < 4; ++i) w(i) = std::copysign(std::sqrt(std::abs(sq(i))), sq(i));
+    return w;
+}
+
+/// max((w_max_found - w_max) / w_max, (w_min - w_min_found) / w_min): <= 0 within bounds.
+inline double violation(const Eigen::Vector4d& w, const VehicleParams& v) {
+    return std::max((w.maxCoeff() - v.rotor_speed_max) / v.rotor_speed_max,
+                    (v.rotor_speed_min - w.minCoeff()) / v.rotor_speed_min);
+}
+
+/// The independent splines of a transfer: its control points on knots rebuilt here.
+struct TransferSplines {
+    Spline position, yaw;
+    std::vector<double> breaks;  ///< interior knots of either spline, s (snap / yaw_acc jump)
+
+    explicit TransferSplines(const TransferTrajectory& tr)
+        : position(kTransferPositionDegree,
+                   clamped_uniform_knots(kTransferPositionDegree, tr.position_spline().num_control_points(),
+                                         tr.duration()),
+                   tr.position_spline().control_points(), 4),
+          yaw(kTransferYawDegree,
+              clamped_uniform_knots(kTransferYawDegree, tr.yaw_spline().num_control_points(), tr.duration()),
+              tr.yaw_spline().control_points(), 2) {
+        const double T = tr.duration();
+        const int np = tr.position_spline().num_control_points() - kTransferPositionDegree;
+        const int ny = tr.yaw_spline().num_control_points() - kTransferYawDegree;
+        for (int j = 1; j < np; ++j) breaks.push_back(T * j / np);
+        for (int j = 1; j < ny; ++j) breaks.push_back(T * j / ny);
+    }
+    FlatState state(double t, bool left = false) const { return flat_state(position, yaw, t, left); }
+};
+
+/// Largest relative difference of two flat states, each quantity scaled by 1 + its size.
+inline double state_difference(const FlatState& a, const FlatState& b) {
+    const auto rel = [](const Eigen::Vector3d& x, const Eigen::Vector3d& ref) {
+        return (x - ref).norm() / (1.0 + ref.norm());
+    };
+    const auto rel1 = [](double x, double ref) { return std::abs(x - ref) / (1.0 + std::abs(ref)); };
+    return std::max({rel(a.position, b.position), rel(a.velocity, b.velocity), rel(a.acceleration, b.acceleration),
+                     rel(a.jerk, b.jerk), rel(a.snap, b.snap), rel1(a.yaw, b.yaw), rel1(a.yaw_rate, b.yaw_rate),
+                     rel1(a.yaw_acc, b.yaw_acc)});
+}
+
+/// What the independent check of one transfer found.
+struct TransferCheck {
+    double worst_violation = -1e9;   ///< normalized, as violation(); <= 0 within bounds
+    double worst_time = 0.0;         ///< s, where it occurs
+    double state_mismatch = 0.0;     ///< largest state_difference of evaluate(t) vs the checker
+    double mismatch_time = 0.0;      ///< s
+    int samples = 0;                 ///< rotor-speed evaluations
+};
+
+/// Rotor speeds of `tr` every 1/rate s, at T, and at both limits of every break; the
+/// library's evaluate(t) is compared with the checker's state at each of them (the right
+/// limit at a break, the left one at T).
+inline TransferCheck check_transfer(const TransferTrajectory& tr, const VehicleParams& v, double rate = 1000.0) {
+    const TransferSplines ref(tr);
+    const double T = tr.duration();
+    TransferCheck out;
+    const auto visit = [&](double t, bool left, bool compare) {
+        const FlatState s = ref.state(t, left);
+        const double violation_here = violation(rotor_speeds(s, v), v);
+        ++out.samples;
+        if (violation_here > out.worst_violation) {
+            out.worst_violation = violation_here;
+            out.worst_time = t;
+        }
+        if (!compare) return;
+        const double d = state_difference(tr.evaluate(t), s);
+        if (d > out.state_mismatch) {
+            out.state_mismatch = d;
+            out.mismatch_time = t;
+        }
+    };
+    const int n = static_cast<int>(std::floor(T * rate));
+    for (int k = 0; k <= n; ++k) visit(std::min(k / rate, T), false, true);
+    visit(T, true, true);
+    for (const double b : ref.breaks) {
+        visit(b, true, false);
+        visit(b, false, true);
+    }
+    return out;
+}
+
+}  // namespace aerograsp::independent
