@@ -9,3 +9,13 @@ foreach(benchmark bench_transfer bench_planner bench_replan)
         aerograsp_set_warnings(${benchmark})
     endif()
 endforeach()
+
+# The stress target of Algorithm 2 against the tests' independent checker (run on demand):
+#   cmake --build <dir> --target stress_transfer && <dir>/tools/stress_transfer 100000
+add_executable(stress_transfer stress_transfer.cpp)
+target_include_directories(stress_transfer PRIVATE "${PROJECT_SOURCE_DIR}/tests/cpp")
+target_link_libraries(stress_transfer PRIVATE aerograsp::aerograsp)
+set_target_properties(stress_transfer PROPERTIES CXX_EXTENSIONS OFF)
+if(COMMAND aerograsp_set_warnings)
+    aerograsp_set_warnings(stress_transfer)
+endif()

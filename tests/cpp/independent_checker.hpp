@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -20,12 +21,20 @@
 
 namespace aerograsp::independent {
 
+/// The interior knot T j / spans, from the reduced fraction: breaks that are equal in exact
+/// arithmetic (3T/6 of the position, T/2 of the yaw) are then equal in floating point too,
+/// so that the checker never evaluates the two splines on different sides of one break.
+inline double uniform_knot(double T, int j, int spans) {
+    const int g = std::gcd(j, spans);
+    return T * (j / g) / (spans / g);
+}
+
 /// Knots of a clamped B-spline of degree p with n control points and uniform interior
 /// knots on [0, T]: 0 (p + 1 times), T / (n - p), ..., T (p + 1 times).
 inline std::vector<double> clamped_uniform_knots(int p, int n, double T) {
     std::vector<double> U;
     for (int i = 0; i <= p; ++i) U.push_back(0.0);
-    for (int j = 1; j < n - p; ++j) U.push_back(T * j / (n - p));
+    for (int j = 1; j < n - p; ++j) U.push_back(uniform_knot(T, j, n - p));
     for (int i = 0; i <= p; ++i) U.push_back(T);
     return U;
 }
@@ -167,8 +176,8 @@ struct TransferSplines {
         const double T = tr.duration();
         const int np = tr.position_spline().num_control_points() - kTransferPositionDegree;
         const int ny = tr.yaw_spline().num_control_points() - kTransferYawDegree;
-        for (int j = 1; j < np; ++j) breaks.push_back(T * j / np);
-        for (int j = 1; j < ny; ++j) breaks.push_back(T * j / ny);
+        for (int j = 1; j < np; ++j) breaks.push_back(uniform_knot(T, j, np));
+        for (int j = 1; j < ny; ++j) breaks.push_back(uniform_knot(T, j, ny));
     }
     FlatState state(double t, bool left = false) const { return flat_state(position, yaw, t, left); }
 };
