@@ -1,6 +1,7 @@
 // B-splines and piecewise polynomials, checked against independent computations: the
 // Cox-de Boor recursion written out here, the derivative-of-a-B-spline formula (itself a
 // B-spline of one degree less), finite differences, partition of unity, end interpolation.
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -22,9 +23,10 @@ using independent::cox_de_boor;
 using aerograsp::test::random_matrix;
 
 // Value of sum_j P_j N_{j,p}(t) on knots U.
-Eigen::VectorXd reference_value(const std::vector<double>& U, int p, const Eigen::MatrixXd& P, double t) {
+Eigen::VectorXd reference_value(const std::vector<double>& U, int p, const Eigen::MatrixXd& P, double t,
+                                bool left = false) {
     Eigen::VectorXd v = Eigen::VectorXd::Zero(P.rows());
-    for (int j = 0; j < P.cols(); ++j) v += P.col(j) * cox_de_boor(U, j, p, t);
+    for (int j = 0; j < P.cols(); ++j) v += P.col(j) * cox_de_boor(U, j, p, t, left);
     return v;
 }
 
@@ -78,7 +80,11 @@ TEST_CASE("B-spline values match the Cox-de Boor recursion", "[bspline]") {
         for (double t : times) {
             const Eigen::VectorXd ref = reference_value(U, p, P, t);
             INFO("p=" << p << " n=" << n << " t=" << t << " T=" << T);
-            CHECK((c.evaluate(t) - ref).norm() < 1e-12 * (1.0 + ref.norm()));
+            double error = (c.evaluate(t) - ref).norm();
+            // Degree 0 jumps at a knot, and the library's knot (3T/6) may be an ulp from the
+            // reference's (T/2): on a knot, either one-sided limit is the value there.
+            if (p == 0) error = std::min(error, (c.evaluate(t) - reference_value(U, p, P, t, true)).norm());
+            CHECK(error < 1e-12 * (1.0 + ref.norm()));
         }
     }
 }

@@ -14,6 +14,7 @@ using test::paper_example_a;
 PlannerOptions quick_options() {
     PlannerOptions o;
     o.max_evaluations = 60;
+    o.global_time_budget_s = 1e9;  // the evaluation budget alone ends the global stage: no wall clock
     return o;
 }
 

@@ -41,7 +41,7 @@ const PlanResult& initial_plan_a() {
 ReplannerOptions replanner_options() {
     ReplannerOptions o;
     o.planner = closed_loop_planner();
-    o.deadline = 10.0;  // the tests judge plans, not speed: no wall-clock dependence
+    o.deadline = 1e9;  // the tests judge plans, not speed: never reached, no wall-clock dependence
     return o;
 }
 

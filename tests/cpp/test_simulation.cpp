@@ -14,6 +14,7 @@ GraspProblem paper_example(bool second) { return second ? test::paper_example_b(
 GraspPlan plan_of(const GraspProblem& p, double margin) {
     PlannerOptions o;
     o.max_evaluations = 80;
+    o.global_time_budget_s = 1e9;  // the evaluation budget alone ends the global stage: no wall clock
     o.rotor_speed_margin = margin;
     PlanResult r = plan_grasp(p, o);
     REQUIRE(r.feasible);

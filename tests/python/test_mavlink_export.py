@@ -11,7 +11,7 @@ import pytest
 
 from aerograsp import cli, io
 from aerograsp.mavlink.setpoints import gate
-from aerograsp.mavlink.transport.frames import LocalOrigin, position_w_to_ned, vector_w_to_ned, wrap_pi, yaw_w_to_ned
+from aerograsp.mavlink.transport.frames import LocalOrigin
 from aerograsp.mavlink.setpoints.tlog import read_tlog
 from aerograsp.plan_files import load_plan_dir
 
@@ -32,14 +32,32 @@ def plan_dir(tmp_path_factory) -> Path:
     return plan_example(tmp_path_factory.mktemp("plan") / "paper_a")
 
 
+def wrap_pi(angle):
+    """Angles wrapped into (-pi, pi], as the wire's heading is."""
+    return np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
+
+
 def expected_ned(plan_dir: Path, origin: LocalOrigin = LocalOrigin()):
-    """The plan's own rows (first of repeated times dropped) converted by hand."""
+    """The plan's own rows (first of repeated times dropped) converted by hand, written out
+    here rather than with the library's frame functions (a wrong frame there must show):
+    north = y_w + N0, east = x_w + E0, down = -z_w + D0; vectors without the offset;
+    yaw_ned = pi/2 - psi; yaw_rate_ned = -yaw_rate."""
     c = io.read_trajectory_csv(plan_dir / "trajectory.csv")
     keep = np.append(np.diff(c["t"]) > 1e-12, True)
     col = {k: v[keep] for k, v in c.items()}
-    stack = lambda names: np.column_stack([col[n] for n in names.split()])  # noqa: E731
-    return (col["t"], position_w_to_ned(stack("x y z"), origin), vector_w_to_ned(stack("vx vy vz")),
-            vector_w_to_ned(stack("ax ay az")), yaw_w_to_ned(col["yaw"]), -col["yaw_rate"])
+    ned = lambda x, y, z: np.column_stack([col[y], col[x], -col[z]])  # noqa: E731
+    offset = np.array([origin.north, origin.east, origin.down])
+    return (col["t"], ned("x", "y", "z") + offset, ned("vx", "vy", "vz"), ned("ax", "ay", "az"),
+            wrap_pi(np.pi / 2.0 - col["yaw"]), -col["yaw_rate"])
+
+
+def test_expected_ned_by_hand_on_one_row():
+    """The hand conversion above on numbers worked out on paper: W (1, 2, 3), yaw 0 (facing
+    east) is NED (2 + 1, 1 + 2, -3 - 0.5) with the offset (1, 2, -0.5), heading pi/2."""
+    col = {"x": np.array([1.0]), "y": np.array([2.0]), "z": np.array([3.0])}
+    assert np.array_equal(np.column_stack([col["y"], col["x"], -col["z"]]) + [1.0, 2.0, -0.5], [[3.0, 3.0, -3.5]])
+    assert wrap_pi(np.pi / 2.0 - 0.0) == pytest.approx(np.pi / 2.0)
+    assert wrap_pi(np.pi / 2.0 - np.pi) == pytest.approx(-np.pi / 2.0)  # facing west: heading 270 deg
 
 
 def test_csv_export_is_the_plan_in_ned(plan_dir, tmp_path):

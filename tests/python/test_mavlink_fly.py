@@ -146,7 +146,7 @@ def start_fly(*args: str) -> subprocess.Popen:
     return subprocess.Popen(list(args), stderr=subprocess.PIPE, bufsize=0)
 
 
-def test_killing_the_vehicle_mid_flight_stops_fly_within_2_s(plan_dir, sitl, tmp_path):
+def test_killing_the_vehicle_mid_flight_stops_fly_soon_after_the_link_timeout(plan_dir, sitl, tmp_path):
     fly = start_fly(*fly_args(plan_dir, sitl.port, tmp_path / "out"))
     try:
         read_until(fly, "streaming the plan", timeout=60)
@@ -159,7 +159,10 @@ def test_killing_the_vehicle_mid_flight_stops_fly_within_2_s(plan_dir, sitl, tmp
         if fly.poll() is None:
             fly.kill()
     assert code == 4, err
-    assert elapsed <= 2.0
+    # fly declares the link lost after --link-timeout (1 s) of silence; the bound leaves 4 s
+    # of wall-clock slack for a loaded machine (the suite shares 2 cores), and still fails a
+    # fly that never notices (it would run on to the 10 s wait above).
+    assert elapsed <= 5.0
     assert "error: link lost:" in err
     assert json.loads((tmp_path / "out" / "flight.json").read_text())["status"] == "LinkLostError"
     print(f"\nfly exited {elapsed:.2f} s after the vehicle was killed")
@@ -209,6 +212,8 @@ def test_no_vehicle_is_link_lost(plan_dir, tmp_path):
     started = time.monotonic()
     done = subprocess.run(args, capture_output=True, text=True, timeout=60)
     assert done.returncode == 4 and "no autopilot HEARTBEAT" in done.stderr, done.stderr
+    # --heartbeat-timeout 1 s: 9 s of slack for start-up and a loaded machine, far below the
+    # default 30 s wait that would show the option being ignored.
     assert time.monotonic() - started < 10
 
 

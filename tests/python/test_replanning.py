@@ -37,7 +37,7 @@ def planner_options() -> ag.PlannerOptions:
 def replanner_options() -> ag.ReplannerOptions:
     o = ag.ReplannerOptions()
     o.planner = planner_options()
-    o.deadline = 10.0  # judge plans, not the machine's speed
+    o.deadline = 1e9  # judge plans, not the machine's speed: never reached, no wall-clock dependence
     return o
 
 

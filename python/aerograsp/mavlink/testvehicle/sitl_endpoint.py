@@ -35,7 +35,8 @@ from typing import Callable, Dict
 import numpy as np
 
 from ..transport.dialect import mavlink, mavutil
-from ..transport.frames import W_TO_NED, position_ned_to_w, position_w_to_ned, vector_ned_to_w, vector_w_to_ned, yaw_ned_to_w
+# Its own conversion (ned.py), not the flight code's: a wrong frame must not cancel out.
+from .ned import W_TO_NED, position_ned_to_w, position_w_to_ned, vector_ned_to_w, vector_w_to_ned, yaw_ned_to_w
 from .copter_model import FORCE_DISARM, MODE_NAMES, MODES, SimulatedCopter, Target
 
 M = mavlink
