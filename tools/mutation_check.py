@@ -72,7 +72,8 @@ MUTATIONS: List[Mutation] = [
     Mutation("bspline-basis-off-by-one", "B-spline basis (A2.3)", "src/transfer/bspline.cpp",
              "left(j) = t - U(s + 1 - j);", "left(j) = t - U(s - j);"),
     Mutation("break-piece-choice", "transfer evaluate() at a shared break", "src/transfer/transfer.cpp",
-             "const double probe = tc + kBreakRoundOff * duration();", "const double probe = tc;"),
+             "const double probe = tc + kBreakRoundOff * duration();",
+             "const double probe = tc + 0.0 * kBreakRoundOff * duration();"),
     Mutation("grasp-window-end", "grasp inside the target window", "src/planning/candidate_evaluation.cpp",
              "std::min(tg.window_end - q.grasp_duration - p_.start_time,",
              "std::min(tg.window_end - p_.start_time,"),
@@ -136,8 +137,8 @@ def check(m: Mutation, build_dir: Path, jobs: int, pkg: Optional[Path]) -> Tuple
         path.write_text(original.replace(m.old, m.new))
         if not m.python:
             built = build(build_dir, jobs)
-            if built.returncode != 0:  # a mutation that does not compile is caught by the compiler
-                return "caught", "does not compile"
+            if built.returncode != 0:  # the list must hold mutations that compile (-Werror too)
+                return "error", "does not compile: " + first_failure(built.stdout)
         passed, output = run_tests(m, build_dir, jobs)
         return ("survived", "all tests passed") if passed else ("caught", first_failure(output))
     finally:

@@ -3,6 +3,7 @@
 #include "aerograsp/errors.hpp"
 #include "aerograsp/planning/planner.hpp"
 #include "aerograsp/model/sampling.hpp"
+#include "independent_checker.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;
@@ -188,4 +189,50 @@ TEST_CASE("planner: richer transfers are never slower than the minimal splines",
     const PlanResult rebuilt = evaluate_candidate(p, b.kind, b.parameters, richer);
     REQUIRE(rebuilt.feasible);
     REQUIRE(rebuilt.plan->total_time() == Approx(b.plan->total_time()).epsilon(1e-12));
+}
+
+TEST_CASE("planner: the transfer out of a plan is minimal (1 % shorter violates the rotor bounds)", "[planner]") {
+    // The reference is the independent checker (Cox-de Boor splines, its own rotor speeds),
+    // not the planner's feasibility check: the returned transfer is within the bounds, and
+    // the same boundary states 1 % faster are not. Minimal splines only (no polish), so
+    // that the shorter transfer is the same family the planner searched.
+    for (const GraspProblem& p : {paper_example_a(), test::paper_example_b()}) {
+        PlannerOptions o = quick_options();
+        o.polish_extra_control_points = 0;
+        const PlanResult r = plan_grasp(p, o);
+        REQUIRE(r.feasible);
+        const TransferTrajectory& out = r.plan->transfer_out();
+        REQUIRE(out.position_spline().num_control_points() == kMinPositionControlPoints);
+        REQUIRE(out.yaw_spline().num_control_points() == kMinYawControlPoints);
+        CHECK(independent::check_transfer(out, p.vehicle).worst_violation <= 1e-6);
+        const TransferTrajectory shorter(out.start_state(), out.goal_state(), 0.99 * out.duration());
+        CHECK(independent::check_transfer(shorter, p.vehicle).worst_violation > 0.0);
+    }
+}
+
+TEST_CASE("planner: with fixed timing the whole grasp lies inside the target window", "[planner]") {
+    // Windows that end part-way through the earliest grasp the wide window allows: the grasp
+    // cannot start earlier (that plan is minimum-time), so each such window is infeasible,
+    // naming the window, or (were a shorter grasp found) planned with the grasp inside it;
+    // never may the grasp run past the window's end.
+    GraspProblem p = paper_example_a();
+    p.target.timing = TargetTiming::Fixed;
+    p.target.reference_time = 0.0;
+    p.target.position = {0, -3, 0.478};
+    p.target.window_start = 0.0;
+    p.target.window_end = 30.0;
+    const PlanResult wide = plan_grasp(p, quick_options());
+    REQUIRE(wide.feasible);
+    const double start = wide.plan->grasp_start_time(), end = wide.plan->grasp_end_time();
+    for (const double fraction : {0.25, 0.5, 0.75, 0.99}) {
+        p.target.window_end = start + fraction * (end - start);
+        const PlanResult r = plan_grasp(p, quick_options());
+        INFO("window end " << p.target.window_end << " s: " << r.reason);
+        if (r.feasible) {
+            CHECK(r.plan->grasp_start_time() >= p.target.window_start - 1e-9);
+            CHECK(r.plan->grasp_end_time() <= p.target.window_end + 1e-9);
+        } else {
+            CHECK(r.reason.find("inside its window") != std::string::npos);
+        }
+    }
 }

@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 from typing import List
 
+import numpy as np
 import pytest
 
 from aerograsp import cli
@@ -257,3 +258,48 @@ def test_fly_warns_about_a_plan_without_rotor_headroom(plan_dir, tmp_path):
         assert len(warnings) == int(warned), done.stderr
         if warned:
             assert "rotor-speed range free" in warnings[0] and "rotor_speed_margin" in warnings[0]
+
+
+def test_the_vehicle_flies_the_plan_in_the_world_frame(plan_dir, tmp_path):
+    """End to end against the vehicle's ground truth: the test vehicle runs in this process
+    (its own W <-> NED conversion, testvehicle/ned.py), and its true W positions, sampled while
+    `fly` streams the plan, must pass within 0.15 m of every plan row (6-8 mm tracking error
+    measured; 0.15 m leaves room for a loaded machine). fly's own tracking report cannot show a
+    wrong frame: it converts the telemetry back with the same frame functions it sent with.
+    Time-free (nearest truth sample per row), so it does not depend on the wall clock."""
+    import threading
+
+    from aerograsp import _core, io
+    from aerograsp.mavlink.testvehicle.copter_model import SimulatedCopter
+    from aerograsp.mavlink.testvehicle.sitl_endpoint import SitlEndpoint
+
+    port = free_udp_port()
+    endpoint = SitlEndpoint(f"udpin:{HOST}:{port}", SimulatedCopter(_core.default_vehicle()), speedup=SPEEDUP)
+    endpoint.log = lambda text: None
+    truth = []
+    advance = endpoint.copter.advance
+
+    def advance_and_record(*args, **kwargs):  # the truth after every physics slice (4 ms)
+        result = advance(*args, **kwargs)
+        truth.append(np.array(endpoint.copter.state().position))
+        return result
+
+    endpoint.copter.advance = advance_and_record
+    server = threading.Thread(target=endpoint.run, args=(1200.0,), daemon=True)
+    server.start()
+    fly = subprocess.Popen(fly_args(plan_dir, port, tmp_path / "out", "-q"), stderr=subprocess.PIPE, text=True)
+    try:
+        err = fly.communicate(timeout=180)[1]
+    finally:
+        if fly.poll() is None:
+            fly.kill()
+        endpoint.stopped = True
+        server.join(timeout=10)
+        endpoint.close()
+    assert fly.returncode == 0, err
+    c = io.read_trajectory_csv(plan_dir / "trajectory.csv")
+    plan = np.column_stack([c["x"], c["y"], c["z"]])
+    path = np.array(truth)
+    nearest = np.array([np.min(np.linalg.norm(path - p, axis=1)) for p in plan[::5]])
+    print(f"\ntruth: {len(path)} samples; plan rows' distance to the true path: max {nearest.max():.3f} m")
+    assert nearest.max() <= 0.15
