@@ -81,6 +81,11 @@ MUTATIONS: List[Mutation] = [
              "W_TO_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])",
              "W_TO_NED = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])",
              python=True, pytest_files=("tests/python/test_mavlink_export.py", "tests/python/test_mavlink_fly.py")),
+    Mutation("frames-no-xy-swap-in-flight", "W to NED frames, seen in flight", "mavlink/transport/frames.py",
+             "W_TO_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])",
+             "W_TO_NED = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])",
+             python=True, pytest_files=(
+                 "tests/python/test_mavlink_fly.py::test_the_vehicle_flies_the_plan_in_the_world_frame",)),
     Mutation("frames-yaw-offset", "W to NED yaw", "mavlink/transport/frames.py",
              "return wrap_pi(math.pi / 2.0 - np.asarray(psi, dtype=float))",
              "return wrap_pi(np.asarray(psi, dtype=float))",
