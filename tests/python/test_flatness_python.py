@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import aerograsp as ag
+from independent_checker import attitude as independent_attitude
 
 E3 = np.array([0.0, 0.0, 1.0])
 
@@ -69,6 +70,12 @@ def test_vectorised_matches_scalar(vehicle):
     assert out["omega"].shape == out["omega_dot"].shape == out["torque"].shape == (200, 3)
     assert out["thrust"].shape == out["thrust_rate"].shape == (200,)
     assert out["rotor_speeds"].shape == (200, 4)
+    # Against an independent construction (z_B along a + g e3, x_B = y_C x z_B normalized),
+    # not only against the scalar call of the same library code.
+    np.testing.assert_allclose(out["attitude"], independent_attitude(samples["accelerations"], samples["yaws"],
+                                                                     vehicle.gravity), atol=1e-12)
+    np.testing.assert_allclose(out["thrust"], vehicle.mass * np.linalg.norm(
+        samples["accelerations"] + [0.0, 0.0, vehicle.gravity], axis=1), rtol=1e-12)
     for i in range(200):
         x = ag.flat_to_full_state(flat_state(samples, i), vehicle)
         np.testing.assert_array_equal(out["attitude"][i], x.attitude)
