@@ -290,6 +290,9 @@ def test_the_vehicle_flies_the_plan_in_the_world_frame(plan_dir, tmp_path):
     fly = subprocess.Popen(fly_args(plan_dir, port, tmp_path / "out", "-q"), stderr=subprocess.PIPE, text=True)
     try:
         err = fly.communicate(timeout=180)[1]
+        # On a loaded machine the vehicle's simulation time can slip behind fly's clock: let it
+        # finish flying the setpoints it was sent (its last one holds the goal) before judging.
+        time.sleep(3.0)
     finally:
         if fly.poll() is None:
             fly.kill()
