@@ -41,7 +41,7 @@ const PlanResult& initial_plan_a() {
 ReplannerOptions replanner_options() {
     ReplannerOptions o;
     o.planner = closed_loop_planner();
-    o.deadline = 10.0;  // the tests judge plans, not speed: no wall-clock dependence
+    o.deadline = 1e9;  // the tests judge plans, not speed: never reached, no wall-clock dependence
     return o;
 }
 
@@ -148,7 +148,7 @@ TEST_CASE("estimator: converges to a constant velocity within the least-squares 
     REQUIRE(filter_rms > 0.5 * std_sum / runs);
 }
 
-TEST_CASE("estimator: a velocity change is detected and followed; noise alone rarely triggers", "[replanning][estimator]") {
+TEST_CASE("estimator: a velocity change is detected and followed while noise alone rarely triggers", "[replanning][estimator]") {
     std::mt19937 rng(3);
     std::normal_distribution<double> noise(0.0, 0.01);
     const Eigen::Vector3d v0(0, 1, 0), dv(0.35, 0.0, -0.35);
