@@ -104,7 +104,10 @@ public:
         if (search_.best.feasible) search_.outcome.initial_guess_total_time = search_.best.cost;
         const std::string guess_reason = search_.best.reason;
 
-        local_search(x0, std::max(o_.max_evaluations - 1, 1));
+        std::vector<double> start = x0;
+        int budget = std::max(o_.max_evaluations - 1, 1);
+        if (!search_.best.feasible) start = restore_feasibility(x0, &budget);
+        local_search(start, budget);
         // Polishing is not monotonic in the parameters, so the local stage's winner is
         // polished too: with it, the global stage can never end worse than the local one.
         const bool global = o_.global_strategy != GlobalStrategy::None;
@@ -140,7 +143,9 @@ private:
             search_.outcome.parameters = q;
         }
         report_progress();
-        if (current_ && (time_is_up() || (in_global_stage_ && global_budget_spent()))) current_->force_stop();
+        if (current_ && (time_is_up() || (in_global_stage_ && global_budget_spent()) ||
+                         (stop_when_feasible_ && search_.best.feasible)))
+            current_->force_stop();
         return cost;
     }
 
@@ -197,6 +202,37 @@ private:
         opt.set_xtol_rel(o_.relative_tolerance);
         opt.set_ftol_abs(o_.relative_tolerance * 1e-2);
         run_nlopt(opt, x0);
+    }
+
+    // The feasibility phase (issue 10, item 6): from an infeasible guess, a time-minimizing
+    // search sees only penalties, and a trust-region method like BOBYQA stops on their
+    // plateaus. So the violation alone is minimized first (Subplex: robust on plateaus, with
+    // wider steps), stopping at the first feasible point; should none be found, the paper's
+    // hovering guess is tried. The time minimization then starts from the feasible point.
+    // A case is infeasible only when neither finds feasible parameters.
+    std::vector<double> restore_feasibility(const std::vector<double>& x0, int* budget) {
+        const int before = search_.outcome.evaluations;
+        {
+            nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(vars_.size()));
+            std::vector<double> steps = vars_.steps();
+            for (double& h : steps) h *= 3.0;
+            for (std::size_t i = 0; i < steps.size(); ++i)
+                steps[i] = std::min(steps[i], 0.5 * (vars_.upper()[i] - vars_.lower()[i]));
+            opt.set_initial_step(steps);
+            opt.set_maxeval(std::max(*budget / 3, 1));
+            opt.set_xtol_rel(o_.relative_tolerance);
+            stop_when_feasible_ = true;
+            run_nlopt(opt, x0);
+            stop_when_feasible_ = false;
+        }
+        if (!search_.best.feasible && !time_is_up()) {
+            ManeuverParameters hover = ManeuverGuess{}.resolve(problem_.gripper);
+            hover.zeta_g = guess_.zeta_g;
+            const std::vector<double> x = vars_.encode(hover);
+            evaluate(x.data());
+        }
+        *budget = std::max(*budget - (search_.outcome.evaluations - before), 1);
+        return search_.best.feasible ? vars_.encode(search_.outcome.parameters) : x0;
     }
 
     // Keeps q's polished evaluation (polished_evaluation) when it beats the best so far.
@@ -284,6 +320,7 @@ private:
     nlopt::opt* current_ = nullptr;
     std::exception_ptr error_;
     bool in_global_stage_ = false;
+    bool stop_when_feasible_ = false;  // the feasibility phase ends at its first feasible point
     int global_evaluations_ = 0;
     Clock::time_point global_start_;
 };

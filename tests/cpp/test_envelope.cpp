@@ -233,3 +233,29 @@ TEST_CASE("planner: a limit every case must break is said once, naming it", "[en
     CHECK(r.reason.find("limits.max_speed") != std::string::npos);
     CHECK(r.reason.find("(every case)") != std::string::npos);
 }
+
+TEST_CASE("planner: the search finds its way back from the paper's non-hovering vertical guess", "[envelope][planner]") {
+    // Issue 10, item 6: from this guess the transfer out is infeasible at every duration,
+    // and the local search used to report the case infeasible.
+    const GraspProblem p = paper_example_a();
+    PlannerOptions o;
+    o.maneuvers = {ManeuverKind::Vertical};
+    o.global_strategy = GlobalStrategy::None;
+    o.polish_extra_control_points = 0;
+    o.initial_guess.xi_g = M_PI - p.gripper.beta - 0.1;
+    o.initial_guess.xi_dot_g = -0.1;
+    const PlanResult r = plan_grasp(p, o);
+    INFO(r.reason);
+    REQUIRE(r.feasible);
+    REQUIRE_FALSE(r.candidates.front().initial_guess_feasible);
+    // An independent check of the returned plan: above the ground, gripper on the target.
+    const GraspPlan& plan = *r.plan;
+    const Eigen::Vector3d rg = p.gripper.offset_body();
+    double low = 1e9;
+    for (double t = plan.start_time(); t <= plan.end_time(); t += 1e-3) low = std::min(low, plan.flat_state(t).position.z());
+    CHECK(low >= p.limits.lowest_body_height() - 1e-3);
+    const double tg = plan.grasp_start_time();
+    const FlatState s = plan.flat_state(tg + 0.25);
+    const Eigen::Vector3d o_g = s.position + attitude_of(s.acceleration, s.yaw, p.vehicle.gravity) * rg;
+    CHECK((o_g - plan.maneuver().target_position(tg + 0.25)).norm() < 1e-6);
+}

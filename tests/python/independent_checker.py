@@ -203,4 +203,95 @@ def check_plan(csv: Dict[str, np.ndarray], plan: dict, scenario: dict) -> CheckR
     check_task(csv, plan, plan["vehicle"], plan["gripper"], scenario["start"], scenario["goal"], scenario["target"],
                report=r)
     check_rotor_range(csv, plan, r)
+    check_envelope(csv, plan, scenario, r)
     return r
+
+
+#: The documented default of limits.ground_clearance (m), restated here on purpose: the
+#: checker must not ask the library which limits apply.
+DEFAULT_GROUND_CLEARANCE = 0.2
+
+
+def scenario_limits(scenario: dict) -> dict:
+    """The limits a scenario asks for, from its own ``limits:`` block over the documented
+    defaults (ground 0, clearance 0.2 m, everything else off), without the library."""
+    block = scenario.get("limits", {}) or {}
+    inf = math.inf
+    lim = {"ground": 0.0, "ground_clearance": DEFAULT_GROUND_CLEARANCE, "geofence_min": [-inf] * 3,
+           "geofence_max": [inf] * 3, "max_speed": inf, "max_tilt": inf, "max_horizontal_acceleration": inf,
+           "max_vertical_acceleration_up": inf, "max_vertical_acceleration_down": inf, "max_body_rate": inf,
+           "max_jerk": inf}
+    for key in ("ground", "ground_clearance", "max_speed", "max_tilt", "max_horizontal_acceleration",
+                "max_body_rate", "max_jerk"):
+        if block.get(key) is not None:
+            lim[key] = float(block[key])
+    vertical = block.get("max_vertical_acceleration")
+    if isinstance(vertical, dict):
+        for side in ("up", "down"):
+            if vertical.get(side) is not None:
+                lim[f"max_vertical_acceleration_{side}"] = float(vertical[side])
+    elif vertical is not None:
+        lim["max_vertical_acceleration_up"] = lim["max_vertical_acceleration_down"] = float(vertical)
+    fence = block.get("geofence") or {}
+    for side, off in (("min", -inf), ("max", inf)):
+        if fence.get(side) is not None:
+            lim[f"geofence_{side}"] = [off if x is None else float(x) for x in fence[side]]
+    return lim
+
+
+def envelope_peaks(csv: Dict[str, np.ndarray], vehicle: dict, gripper: dict, limits: dict) -> Dict[str, float]:
+    """The plan's peaks from the CSV's flat outputs (attitude and body rates recomputed)."""
+    x = recompute(csv, vehicle)
+    pos = np.stack([csv["x"], csv["y"], csv["z"]], axis=1)
+    vel = np.stack([csv["vx"], csv["vy"], csv["vz"]], axis=1)
+    acc = np.stack([csv["ax"], csv["ay"], csv["az"]], axis=1)
+    jerk = np.stack([csv["jx"], csv["jy"], csv["jz"]], axis=1)
+    o_g = pos + np.einsum("nij,j->ni", x.R, gripper_offset(gripper))
+    outside_closure = csv["phase"] != "grasp"
+    lo, hi = np.asarray(limits["geofence_min"]), np.asarray(limits["geofence_max"])
+    margins = np.minimum(pos - lo, hi - pos)
+    return {
+        "min_body_height": float(np.min(pos[:, 2]) - limits["ground"]),
+        "min_gripper_height": float(np.min(o_g[outside_closure, 2]) - limits["ground"]),
+        "min_geofence_margin": float(np.min(margins)),
+        "max_speed": float(np.max(np.linalg.norm(vel, axis=1))),
+        "max_tilt": float(np.max(np.arccos(np.clip(x.R[:, 2, 2], -1.0, 1.0)))),
+        "max_horizontal_acceleration": float(np.max(np.linalg.norm(acc[:, :2], axis=1))),
+        "max_vertical_acceleration_up": float(np.max(acc[:, 2])),
+        "max_vertical_acceleration_down": float(np.max(-acc[:, 2])),
+        "max_body_rate": float(np.max(np.linalg.norm(x.omega, axis=1))),
+        "max_jerk": float(np.max(np.linalg.norm(jerk, axis=1))),
+    }
+
+
+def check_envelope(csv: Dict[str, np.ndarray], plan: dict, scenario: dict, r: CheckReport) -> None:
+    """Every limit holds on the CSV (0.5 % of a rate bound, 1 mm for positions), and
+    plan.json's limits and peaks agree with the scenario and the CSV."""
+    lim = scenario_limits(scenario)
+    peaks = envelope_peaks(csv, plan["vehicle"], plan["gripper"], lim)
+    r.numbers.update({f"envelope_{k}": v for k, v in peaks.items()})
+    mm = 1e-3
+    r.require(peaks["min_body_height"] >= lim["ground_clearance"] - mm,
+              f"vehicle {peaks['min_body_height']:.4f} m above ground < clearance {lim['ground_clearance']}")
+    r.require(peaks["min_gripper_height"] >= -mm, f"gripper {peaks['min_gripper_height']:.4f} m below the ground")
+    if math.isfinite(peaks["min_geofence_margin"]):
+        r.require(peaks["min_geofence_margin"] >= -mm, f"outside the geofence by {-peaks['min_geofence_margin']:.4f} m")
+    for key in ("max_speed", "max_tilt", "max_horizontal_acceleration", "max_vertical_acceleration_up",
+                "max_vertical_acceleration_down", "max_body_rate", "max_jerk"):
+        if math.isfinite(lim[key]):
+            r.require(peaks[key] <= 1.005 * lim[key], f"{key} {peaks[key]:.4g} > limit {lim[key]:.4g}")
+    # plan.json: the limits used are the scenario's, and its peaks bracket the CSV's
+    # (exact extrema: never better than the samples, and close to them).
+    doc = plan.get("limits", {})
+    r.require(abs(doc.get("ground", math.nan) - lim["ground"]) <= 1e-12, "plan.json limits.ground != scenario")
+    r.require(abs(doc.get("ground_clearance", math.nan) - lim["ground_clearance"]) <= 1e-12,
+              "plan.json limits.ground_clearance != scenario")
+    env = plan.get("envelope")
+    r.require(isinstance(env, dict), "plan.json has no envelope")
+    if not isinstance(env, dict):
+        return
+    for key in ("min_body_height", "min_gripper_height"):
+        r.require(env[key] <= peaks[key] + 1e-9 and env[key] >= peaks[key] - 0.01, f"plan.json envelope {key} off")
+    for key in ("max_speed", "max_tilt", "max_horizontal_acceleration", "max_jerk"):
+        r.require(env[key] >= peaks[key] - 1e-6 * max(1.0, peaks[key]) and env[key] <= 1.01 * peaks[key] + 1e-6,
+                  f"plan.json envelope {key} {env[key]:.6g} vs CSV {peaks[key]:.6g}")

@@ -99,3 +99,98 @@ def test_sinking_target_is_bad_input_naming_the_target():
     with pytest.raises(ag.InvalidParameterError) as err:
         planning.problem_from_scenario(parse_scenario(data))
     assert err.value.field == "target.position"
+
+
+# ---- plans inside the envelope, judged by the independent checker -------------------------
+import json  # noqa: E402
+import shutil  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from aerograsp import cli, io  # noqa: E402
+
+from independent_checker import check_plan, envelope_peaks, scenario_limits  # noqa: E402
+
+
+def run_plan(scenario: dict, outdir: Path) -> int:
+    path = outdir.with_suffix(".yaml")
+    path.write_text(yaml.safe_dump(scenario))
+    return cli.main(["plan", str(path), "-o", str(outdir), "-q"])
+
+
+def fast_search(scenario: dict, evaluations: int = 30) -> dict:
+    scenario.setdefault("planner", {}).update({"sample_rate": 1000, "max_evaluations": evaluations,
+                                               "global_strategy": "none", "polish_extra_control_points": 0})
+    return scenario
+
+
+@pytest.mark.parametrize("speed", [10.0, 50.0])
+def test_issue_fast_targets_stay_above_ground_or_name_the_limit(speed, tmp_path):
+    scenario = fast_search(paper_a())
+    scenario["target"]["velocity"] = [0, speed, 0]
+    code = run_plan(scenario, tmp_path / "out")
+    plan = json.loads((tmp_path / "out" / "plan.json").read_text())
+    assert code in (0, 3)
+    if code == 3:
+        assert "limit" in plan["reason"] or "rotor" in plan["reason"]
+        return
+    csv = io.read_trajectory_csv(tmp_path / "out" / "trajectory.csv")
+    report = check_plan(csv, plan, scenario)
+    assert report.failures == []
+    assert report.numbers["envelope_min_body_height"] >= 0.2 - 1e-3
+
+
+def test_issue_sinking_target_exits_2_naming_the_target(tmp_path, capsys):
+    scenario = fast_search(paper_a())
+    scenario["target"]["velocity"] = [0, 0, -20]
+    assert run_plan(scenario, tmp_path / "out") == 2
+    err = capsys.readouterr().err
+    assert "target.position" in err and "ground" in err
+
+
+def random_limited_scenario(rng: np.random.Generator, index: int) -> dict:
+    """Paper (a) with a random target (some fast enough to pull the unconstrained plan
+    underground: low and up to 8 m/s) and a random envelope."""
+    scenario = fast_search(paper_a(), 25)
+    speed = float(rng.uniform(0.5, 8.0))
+    heading = float(rng.uniform(-math.pi, math.pi))
+    scenario["target"]["position"] = [float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(0.1, 0.8))]
+    scenario["target"]["velocity"] = [speed * math.cos(heading), speed * math.sin(heading), float(rng.uniform(-0.1, 0.2))]
+    limits = {"ground_clearance": float(rng.uniform(0.1, 0.3))}
+    if index % 2 == 0:
+        limits["max_tilt"] = float(rng.uniform(0.5, 0.9))
+    if index % 3 == 0:
+        limits["max_speed"] = float(rng.uniform(6.0, 12.0))
+    if index % 3 == 1:
+        limits["max_horizontal_acceleration"] = float(rng.uniform(6.0, 10.0))
+        limits["max_vertical_acceleration"] = {"up": float(rng.uniform(4, 8)), "down": float(rng.uniform(4, 8))}
+    if index % 4 == 3:
+        limits["max_body_rate"] = float(rng.uniform(4.0, 8.0))
+        limits["max_jerk"] = float(rng.uniform(60.0, 120.0))
+    if index % 4 == 1:
+        limits["geofence"] = {"min": [-30, -30, None], "max": [30, 30, 8]}
+    scenario["limits"] = limits
+    return scenario
+
+
+def test_random_envelopes_pass_the_independent_checker(tmp_path):
+    rng = np.random.default_rng(1010)
+    feasible, bound = 0, 0
+    for i in range(12):
+        scenario = random_limited_scenario(rng, i)
+        out = tmp_path / f"out{i}"
+        code = run_plan(scenario, out)
+        assert code in (0, 3), f"scenario {i}: exit {code}"
+        plan = json.loads((out / "plan.json").read_text())
+        if code == 3:
+            assert plan["reason"], f"scenario {i}"
+            continue
+        csv = io.read_trajectory_csv(out / "trajectory.csv")
+        report = check_plan(csv, plan, scenario)
+        assert report.failures == [], f"scenario {i}: {report.failures}"
+        feasible += 1
+        # How close the plan runs to its binding limit: some plans must be held by one.
+        bound += plan["envelope"]["max_violation"] > -0.02
+        shutil.rmtree(out)
+    assert feasible >= 8
+    assert bound >= 2
