@@ -5,7 +5,8 @@ orientation (roll, pitch, yaw of the Z-Y-X Euler angles), (e) a stroboscopic sid
 (f) a top view with the vehicle and its gripper arm drawn every ``STROBE_PERIOD`` s. Every
 time plot marks each grasp (or release) interval with two vertical dashed lines and
 carries the gripper state as a magenta dashed line on a right-hand axis (0 open, 1 closed).
-In a mission every carrier's path is drawn dashed; O_G is drawn solid.
+In a mission every carrier's path is drawn dashed; O_G is drawn solid. The ground plane
+(limits.ground) is drawn brown: a line in the position plots, a hatched band in the side view.
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 CLOSURE_STYLE = {"color": "magenta", "linestyle": "--", "linewidth": 1.2}
 INTERVAL_STYLE = {"color": "tab:blue", "linestyle": "--", "linewidth": 0.9}
 CARRIER_DASHES = ((6, 3), (2, 2), (8, 2, 2, 2), (4, 4))
+GROUND_STYLE = {"color": "saddlebrown", "linestyle": "-", "linewidth": 1.2}
 
 
 @dataclass
@@ -62,6 +64,7 @@ class Flight:
     intervals: List[Tuple[float, float, str]]  # grasp phase of each task: start, end, action
     carriers: List[Carrier]
     arm_length: float
+    ground: float = 0.0           # m, height of the ground plane (limits.ground)
 
 
 def rotation_matrices(q: np.ndarray) -> np.ndarray:
@@ -103,9 +106,10 @@ def _carriers(mission: MissionPlan) -> Tuple[List[Carrier], List[int]]:
 
 
 def flight_from_record(record: Dict[str, np.ndarray], mission: MissionPlan, gripper: _core.GripperParams,
-                       vehicle: _core.VehicleParams) -> Flight:
+                       vehicle: _core.VehicleParams, ground: float = 0.0) -> Flight:
     """Derive the plotted quantities: attitude, Euler angles and the velocity of O_G
-    (v + R (omega x r_G), from the true state), the carriers and the grasp intervals."""
+    (v + R (omega x r_G), from the true state), the carriers and the grasp intervals;
+    ``ground`` (m) is the ground plane's height that the figures mark."""
     R = rotation_matrices(np.asarray(record["quaternion"], float))
     r_g = np.asarray(gripper.offset_body(), float)
     omega = np.asarray(record["omega"], float)
@@ -120,7 +124,7 @@ def flight_from_record(record: Dict[str, np.ndarray], mission: MissionPlan, grip
         euler=euler_zyx(R), closure=np.asarray(record["closure"], float),
         intervals=[(p.grasp_start_time, p.grasp_end_time, "release" if t.action == "release" else "grasp")
                    for p, t in zip(mission.plans, mission.tasks)],
-        carriers=carriers, arm_length=float(vehicle.arm_length))
+        carriers=carriers, arm_length=float(vehicle.arm_length), ground=float(ground))
 
 
 def _decorate_time_plot(ax, f: Flight, ylabel: str) -> None:
@@ -149,11 +153,16 @@ def _carrier_lines(ax, f: Flight, values: Callable[[Carrier], np.ndarray]) -> No
         ax.plot([], [], color="k", dashes=dashes, linewidth=1.0, label=f"{c.label} (dashed)")
 
 
+def _ground_line(ax, f: Flight) -> None:
+    ax.axhline(f.ground, label="ground (z)", **GROUND_STYLE)
+
+
 def draw_gripper_position(ax, f: Flight) -> None:
     """(a) O_G (solid) and the targets (dashed), x, y, z against time."""
     for j in range(3):
         ax.plot(f.t, f.gripper[:, j], color=AXIS_COLORS[j], linewidth=1.5, label=f"O_G {'xyz'[j]}")
     _carrier_lines(ax, f, lambda c: c.at(f.t))
+    _ground_line(ax, f)
     ax.set_title("gripper O_G and target position")
     ax.legend(fontsize=6, ncol=2, loc="best")
     _decorate_time_plot(ax, f, "position [m]")
@@ -165,6 +174,7 @@ def draw_robot_position(ax, f: Flight) -> None:
         ax.plot(f.t, f.position[:, j], color=AXIS_COLORS[j], linewidth=1.5, label=f"{'xyz'[j]}")
         ax.plot(f.t, f.reference_position[:, j], color=AXIS_COLORS[j], linestyle=":", linewidth=1.0,
                 label=f"{'xyz'[j]} commanded")
+    _ground_line(ax, f)
     ax.set_title("robot position")
     ax.legend(fontsize=6, ncol=2, loc="best")
     _decorate_time_plot(ax, f, "position [m]")
@@ -219,6 +229,9 @@ def _draw_view(ax, f: Flight, axes: Tuple[int, int], title: str) -> None:
             ends = np.stack([p + f.arm_length * R[:, axis], p - f.arm_length * R[:, axis]])
             ax.plot(ends[:, h], ends[:, v], color=color, linewidth=1.4)
         ax.plot([p[h], f.gripper[i, h]], [p[v], f.gripper[i, v]], color="magenta", linewidth=1.0)
+    if v == 2:  # a side view: the ground plane as a hatched band below z = ground
+        ax.axhline(f.ground, label="ground", **GROUND_STYLE)
+        ax.axhspan(f.ground - 0.3, f.ground, facecolor="none", edgecolor="saddlebrown", hatch="//", linewidth=0.0)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel(f"{'xyz'[h]} [m]")
     ax.set_ylabel(f"{'xyz'[v]} [m]")

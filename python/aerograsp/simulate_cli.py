@@ -139,7 +139,7 @@ def _require_matplotlib() -> None:
 
 def _write_figures(outdir: Path, scenario: Scenario, mission: MissionPlan, result: _core.SimulationResult) -> List[Path]:
     flight = plots.flight_from_record(result.record, mission, gripper_from_dict(scenario.gripper),
-                                      vehicle_from_dict(scenario.vehicle))
+                                      vehicle_from_dict(scenario.vehicle), ground=scenario.limits["ground"])
     return plots.write_figures(outdir, flight)
 
 

@@ -70,8 +70,8 @@ double predicted_maximum(double l, double w, double r, bool at_end) {
 class Checker {
 public:
     Checker(const std::vector<double>& breaks, const std::function<EnvelopeValues(int, double)>& values,
-            const FlightLimits& limits, const EnvelopeOptions& o)
-        : breaks_(breaks), values_(values), b_(bounds_of(limits, o.check_gripper)), o_(o) {}
+            const FlightLimits& limits, const EnvelopeOptions& o, const std::function<bool(int)>* clear = nullptr)
+        : breaks_(breaks), values_(values), b_(bounds_of(limits, o.check_gripper)), o_(o), clear_(clear) {}
 
     EnvelopeReport run() {
         sample();
@@ -110,9 +110,15 @@ private:
     void sample() {
         const int n = o_.samples_per_piece;
         const int pieces = static_cast<int>(breaks_.size()) - 1;
-        samples_.assign(static_cast<size_t>(std::max(pieces, 0)) * (n + 1), Sample{});
+        samples_.resize(static_cast<size_t>(std::max(pieces, 0)) * (n + 1));
         for (int p = 0; p < pieces && !stop(); ++p) {
             const double a = breaks_[p], b = breaks_[p + 1], h = (b - a) / n;
+            if (clear_ && (*clear_)(p)) {  // proven inside: nothing there to sample or refine
+                EnvelopeValues none;
+                none.fill(-kInf);
+                for (int j = 0; j <= n; ++j) samples_[p * (n + 1) + j] = {a + j * h, none};
+                continue;
+            }
             for (int j = 0; j <= n && !stop(); ++j) {
                 const double t = j == n ? b : a + j * h;
                 samples_[p * (n + 1) + j] = {t, evaluate(p, t)};
@@ -162,10 +168,14 @@ private:
     const std::function<EnvelopeValues(int, double)>& values_;
     const Bounds b_;
     const EnvelopeOptions& o_;
+    const std::function<bool(int)>* clear_;
     EnvelopeReport rep_;
     EnvelopeValues last_{};
-    std::vector<Sample> samples_;
+    // Reused between calls on the same thread: no allocation in a search's hot loop.
+    static thread_local std::vector<Sample> samples_;
 };
+
+thread_local std::vector<Checker::Sample> Checker::samples_;
 
 }  // namespace
 
@@ -300,7 +310,29 @@ EnvelopeReport check_flight_envelope(const PiecewisePolynomial& position, const 
         const FlatState s = flat_state_on_pieces(position, piece_of[p].first, yaw, piece_of[p].second, t);
         return envelope_values(s, vehicle, limits, gripper_offset, with_rate);
     };
-    return check_flight_envelope(breaks, values, limits, o);
+    // With position limits only (the default: the ground), a piece whose position stays
+    // provably inside is skipped: one evaluation instead of samples_per_piece + 1. The proof
+    // is the convex hull property of the Bernstein form on the piece (every value lies
+    // between the smallest and largest Bernstein coefficient), with O_G within rho of O_B.
+    // The searches' checks are mostly such pieces.
+    const bool only_positions = !limits.limits_motion() && !options.exact_peaks && position.degree() == 4;
+    const double reach = o.check_gripper ? gripper_offset->norm() : 0.0;
+    const std::function<bool(int)> clear = [&](int p) {
+        const FlatState s = flat_state_on_pieces(position, piece_of[p].first, yaw, piece_of[p].second, breaks[p]);
+        const double h = breaks[p + 1] - breaks[p];
+        // Monomial coefficients in s = (t - a) / h in [0, 1], then Bernstein (degree 4):
+        // b_j = sum_{k <= j} C(j, k) / C(4, k) a_k.
+        const Eigen::Vector3d a0 = s.position, a1 = s.velocity * h, a2 = s.acceleration * (h * h / 2.0),
+                              a3 = s.jerk * (h * h * h / 6.0), a4 = s.snap * (h * h * h * h / 24.0);
+        const Eigen::Vector3d b[5] = {a0, a0 + a1 / 4.0, a0 + a1 / 2.0 + a2 / 6.0,
+                                      a0 + 3.0 * a1 / 4.0 + a2 / 2.0 + a3 / 4.0, a0 + a1 + a2 + a3 + a4};
+        Eigen::Vector3d lo = b[0], hi = b[0];
+        for (const Eigen::Vector3d& c : b) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+        if (lo.z() < limits.lowest_body_height() || lo.z() - reach < limits.ground) return false;
+        return (lo.array() >= limits.geofence_min.array()).all() && (hi.array() <= limits.geofence_max.array()).all();
+    };
+    options.validate();
+    return Checker(breaks, values, limits, o, only_positions ? &clear : nullptr).run();
 }
 
 }  // namespace aerograsp

@@ -194,3 +194,26 @@ def test_random_envelopes_pass_the_independent_checker(tmp_path):
         shutil.rmtree(out)
     assert feasible >= 8
     assert bound >= 2
+
+
+def test_figures_mark_the_ground():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from aerograsp import plots
+
+    n = 50
+    t = np.linspace(0.0, 2.0, n)
+    position = np.stack([np.zeros(n), np.linspace(4, -4, n), np.full(n, 2.0)], axis=1)
+    flight = plots.Flight(t=t, position=position, reference_position=position, rotation=np.tile(np.eye(3), (n, 1, 1)),
+                          gripper=position - [0, 0, 0.3], gripper_velocity=np.zeros((n, 3)),
+                          target_velocity=np.zeros((n, 3)), euler=np.zeros((n, 3)), closure=np.zeros(n),
+                          intervals=[(0.9, 1.4, "grasp")], carriers=[], arm_length=0.23, ground=-0.75)
+    for draw in (plots.draw_side_view, plots.draw_robot_position, plots.draw_gripper_position):
+        fig, ax = plt.subplots()
+        draw(ax, flight)
+        heights = [line.get_ydata() for line in ax.get_lines() if line.get_label().startswith("ground")]
+        plt.close(fig)
+        assert heights and all(np.allclose(h, -0.75) for h in heights), draw.__name__
