@@ -13,6 +13,7 @@
 #include "aerograsp/planning/paper_examples.hpp"
 #include "aerograsp/planning/plan_envelope.hpp"
 #include "aerograsp/planning/planner.hpp"
+#include "aerograsp/replanning/replanner.hpp"
 #include "aerograsp/transfer/transfer.hpp"
 #include "test_support.hpp"
 
@@ -258,4 +259,40 @@ TEST_CASE("planner: the search finds its way back from the paper's non-hovering 
     const FlatState s = plan.flat_state(tg + 0.25);
     const Eigen::Vector3d o_g = s.position + attitude_of(s.acceleration, s.yaw, p.vehicle.gravity) * rg;
     CHECK((o_g - plan.maneuver().target_position(tg + 0.25)).norm() < 1e-6);
+}
+
+TEST_CASE("re-planning honours the limits: every adopted plan stays inside them", "[envelope][replanning]") {
+    GraspProblem p = paper_example_a();
+    p.limits.ground_clearance = 0.5;
+    p.limits.max_tilt = 1.0;
+    PlannerOptions o;
+    o.global_strategy = GlobalStrategy::None;
+    o.polish_extra_control_points = 0;
+    o.max_evaluations = 60;
+    const PlanResult r0 = plan_grasp(p, o);
+    REQUIRE(r0.feasible);
+    ReplannerOptions ro;
+    ro.planner = o;
+    ro.deadline = 10.0;  // judged on plans, not speed
+    Replanner replanner(p, r0, ro);
+    const GraspPlan& plan = *r0.plan;
+    int adopted = 0;
+    for (double dv : {0.3, -0.3, 0.6}) {
+        TargetEstimate e;
+        e.time = plan.start_time();
+        e.velocity = p.target.velocity + Eigen::Vector3d(dv, 0.0, 0.0);
+        e.position = plan.maneuver().target().position - e.velocity * (plan.grasp_start_time() - e.time);
+        const ReplanOutcome out = replanner.replan(plan.start_time() + 0.2 * plan.transfer_in_duration(), e);
+        INFO("dv " << dv << ": " << out.reason);
+        if (out.decision != ReplanDecision::Adopted) continue;
+        ++adopted;
+        const GraspPlan& now = replanner.plan();
+        const Eigen::Vector3d rg = p.gripper.offset_body();
+        for (double t = now.start_time(); t <= now.end_time(); t += 1e-3) {
+            const Independent q = independent(now.flat_state(t), p.vehicle, rg);
+            REQUIRE(q.body_z >= p.limits.lowest_body_height() - 1e-3);
+            REQUIRE(q.tilt <= p.limits.max_tilt * 1.005);
+        }
+    }
+    CHECK(adopted >= 1);
 }

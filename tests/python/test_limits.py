@@ -217,3 +217,39 @@ def test_figures_mark_the_ground():
         heights = [line.get_ydata() for line in ax.get_lines() if line.get_label().startswith("ground")]
         plt.close(fig)
         assert heights and all(np.allclose(h, -0.75) for h in heights), draw.__name__
+
+
+def test_mission_tasks_stay_inside_the_envelope(tmp_path):
+    """Every task of a mission is planned inside the scenario's limits (independent check of
+    the whole mission's CSV; the closures excluded from the gripper's height only)."""
+    scenario = yaml.safe_load((ROOT / "examples" / "mission_two_pick_place.yaml").read_text())
+    scenario.setdefault("planner", {}).update({"global_strategy": "none", "polish_extra_control_points": 0,
+                                               "max_evaluations": 40, "sample_rate": 1000})
+    scenario["limits"] = {"ground_clearance": 0.6, "max_tilt": 0.9}
+    assert run_plan(scenario, tmp_path / "out") == 0
+    plan = json.loads((tmp_path / "out" / "plan.json").read_text())
+    csv = io.read_trajectory_csv(tmp_path / "out" / "trajectory.csv")
+    lim = scenario_limits(scenario)
+    peaks = envelope_peaks(csv, plan["vehicle"], plan["gripper"], lim)
+    assert peaks["min_body_height"] >= 0.6 - 1e-3
+    assert peaks["min_gripper_height"] >= -1e-3
+    assert peaks["max_tilt"] <= 0.9 * 1.005
+    assert plan["limits"]["ground_clearance"] == 0.6
+    for task in plan["tasks"]:
+        assert task["status"] == "ok" and task["envelope"]["min_body_height"] >= 0.6 - 1e-6
+
+
+@pytest.mark.parametrize("name", ["paper_a", "paper_b"])
+def test_default_planner_with_global_stage_and_full_envelope(name, tmp_path):
+    """The planner as shipped (DIRECT-L global stage, richer-transfer polish) with the
+    benchmark's full envelope: every limit holds on the 1 kHz CSV."""
+    scenario = yaml.safe_load((ROOT / "examples" / f"{name}.yaml").read_text())
+    scenario.setdefault("planner", {})["sample_rate"] = 1000
+    scenario["limits"] = {"max_tilt": math.pi / 4, "max_speed": 6.0, "max_horizontal_acceleration": 8.0,
+                          "max_vertical_acceleration": 8.0}
+    assert run_plan(scenario, tmp_path / "out") == 0
+    csv = io.read_trajectory_csv(tmp_path / "out" / "trajectory.csv")
+    plan = json.loads((tmp_path / "out" / "plan.json").read_text())
+    report = check_plan(csv, plan, scenario)
+    assert report.failures == []
+    assert report.numbers["envelope_max_tilt"] <= math.pi / 4 * 1.005
