@@ -20,7 +20,7 @@ EnvelopeReport check_closure_envelope(const GraspManeuver& m, const FlightLimits
         e[static_cast<int>(EnvelopeQuantity::BodyRate)] =
             with_rate ? m.body_rates(t).norm() : -std::numeric_limits<double>::infinity();
         e[static_cast<int>(EnvelopeQuantity::GripperHeight)] =
-            target_height ? limits.ground - (m.target_position(t).z() + offset.z())
+            target_height ? limits.ground - kTargetOnGroundTolerance - (m.target_position(t).z() + offset.z())
                           : -std::numeric_limits<double>::infinity();
         return e;
     };

@@ -119,9 +119,7 @@ void GraspProblem::validate() const {
             if (std::isfinite(t)) times.push_back(t - target.reference_time);
         if (times.empty()) times.push_back(0.0);
     }
-    // A target may rest on the ground (a ground-transported object at z = ground); the
-    // estimates of such a target that re-planning passes in scatter by millimetres.
-    constexpr double kTargetOnGroundTolerance = 0.01;  // m
+    // A target may rest on the ground (kTargetOnGroundTolerance).
     for (double t : times) {
         const double z = target.position.z() + target.velocity.z() * t;
         if (z < limits.ground - kTargetOnGroundTolerance) {

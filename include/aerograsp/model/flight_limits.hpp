@@ -27,6 +27,11 @@ namespace aerograsp {
 /// keeps above the ground itself, except during the closure, where it is at the target).
 constexpr double kDefaultGroundClearance = 0.2;
 
+/// How far below the ground (m) a target may be and still count as resting on it: a
+/// ground-transported object sits at z = ground, and the estimates of such a target that
+/// re-planning passes in scatter by millimetres.
+constexpr double kTargetOnGroundTolerance = 0.01;
+
 /// The flight envelope (SI units, radians). Every bound except the ground is off
 /// (infinite) by default.
 struct FlightLimits {

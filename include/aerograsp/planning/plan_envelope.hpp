@@ -16,10 +16,10 @@ namespace aerograsp {
 
 /// Envelope of a closure maneuver with O_B shifted by `offset` (m; fixed timing: where the
 /// target really is at t_g). The gripper is at the target then, so GripperHeight stands
-/// for the target's own height (a closure under the ground is refused) when
-/// options.check_gripper is set, and is not evaluated otherwise. Attitude and body rates
-/// come from the maneuver's closed forms; one smooth piece, sampled and refined like a
-/// transfer.
+/// for the target's own height when options.check_gripper is set (a closure more than
+/// kTargetOnGroundTolerance under the ground is refused), and is not evaluated otherwise.
+/// Attitude and body rates come from the maneuver's closed forms; one smooth piece,
+/// sampled and refined like a transfer.
 EnvelopeReport check_closure_envelope(const GraspManeuver& maneuver, const FlightLimits& limits,
                                       const Eigen::Vector3d& offset, const EnvelopeOptions& options);
 
