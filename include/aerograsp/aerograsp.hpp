@@ -3,9 +3,11 @@
 #pragma once
 
 #include "aerograsp/transfer/bspline.hpp"
+#include "aerograsp/simulation/allocation.hpp"
 #include "aerograsp/simulation/controller.hpp"
 #include "aerograsp/errors.hpp"
 #include "aerograsp/model/envelope_check.hpp"
+#include "aerograsp/model/drag_flatness.hpp"
 #include "aerograsp/model/feasibility.hpp"
 #include "aerograsp/model/flight_limits.hpp"
 #include "aerograsp/model/flatness.hpp"
