@@ -783,7 +783,16 @@ class TransferOptions:
     max_refine_evaluations: int
     max_shape_evaluations: int
     search_samples_per_piece: int
+    shape_search: TransferShapeSearch
     def validate(self) -> None: ...
+
+class TransferShapeSearch:
+    gradient: ClassVar[TransferShapeSearch]
+    subplex: ClassVar[TransferShapeSearch]
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
 
 class TransferStatus:
     feasible: ClassVar[TransferStatus]

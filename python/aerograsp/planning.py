@@ -79,6 +79,9 @@ def _apply_search_settings(settings, options: _core.PlannerOptions) -> None:
         value = getattr(settings, key)
         if value is not None:
             setattr(options, key, value)
+    shape_search = getattr(settings, "transfer_shape_search", None)
+    if shape_search is not None:
+        options.transfer.shape_search = getattr(_core.TransferShapeSearch, shape_search)
 
 
 def planner_options(scenario: Scenario) -> _core.PlannerOptions:

@@ -86,6 +86,9 @@ class PlannerSettings:
     global_max_evaluations: Optional[int] = None
     global_time_budget_s: Optional[float] = None
     polish_extra_control_points: Optional[int] = None
+    #: How the polish optimizes the extra control points: "subplex" (the core's default) or
+    #: "gradient" (SLSQP on the rotor-speed extrema, docs/transfers.md).
+    transfer_shape_search: Optional[str] = None
     seed: Optional[int] = None
 
 
@@ -128,9 +131,10 @@ _STATE_KEYS = ("position", "velocity", "acceleration", "jerk", "yaw", "yaw_rate"
 _TARGET_KEYS = ("position", "velocity", "timing", "time", "window")
 _PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations", "rotor_speed_margin",
                  "local_algorithm", "global_strategy", "global_max_evaluations", "global_time_budget_s",
-                 "polish_extra_control_points", "seed")
+                 "polish_extra_control_points", "transfer_shape_search", "seed")
 _LOCAL_ALGORITHMS = ("bobyqa", "cobyla", "subplex", "nelder_mead")
 _GLOBAL_STRATEGIES = ("none", "multistart", "direct_l")
+_TRANSFER_SHAPE_SEARCHES = ("subplex", "gradient")
 _GUESS_KEYS = ("zeta_g", "xi_g", "xi_dot_g", "grasp_duration")
 _TASK_KEYS = ("action", "target", "goal")
 _ACTIONS = ("grasp", "release")
@@ -273,6 +277,9 @@ def _parse_search_settings(block: Mapping[str, Any], settings: PlannerSettings) 
     if "polish_extra_control_points" in block:
         settings.polish_extra_control_points = _integer(block["polish_extra_control_points"],
                                                         "planner.polish_extra_control_points", 0, 8)
+    if "transfer_shape_search" in block:
+        settings.transfer_shape_search = _choice(block["transfer_shape_search"], "planner.transfer_shape_search",
+                                                 _TRANSFER_SHAPE_SEARCHES)
     if "seed" in block:
         settings.seed = _integer(block["seed"], "planner.seed", 0, 2**32 - 1)
 

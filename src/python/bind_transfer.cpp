@@ -174,6 +174,10 @@ void bind_trajectory(py::module_& m) {
 }
 
 void bind_planning(py::module_& m) {
+    py::enum_<TransferShapeSearch>(m, "TransferShapeSearch", "How the free control points are optimized.")
+        .value("gradient", TransferShapeSearch::Gradient)
+        .value("subplex", TransferShapeSearch::Subplex);
+
     py::class_<TransferOptions>(m, "TransferOptions", "Knobs of the minimum-duration search (Algorithm 2).")
         .def(py::init<>())
         .def_readwrite("extra_position_control_points", &TransferOptions::extra_position_control_points,
@@ -186,6 +190,7 @@ void bind_planning(py::module_& m) {
         .def_readwrite("duration_tolerance", &TransferOptions::duration_tolerance, "relative tolerance on T")
         .def_readwrite("max_refine_evaluations", &TransferOptions::max_refine_evaluations)
         .def_readwrite("max_shape_evaluations", &TransferOptions::max_shape_evaluations)
+        .def_readwrite("shape_search", &TransferOptions::shape_search, "TransferShapeSearch of the extra points")
         .def_readwrite("search_samples_per_piece", &TransferOptions::search_samples_per_piece)
         .def_readwrite("feasibility", &TransferOptions::feasibility, "FeasibilityOptions of the certification")
         .def("validate", &TransferOptions::validate);

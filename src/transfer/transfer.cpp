@@ -13,6 +13,7 @@
 
 #include "aerograsp/errors.hpp"
 #include "transfer/duration_search.hpp"
+#include "transfer/shape_search.hpp"
 #include "transfer/transfer_evaluator.hpp"
 
 namespace aerograsp {
@@ -258,8 +259,14 @@ std::string boundary_state_infeasibility(const FlatState& state, const VehiclePa
 
 namespace {
 
+TransferResult solve_richer_transfer(const TransferEnds& ends, const VehicleParams& vehicle,
+                                     const TransferOptions& options);
+
 // Steps 2-5 of plan_transfer (transfer.hpp), for any TransferEnds.
 TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
+    if (options.shape_search == TransferShapeSearch::Gradient &&
+        (options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0))
+        return solve_richer_transfer(ends, vehicle, options);
     TransferResult result;
     result.reason = boundary_state_infeasibility(ends.start, vehicle, "start");
     if (result.reason.empty()) result.reason = boundary_state_infeasibility(ends.goal, vehicle, "goal");
@@ -311,6 +318,31 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
     result.reason = format("no certified feasible duration near T = %.6g s (the final exact check failed)",
                            dense.duration);
     return finish(result);
+}
+
+// Step 5 with the gradient shape search: the minimal spline's certified transfer, then one
+// level per extra position control point, each warm-started from the best so far.
+TransferResult solve_richer_transfer(const TransferEnds& ends, const VehicleParams& vehicle,
+                                     const TransferOptions& options) {
+    TransferOptions minimal = options;
+    minimal.extra_position_control_points = minimal.extra_yaw_control_points = 0;
+    TransferResult result = solve_transfer(ends, vehicle, minimal);
+    if (!result.feasible()) return result;
+    Counters counters{result.duration_evaluations, result.rotor_speed_evaluations};
+    const int levels = std::max(options.extra_position_control_points, 1);
+    for (int level = 1; level <= levels; ++level) {
+        TransferShape shape;
+        shape.position_control_points = kMinPositionControlPoints + std::min(level, options.extra_position_control_points);
+        shape.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
+        shape = detail::fitted_shape(ends, *result.trajectory, shape);
+        std::optional<detail::ShapedTransfer> richer =
+            detail::gradient_shape_search(ends, shape, result.duration, vehicle, options, counters);
+        if (richer && richer->trajectory.duration() < result.duration)
+            accept(std::move(richer->trajectory), richer->report, richer->shape, result);
+    }
+    result.duration_evaluations = counters.durations;
+    result.rotor_speed_evaluations = counters.rotor_speeds;
+    return result;
 }
 
 TransferEnds validated_ends(const FlatState& start, const FlatState& goal, const Eigen::Vector3d& goal_drift,

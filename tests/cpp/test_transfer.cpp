@@ -440,3 +440,64 @@ TEST_CASE("transfer options are validated", "[transfer]") {
     CHECK_THROWS_AS(plan_transfer(a, b, v, bad([](TransferOptions& o) { o.feasibility.samples_per_piece = 1; })),
                     InvalidParameter);
 }
+
+// Left and right limits of derivatives 0..max_order of a piecewise polynomial at every
+// interior break, relative to the size of the derivative there.
+double worst_break_jump(const PiecewisePolynomial& pp, int max_order) {
+    double worst = 0.0;
+    for (int k = 1; k < pp.num_pieces(); ++k) {
+        const double length = pp.breaks()(k) - pp.breaks()(k - 1);
+        for (int order = 0; order <= max_order; ++order) {
+            const Eigen::VectorXd left = pp.evaluate_piece(k - 1, length, order), right = pp.evaluate_piece(k, 0.0, order);
+            worst = std::max(worst, (left - right).norm() / (1.0 + right.norm()));
+        }
+    }
+    return worst;
+}
+
+TEST_CASE("Gradient shape search: certified, continuous at every knot, never longer with more points",
+          "[transfer][algorithm2][shape]") {
+    std::mt19937 rng(1212);
+    const VehicleParams v = default_vehicle();
+    int checked = 0;
+    for (int trial = 0; trial < 6; ++trial) {
+        const FlatState a = random_state(rng, 1.5, 2.0, 2.0), b = random_state(rng, 1.5, 2.0, 2.0);
+        double previous = plan_transfer(a, b, v).duration;
+        if (previous <= 0.0) continue;
+        for (int extra = 1; extra <= 4; ++extra) {
+            TransferOptions o;
+            o.extra_position_control_points = extra;
+            o.shape_search = TransferShapeSearch::Gradient;
+            const TransferResult r = plan_transfer(a, b, v, o);
+            REQUIRE(r.feasible());
+            CHECK(r.duration <= previous);  // more freedom: never longer
+            previous = r.duration;
+            CHECK(r.shape.position_control_points <= kMinPositionControlPoints + extra);
+            // Certified: an independent 1 kHz re-derivation of the rotor speeds.
+            CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+            check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+            check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+            // What the controller needs continuous: position to jerk, yaw and its rate.
+            CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+            CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+            ++checked;
+        }
+    }
+    CHECK(checked >= 12);
+}
+
+TEST_CASE("Gradient shape search shortens the paper's hover-to-hover transfer", "[transfer][algorithm2][shape]") {
+    const VehicleParams v = default_vehicle();
+    const FlatState a = hover(0, 4, 3, -3 * kPi / 4), b = hover(0, -4, 3, -3 * kPi / 4);
+    const TransferResult minimal = plan_transfer(a, b, v);
+    TransferOptions o;
+    o.extra_position_control_points = 4;
+    o.extra_yaw_control_points = 1;
+    o.shape_search = TransferShapeSearch::Gradient;
+    const TransferResult r = plan_transfer(a, b, v, o);
+    REQUIRE(r.feasible());
+    CHECK(r.duration < minimal.duration);
+    CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+    CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+    CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+}

@@ -95,6 +95,17 @@ private:
     PiecewisePolynomial yaw_pp_;
 };
 
+/// How plan_transfer optimizes the free control points (TransferOptions).
+enum class TransferShapeSearch {
+    /// SLSQP over the free points and T together, on the rotor-speed extrema of every piece
+    /// with differentiated constraints, warm-started from the solution with one position
+    /// control point fewer (so more points never give a longer transfer).
+    Gradient,
+    /// NLopt Subplex over the free points, each objective a duration search: the default,
+    /// so that default plans are unchanged (docs/transfers.md says why).
+    Subplex,
+};
+
 /// Knobs of the minimum-duration search (plan_transfer).
 struct TransferOptions {
     /// Control points beyond the minimal 8 (position) and 4 (yaw). When > 0 their
@@ -110,7 +121,9 @@ struct TransferOptions {
     double grid_ratio = 1.25;
     double duration_tolerance = 1e-3;   ///< relative tolerance on the minimum T
     int max_refine_evaluations = 16;    ///< NLopt evaluations of the 1-D refinement (per round)
-    int max_shape_evaluations = 200;    ///< NLopt evaluations of the extra-point stage
+    int max_shape_evaluations = 200;    ///< NLopt evaluations of the extra-point stage (per level)
+    /// The extra-point stage's method (ignored without extra control points).
+    TransferShapeSearch shape_search = TransferShapeSearch::Subplex;
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
     /// Samples per piece of the many checks inside the search (the extrema are refined
@@ -171,10 +184,17 @@ struct TransferResult {
 ///    search's sparser scan missed a narrow dip), the search is repeated at the
 ///    certification's density, and T is increased by multiples of the tolerance until the
 ///    check passes.
-/// 5. With extra control points, NLopt Subplex minimizes the minimum T over the free
-///    points' offsets (each objective value is a search of steps 3-4 bracketed from the
-///    best minimum so far, not certified); the result replaces the minimal spline's only
-///    when strictly shorter and certified.
+/// 5. With extra control points and shape_search Gradient, from the certified
+///    minimal spline, for m_r = 9, 10, ... 8 + extra_position_control_points in turn (the
+///    extra yaw points at every level): the free points start at the least-squares fit of
+///    the best trajectory so far, SLSQP minimizes T over the points and T subject to the
+///    rotor speeds' extrema on every piece (shape_search.hpp), and the shape it ends at gets
+///    its minimum T by steps 2-4, certified. A level's trajectory replaces the best so far
+///    only when strictly shorter, so more position control points never give a longer
+///    transfer. With Subplex, NLopt Subplex minimizes the minimum T over the free points'
+///    offsets (each objective value a search of steps 3-4 from the best minimum so far, not
+///    certified); the result replaces the minimal spline's only when strictly shorter and
+///    certified.
 /// Never returns a trajectory violating the bounds as feasible. Throws InvalidParameter
 /// on invalid vehicle, options or non-finite states.
 TransferResult plan_transfer(const FlatState& start, const FlatState& goal, const VehicleParams& vehicle,

@@ -1,0 +1,44 @@
+// Internal to Algorithm 2 (not installed): the gradient-based shape search of transfers with
+// extra control points (plan_transfer step 5, TransferShapeSearch::Gradient).
+//
+// The minimum duration over the free control points is a min-max problem: min T over
+// (offsets, T) subject to every rotor speed inside [w_min, w_max] on every piece. It is
+// posed to NLopt's SLSQP as such, with one constraint per merged polynomial piece, rotor and
+// side of Constraint 2, each the side value (squared speeds, as in the duration search) at
+// that rotor's extremum on that piece: located on a uniform sample grid and one parabolic
+// step, then differentiated at fixed normalized time (Danskin) by forward differences in
+// every variable. Constraints far inside their bound are left out of the differences. The
+// solve only proposes a shape: its minimum duration is then found and certified by the
+// duration search (steps 2-4) with the offsets fixed, so the answer is certified exactly as
+// the minimal spline's is.
+#pragma once
+
+#include <optional>
+
+#include "aerograsp/model/vehicle.hpp"
+#include "aerograsp/transfer/transfer.hpp"
+#include "transfer/duration_search.hpp"
+#include "transfer/transfer_evaluator.hpp"
+
+namespace aerograsp::detail {
+
+/// A certified transfer of a given shape, with its report.
+struct ShapedTransfer {
+    TransferShape shape;
+    TransferTrajectory trajectory;
+    FeasibilityReport report;
+};
+
+/// The offsets of `shape`'s free control points (its counts; its offsets are ignored) that
+/// reproduce `from` best in the least-squares sense (a dense grid in normalized time), at
+/// from's duration: the warm start of a richer shape from a leaner solution.
+TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& from, TransferShape shape);
+
+/// SLSQP over the free control points and T from `initial` (its counts and offsets) and
+/// `initial_duration` (s), then the certified minimum duration of the best shape found.
+/// Empty when no duration of that shape is feasible and certified.
+std::optional<ShapedTransfer> gradient_shape_search(const TransferEnds& ends, const TransferShape& initial,
+                                                    double initial_duration, const VehicleParams& v,
+                                                    const TransferOptions& o, Counters& counters);
+
+}  // namespace aerograsp::detail
