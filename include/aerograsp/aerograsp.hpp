@@ -3,9 +3,13 @@
 #pragma once
 
 #include "aerograsp/transfer/bspline.hpp"
+#include "aerograsp/simulation/allocation.hpp"
 #include "aerograsp/simulation/controller.hpp"
 #include "aerograsp/errors.hpp"
+#include "aerograsp/model/envelope_check.hpp"
+#include "aerograsp/model/drag_flatness.hpp"
 #include "aerograsp/model/feasibility.hpp"
+#include "aerograsp/model/flight_limits.hpp"
 #include "aerograsp/model/flatness.hpp"
 #include "aerograsp/model/gripper.hpp"
 #include "aerograsp/maneuvers/horizontal_maneuver.hpp"
@@ -13,6 +17,7 @@
 #include "aerograsp/planning/paper_examples.hpp"
 #include "aerograsp/transfer/piecewise_polynomial.hpp"
 #include "aerograsp/planning/plan.hpp"
+#include "aerograsp/planning/plan_envelope.hpp"
 #include "aerograsp/planning/planner.hpp"
 #include "aerograsp/replanning/replanner.hpp"
 #include "aerograsp/replanning/replanning_simulation.hpp"
@@ -22,4 +27,5 @@
 #include "aerograsp/replanning/target_estimator.hpp"
 #include "aerograsp/transfer/transfer.hpp"
 #include "aerograsp/model/vehicle.hpp"
+#include "aerograsp/model/vehicle_presets.hpp"
 #include "aerograsp/maneuvers/vertical_maneuver.hpp"

@@ -229,7 +229,8 @@ std::optional<ShapedTransfer> certified_minimum(TransferEvaluator& ev, const Tra
         const FeasibilityReport r = trajectory.check_rotor_speeds(v, exact);
         ++counters.durations;
         counters.rotor_speeds += r.evaluations;
-        if (r.feasible) return ShapedTransfer{shape, std::move(trajectory), r};
+        if (r.feasible && within_envelope(trajectory, v, o, &counters.rotor_speeds))
+            return ShapedTransfer{shape, std::move(trajectory), r};
     }
     return std::nullopt;
 }

@@ -10,7 +10,8 @@
 // every variable. Constraints far inside their bound are left out of the differences. The
 // solve only proposes a shape: its minimum duration is then found and certified by the
 // duration search (steps 2-4) with the offsets fixed, so the answer is certified exactly as
-// the minimal spline's is.
+// the minimal spline's is, flight envelope included (the SLSQP constraints see only the
+// rotor speeds: an envelope limit that binds is left to the duration search's T).
 #pragma once
 
 #include <optional>
