@@ -289,9 +289,15 @@ def guess_from_transfer(trajectory, vehicle: ag.VehicleParams, N: int) -> Tuple[
     return np.array(states), np.array(inputs)
 
 
-def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.VehicleParams, extra: int):
+def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.VehicleParams, extra: "int | str"):
+    """The planner's certified transfer and its solve time (s). `extra`: the number of extra
+    position control points, prefixed "g" for the gradient shape search (e.g. "g4")."""
     options = ag.PlannerOptions().transfer
-    options.extra_position_control_points = extra
+    text = str(extra)
+    if text.startswith("g"):
+        options.shape_search = ag.TransferShapeSearch.gradient
+        text = text[1:]
+    options.extra_position_control_points = int(text)
     began = time.perf_counter()
     result = ag.plan_transfer(start, goal, vehicle, options)
     return result, time.perf_counter() - began
@@ -428,9 +434,9 @@ def run_report(args) -> int:
     cache = json.loads(cache_path.read_text()) if cache_path.exists() else {}
     tilt = None if args.tilt_max is None else args.tilt_max
     pairs = ([] if args.no_examples else example_pairs()) + random_pairs(args.random, args.seed)
-    extras = [int(x) for x in args.extra.split(",")]
+    extras = args.extra.split(",")
     rows, ratios = [], {e: [] for e in extras}
-    header = f"{'pair':<14} {'ref s':>8}" + "".join(f" {'x' + str(e) + ' s':>8} {'ratio':>6} {'ms':>6}" for e in extras)
+    header = f"{'pair':<14} {'ref s':>8}" + "".join(f" {e + ' s':>8} {'ratio':>6} {'ms':>6}" for e in extras)
     if any(p.plan_duration for p in pairs):
         header += f" {'plan s':>7}"
     print(header)
@@ -473,7 +479,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     report.add_argument("--random", type=int, default=20, help="seeded random pairs (default 20)")
     report.add_argument("--seed", type=int, default=12)
     report.add_argument("--intervals", type=int, default=80, help="multiple-shooting intervals (default 80)")
-    report.add_argument("--extra", default="0,2", help="planner configurations: extra position control points")
+    report.add_argument("--extra", default="0,2,g4", help="planner configurations: extra position control "
+                        "points, prefixed g for the gradient shape search (default 0,2,g4)")
     report.add_argument("--tilt-max", type=float, default=None, help="tilt limit of the reference (rad)")
     report.add_argument("--no-examples", action="store_true", help="random pairs only")
     report.add_argument("--cache", default=str(REPO / "build" / "transfer_reference_cache.json"))

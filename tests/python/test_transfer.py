@@ -157,6 +157,21 @@ def test_extra_control_points_are_never_slower():
     assert_boundary(b, r.trajectory.evaluate(r.duration))
 
 
+def test_gradient_shape_search_is_certified_and_monotone_in_freedom():
+    v = ag.default_vehicle()
+    a, b = hover(0, 4, 3, -3 * math.pi / 4), hover(0, -4, 3, -3 * math.pi / 4)
+    previous = ag.plan_transfer(a, b, v).duration
+    for extra in (1, 2, 3):
+        o = ag.TransferOptions()
+        o.extra_position_control_points = extra
+        o.shape_search = ag.TransferShapeSearch.gradient
+        r = ag.plan_transfer(a, b, v, o)
+        assert r.feasible and r.duration <= previous
+        previous = r.duration
+        assert violation_1khz(r.trajectory, v) <= 0.005
+        assert_boundary(b, r.trajectory.evaluate(r.duration))
+
+
 def test_sample_matches_evaluate_and_rejects_bad_times():
     tr = ag.TransferTrajectory(hover(0, 0, 2, 3.0), hover(1, 0, 2, -3.0), 2.0)
     times = np.array([0.0, 0.3, 1.0, 2.0])
