@@ -161,8 +161,9 @@ void profile_evaluation(const GraspProblem& p, const PlanResult& initial, double
 
 // What the closed-loop table varies (command line): the true vehicle's mismatch and two
 // replanner settings.
-// rad/s^2: ReplannerOptions::max_angular_acceleration for the 20 ms motor lag of --mismatch.
-constexpr double kLaggingVehicleAngularAcceleration = 15.0;
+// rad/s^2: ReplannerOptions::max_angular_acceleration for the 20 ms motor lag of --mismatch
+// (with the motor-lag feed-forward on; measured on 15-40 rad/s^2 in docs/robustness.md).
+constexpr double kLaggingVehicleAngularAcceleration = 25.0;
 
 struct ClosedLoopSettings {
     SimulationOptions vehicle;
@@ -247,7 +248,12 @@ void closed_loop_table(const GraspProblem& p, const PlanResult& initial, int see
 int main(int argc, char** argv) {
     const bool closed_loop = argc > 1 && std::string(argv[1]) == "--closed-loop";
     const int runs = !closed_loop && argc > 1 ? std::max(5, std::atoi(argv[1])) : 200;
-    const GraspProblem p = paper_example_a();
+    // The sinking directions of the closed-loop table (-z at 0.5 m/s) take the target from
+    // 0.478 m to under z = 0 before the grasp: these flights happen over a ground 5 m lower
+    // (a pit), as in tests/cpp/test_replanning.cpp, so that every direction is a target the
+    // gripper may reach under issue 10's ground limit.
+    GraspProblem p = paper_example_a();
+    p.limits.ground = -5.0;
     PlannerOptions cold = closed_loop_planner();
     const PlanResult initial = plan_grasp(p, cold);
     if (!initial.feasible) {
@@ -285,7 +291,10 @@ int main(int argc, char** argv) {
             }
         }
         // With the mismatch the replanner is configured for lagging rotors (docs/robustness.md).
+        // The vehicle of --mismatch lags: its controller feeds the lag forward and the
+        // replanner refuses plans whose angular acceleration lagging rotors cannot follow.
         if (mismatch && !limit_given) settings.max_angular_acceleration = kLaggingVehicleAngularAcceleration;
+        if (mismatch) settings.feed_forward = true;
         std::printf("replanner: freeze_time %g s, min_improvement %g s, blend_time %g s, latency %g s, "
                     "max_angular_acceleration %g rad/s^2; controller: %s allocation, motor-lag feed-forward %s\n",
                     settings.freeze_time, settings.min_improvement, settings.blend_time, settings.latency,

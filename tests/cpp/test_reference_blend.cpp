@@ -151,7 +151,10 @@ TEST_CASE("closed loop: re-planning grasps with mass error, motor lag and sensor
         o.replanner = replanner_options();
         o.simulation.model.mass_scale = 1.05;
         o.simulation.model.motor_time_constant = 0.02;
-        o.replanner.max_angular_acceleration = 15.0;
+        // The lagging vehicle's settings of bench_replan --mismatch (docs/robustness.md): the
+        // controller feeds the lag forward, the replanner refuses what lagging rotors cannot fly.
+        o.simulation.controller.motor_time_constant = o.simulation.model.motor_time_constant;
+        o.replanner.max_angular_acceleration = 25.0;
         o.simulation.sensor_noise = true;
         o.simulation.seed = 4;
         o.seed = 4;
