@@ -13,4 +13,10 @@ void require_finite(double value, const std::string& field) {
     }
 }
 
+std::string describe_value(double value) {
+    std::ostringstream s;
+    s << value;
+    return s.str();
+}
+
 }  // namespace aerograsp

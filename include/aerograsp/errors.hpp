@@ -45,4 +45,7 @@ public:
 /// Throws InvalidParameter unless `value` is finite.
 void require_finite(double value, const std::string& field);
 
+/// `value` as error messages print it (the default stream form: 0.5, 1e+09, nan, inf).
+std::string describe_value(double value);
+
 }  // namespace aerograsp

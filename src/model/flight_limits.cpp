@@ -1,23 +1,16 @@
 #include "aerograsp/model/flight_limits.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include "aerograsp/errors.hpp"
 
 namespace aerograsp {
 namespace {
 
-std::string describe(double value) {
-    std::ostringstream s;
-    s << value;
-    return s.str();
-}
-
 // A bound is > 0 or +inf (off); NaN, 0, negative and -inf are refused.
 void require_bound(double value, const std::string& field) {
     if (std::isnan(value) || !(value > 0.0))
-        throw InvalidParameter(field, "must be > 0 (or infinity: off), got " + describe(value));
+        throw InvalidParameter(field, "must be > 0 (or infinity: off), got " + describe_value(value));
 }
 
 }  // namespace
@@ -26,29 +19,29 @@ void FlightLimits::validate() const {
     require_finite(ground, "limits.ground");
     require_finite(ground_clearance, "limits.ground_clearance");
     if (ground_clearance < 0.0)
-        throw InvalidParameter("limits.ground_clearance", "must be >= 0 m, got " + describe(ground_clearance));
+        throw InvalidParameter("limits.ground_clearance", "must be >= 0 m, got " + describe_value(ground_clearance));
     static const char* const kAxes[3] = {"x", "y", "z"};
     for (int i = 0; i < 3; ++i) {
         const std::string axis = kAxes[i];
         if (std::isnan(geofence_min(i)) || geofence_min(i) == kOff)
             throw InvalidParameter("limits.geofence.min", axis + " must be a number or -infinity, got " +
-                                                              describe(geofence_min(i)));
+                                                              describe_value(geofence_min(i)));
         if (std::isnan(geofence_max(i)) || geofence_max(i) == -kOff)
             throw InvalidParameter("limits.geofence.max", axis + " must be a number or infinity, got " +
-                                                              describe(geofence_max(i)));
+                                                              describe_value(geofence_max(i)));
         if (!(geofence_min(i) < geofence_max(i)))
             throw InvalidParameter("limits.geofence", "min must be < max on " + axis + ", got " +
-                                                          describe(geofence_min(i)) + " >= " +
-                                                          describe(geofence_max(i)));
+                                                          describe_value(geofence_min(i)) + " >= " +
+                                                          describe_value(geofence_max(i)));
     }
     if (!(lowest_body_height() < geofence_max(2)))
         throw InvalidParameter("limits.geofence.max",
-                               "z must be above ground + ground_clearance = " + describe(lowest_body_height()) +
-                                   " m, got " + describe(geofence_max(2)));
+                               "z must be above ground + ground_clearance = " + describe_value(lowest_body_height()) +
+                                   " m, got " + describe_value(geofence_max(2)));
     require_bound(max_speed, "limits.max_speed");
     require_bound(max_tilt, "limits.max_tilt");
     if (max_tilt != kOff && max_tilt > M_PI)
-        throw InvalidParameter("limits.max_tilt", "must be <= pi rad (or infinity: off), got " + describe(max_tilt));
+        throw InvalidParameter("limits.max_tilt", "must be <= pi rad (or infinity: off), got " + describe_value(max_tilt));
     require_bound(max_horizontal_acceleration, "limits.max_horizontal_acceleration");
     require_bound(max_vertical_acceleration_up, "limits.max_vertical_acceleration.up");
     require_bound(max_vertical_acceleration_down, "limits.max_vertical_acceleration.down");

@@ -1,22 +1,15 @@
 #include "aerograsp/model/vehicle.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include "aerograsp/errors.hpp"
 
 namespace aerograsp {
 namespace {
 
-std::string describe(double value) {
-    std::ostringstream s;
-    s << value;
-    return s.str();
-}
-
 void require_positive(double value, const std::string& field) {
     require_finite(value, field);
-    if (value <= 0.0) throw InvalidParameter(field, "must be > 0, got " + describe(value));
+    if (value <= 0.0) throw InvalidParameter(field, "must be > 0, got " + describe_value(value));
 }
 
 void validate_inertia(const Eigen::Matrix3d& J) {
@@ -28,7 +21,7 @@ void validate_inertia(const Eigen::Matrix3d& J) {
     if (eig.eigenvalues().minCoeff() <= 0.0)
         throw InvalidParameter("vehicle.inertia",
                                "must be positive-definite, smallest eigenvalue " +
-                                   describe(eig.eigenvalues().minCoeff()));
+                                   describe_value(eig.eigenvalues().minCoeff()));
 }
 
 }  // namespace
@@ -44,17 +37,17 @@ void VehicleParams::validate() const {
     require_positive(gravity, "vehicle.gravity");
     if (rotor_speed_min >= rotor_speed_max)
         throw InvalidParameter("vehicle.rotor_speed_min",
-                               "must be < rotor_speed_max (" + describe(rotor_speed_max) + "), got " +
-                                   describe(rotor_speed_min));
+                               "must be < rotor_speed_max (" + describe_value(rotor_speed_max) + "), got " +
+                                   describe_value(rotor_speed_min));
     const double weight = mass * gravity;
     const double thrust_min = 4.0 * k_f * rotor_speed_min * rotor_speed_min;
     const double thrust_max = 4.0 * k_f * rotor_speed_max * rotor_speed_max;
     if (weight > thrust_max)
-        throw InvalidParameter("vehicle.mass", "cannot hover: weight " + describe(weight) +
-                                                   " N exceeds the full thrust " + describe(thrust_max) + " N");
+        throw InvalidParameter("vehicle.mass", "cannot hover: weight " + describe_value(weight) +
+                                                   " N exceeds the full thrust " + describe_value(thrust_max) + " N");
     if (weight < thrust_min)
-        throw InvalidParameter("vehicle.mass", "cannot hover: weight " + describe(weight) +
-                                                   " N is below the idle thrust " + describe(thrust_min) + " N");
+        throw InvalidParameter("vehicle.mass", "cannot hover: weight " + describe_value(weight) +
+                                                   " N is below the idle thrust " + describe_value(thrust_min) + " N");
 }
 
 double VehicleParams::thrust_to_weight() const {
