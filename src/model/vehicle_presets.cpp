@@ -29,8 +29,11 @@ VehiclePreset default_preset() {
 //   k_m = 0.0175 x 0.5475 k_f.
 // The envelope is what the autopilot, configured by `aerograsp fly --configure-autopilot`,
 // flies accurately (measured in docs/flying-ardupilot.md): 35 deg of tilt (ANGLE_MAX 4500 with
-// fly's 10 deg feedback margin), 8 m/s^2 horizontally, 25 m/s^3 of jerk, 2.5 rad/s body rate,
-// 10 m/s. The drag the SITL adds is fed forward by fly (flight/drag.py), not planned.
+// fly's 10 deg feedback margin), 8 m/s^2 horizontally, 10 m/s^3 of jerk, 1.0 rad/s body rate,
+// 10 m/s. Jerk and body rate were 25 m/s^3 and 2.5 rad/s: at 10 and 1.0 the autopilot's attitude
+// loop keeps up, and the gripper's velocity error over the closure falls from 0.22-0.41 m/s to
+// 0.06-0.08 m/s (by the estimate; paper (a) and (b), 2 flights each) for 1.2-1.8 s more plan.
+// The drag the SITL adds is fed forward by fly (flight/drag.py), not planned.
 VehiclePreset arducopter_sitl_preset() {
     VehicleParams v;
     v.mass = 3.0;
@@ -45,12 +48,12 @@ VehiclePreset arducopter_sitl_preset() {
     FlightLimits limits;
     limits.max_tilt = 35.0 * 3.14159265358979323846 / 180.0;
     limits.max_horizontal_acceleration = 8.0;
-    limits.max_jerk = 25.0;
-    limits.max_body_rate = 2.5;
+    limits.max_jerk = 10.0;
+    limits.max_body_rate = 1.0;
     limits.max_speed = 10.0;
     return {"arducopter_sitl",
             "ArduPilot's SITL quad (3 kg, l = 0.35 m, 76 N full thrust) with the envelope a configured "
-            "ArduCopter flies it in (35 deg tilt, 8 m/s^2, 25 m/s^3, 2.5 rad/s)",
+            "ArduCopter flies it in (35 deg tilt, 8 m/s^2, 10 m/s^3, 1.0 rad/s)",
             v, limits};
 }
 
