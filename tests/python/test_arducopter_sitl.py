@@ -29,11 +29,13 @@ import yaml
 ROOT = Path(__file__).resolve().parents[2]
 HOST = "127.0.0.1"
 #: The bounds the flight holds over the closure window (m, m/s). NOT the issue's requirement
-#: (5 cm, 0.1 m/s), which is not reached: measured 0.07-0.15 m and 0.2-0.45 m/s on a loaded
-#: 2-core machine (docs/flying-ardupilot.md); these bounds catch a regression to the 0.2-1.4 m
-#: of GUIDED's own position path and of unconfigured limits.
-GRIPPER_BOUND = 0.25
-GRIPPER_VELOCITY_BOUND = 0.8
+#: (5 cm, 0.1 m/s), which is reached for the velocity but not the position: with the preset's
+#: envelope (max_jerk 10 m/s^3, max_body_rate 1.0 rad/s) measured 0.058-0.063 m / 0.105-0.117 m
+#: (estimate / truth) and 0.05-0.09 m/s at loads 1-3 (docs/flying-ardupilot.md); the bounds
+#: leave room for a loaded machine (+-30 % measured under load) and catch a regression to the
+#: 0.2-1.4 m of GUIDED's own position path and of unconfigured limits.
+GRIPPER_BOUND = 0.20
+GRIPPER_VELOCITY_BOUND = 0.5
 
 
 def sitl_dir() -> "Path | None":
