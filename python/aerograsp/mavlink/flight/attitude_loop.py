@@ -36,11 +36,17 @@ E3 = np.array([0.0, 0.0, 1.0])
 
 @dataclass(frozen=True)
 class LoopGains:
-    """Per W axis (x, y, z): 1/s^2, 1/s, 1/s^3; ``lead`` s; ``integral_limit`` m/s^2."""
+    """Per W axis (x, y, z): 1/s^2, 1/s, 1/s^3; ``lead`` s; ``integral_limit`` m/s^2.
 
-    kp: Tuple[float, float, float] = (6.0, 6.0, 8.0)
-    kd: Tuple[float, float, float] = (4.0, 4.0, 5.0)
-    ki: Tuple[float, float, float] = (1.0, 1.0, 2.0)
+    The vertical gains are stiffer than the horizontal ones: a vertical correction needs no
+    tilt, so it does not swing the gripper, and on the ArduCopter SITL the centre otherwise
+    stays 3.5 cm above the plan's dip to the target (vertical 8, 5, 2 before; with 14, 7, 4
+    paper (a)'s gripper error fell from 0.059-0.063 to 0.045 m, docs/flying-ardupilot.md).
+    Stiffer horizontal gains swing the gripper and are not reliably better."""
+
+    kp: Tuple[float, float, float] = (6.0, 6.0, 14.0)
+    kd: Tuple[float, float, float] = (4.0, 4.0, 7.0)
+    ki: Tuple[float, float, float] = (1.0, 1.0, 4.0)
     lead: float = 0.06
     integral_limit: float = 2.0
 
