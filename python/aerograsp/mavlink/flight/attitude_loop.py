@@ -42,12 +42,14 @@ class LoopGains:
     tilt, so it does not swing the gripper, and on the ArduCopter SITL the centre otherwise
     stays 3.5 cm above the plan's dip to the target (vertical 8, 5, 2 before; with 14, 7, 4
     paper (a)'s gripper error fell from 0.059-0.063 to 0.045 m, docs/flying-ardupilot.md).
-    Stiffer horizontal gains swing the gripper and are not reliably better."""
+    Stiffer horizontal gains swing the gripper and are not reliably better. ``lead`` was 0.06 s
+    (measured best on the preset's older, 25 m/s^3 plans); on its 10 m/s^3 plans 0.04 s keeps
+    the gripper closer (paper (b) 0.061 -> 0.052 m), 0.09 s is worse."""
 
     kp: Tuple[float, float, float] = (6.0, 6.0, 14.0)
     kd: Tuple[float, float, float] = (4.0, 4.0, 7.0)
     ki: Tuple[float, float, float] = (1.0, 1.0, 4.0)
-    lead: float = 0.06
+    lead: float = 0.04
     integral_limit: float = 2.0
 
 

@@ -202,7 +202,7 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="drag fed forward, N/(m/s) (rotor drag at hover thrust) and N/(m/s)^2 (bluff body), "
                         "e.g. 0,0 for none (default: the plan's vehicle preset's model; arducopter_sitl: 0.728,0.102)")
     p.add_argument("--loop-lead", type=float, metavar="S",
-                   help="--control attitude: how far ahead the feed-forward is taken, s (default 0.06: the "
+                   help="--control attitude: how far ahead the feed-forward is taken, s (default 0.04: the "
                         "autopilot's attitude lag)")
     p.add_argument("--loop-gains", metavar="KP,KD,KI",
                    help="--control attitude: position, velocity and integral gains of the loop, every axis, "
