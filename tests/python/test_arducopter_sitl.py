@@ -30,8 +30,8 @@ ROOT = Path(__file__).resolve().parents[2]
 HOST = "127.0.0.1"
 #: The bounds the flight holds over the closure window (m, m/s). NOT the issue's requirement
 #: (5 cm, 0.1 m/s), which is reached for the velocity but not the position: with the preset's
-#: envelope (max_jerk 10 m/s^3, max_body_rate 1.0 rad/s) and the loop's vertical gains measured
-#: 0.048-0.049 m / 0.104-0.105 m (estimate / truth) and 0.06-0.09 m/s at loads 1.6-1.9
+#: envelope (max_jerk 10 m/s^3, max_body_rate 1.0 rad/s), the loop's vertical gains and lead
+#: 0.04 s measured 0.040-0.045 m / 0.084-0.101 m (estimate / truth) and 0.07-0.13 m/s at loads 1-3
 #: (docs/flying-ardupilot.md); the bounds
 #: leave room for a loaded machine (+-30 % measured under load) and catch a regression to the
 #: 0.2-1.4 m of GUIDED's own position path and of unconfigured limits.
