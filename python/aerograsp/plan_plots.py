@@ -13,13 +13,12 @@ from typing import Dict, List, Tuple
 import numpy as np
 
 from . import _core
+from .plots import fit_equal_view
 from .scenario import Scenario
 
 AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 ROTOR_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
 GRASP_COLOR = "tab:red"
-#: Margin around the vehicle's own extent in the views, m: the target's path beyond it is clipped.
-VIEW_MARGIN = 0.5
 FONT_SIZE = 9
 #: m between two rows: farther, the target of the next task (not the same target moving).
 TARGET_JUMP = 0.2
@@ -52,17 +51,7 @@ def _view(ax, s: Dict[str, np.ndarray], h: int, v: int, title: str, legend: bool
     ax.plot(body[0, h], body[0, v], "^", color="0.2", markersize=7, label="start")
     ax.plot(body[-1, h], body[-1, v], "s", color="0.2", markersize=7, label="goal")
     # The views span the vehicle and its gripper, not the target's whole (possibly long) path.
-    both = np.vstack([body, gripper])
-    lo, hi = both.min(axis=0) - VIEW_MARGIN, both.max(axis=0) + VIEW_MARGIN
-    # Equal scales on both axes, but neither axis narrower than a third of the other, so that
-    # a straight flight does not shrink the view to a sliver.
-    span = max(hi[h] - lo[h], hi[v] - lo[v]) / 3.0
-    for axis in (h, v):
-        grow = max(span - (hi[axis] - lo[axis]), 0.0) / 2.0
-        lo[axis], hi[axis] = lo[axis] - grow, hi[axis] + grow
-    ax.set_xlim(lo[h], hi[h])
-    ax.set_ylim(lo[v], hi[v])
-    ax.set_aspect("equal", adjustable="box")
+    fit_equal_view(ax, np.vstack([body, gripper]), h, v)
     ax.set_xlabel(f"{'xyz'[h]} [m]")
     ax.set_ylabel(f"{'xyz'[v]} [m]")
     ax.set_title(title, fontsize=FONT_SIZE + 1)

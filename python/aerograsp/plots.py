@@ -244,7 +244,7 @@ def _draw_view(ax, f: Flight, axes: Tuple[int, int], title: str) -> None:
     ax.plot([], [], color=VEHICLE_COLOR, linewidth=1.2, label=f"vehicle every {STROBE_PERIOD:g} s")
     ax.plot([], [], color=GRASP_VEHICLE_COLOR, linewidth=2.2, label="vehicle during a grasp/release")
     ax.plot([], [], color="magenta", linewidth=1.0, label="gripper arm")
-    _fit_view(ax, f, h, v)
+    fit_equal_view(ax, np.vstack([f.position, f.gripper]), h, v)
     ax.set_xlabel(f"{'xyz'[h]} [m]")
     ax.set_ylabel(f"{'xyz'[v]} [m]")
     ax.set_title(title, fontsize=10)
@@ -252,11 +252,11 @@ def _draw_view(ax, f: Flight, axes: Tuple[int, int], title: str) -> None:
     ax.grid(True, alpha=0.3)
 
 
-def _fit_view(ax, f: Flight, h: int, v: int) -> None:
-    """Equal scales, spanning the vehicle and its gripper (not a carrier's whole path), with
-    neither axis narrower than a third of the other."""
-    both = np.vstack([f.position, f.gripper])
-    lo, hi = both.min(axis=0) - VIEW_MARGIN, both.max(axis=0) + VIEW_MARGIN
+def fit_equal_view(ax, points: np.ndarray, h: int, v: int) -> None:
+    """Equal scales on axes h, v spanning `points` (N x 3: the vehicle and its gripper, not a
+    carrier's whole path) with a margin, neither axis narrower than a third of the other, so
+    that a straight flight does not shrink the view to a sliver."""
+    lo, hi = points.min(axis=0) - VIEW_MARGIN, points.max(axis=0) + VIEW_MARGIN
     span = max(hi[h] - lo[h], hi[v] - lo[v]) / 3.0
     for axis in (h, v):
         grow = max(span - (hi[axis] - lo[axis]), 0.0) / 2.0
