@@ -16,19 +16,8 @@ using namespace aerograsp;
 
 namespace {
 
-PlannerOptions closed_loop_planner() {
-    PlannerOptions o;
-    o.rotor_speed_margin = 0.1;
-    o.max_evaluations = 80;
-    o.global_strategy = GlobalStrategy::None;
-    o.polish_extra_control_points = 0;
-    return o;
-}
-
-const PlanResult& initial_plan_a() {
-    static const PlanResult r = plan_grasp(test::paper_example_a(), closed_loop_planner());
-    return r;
-}
+using test::closed_loop_planner;
+using test::initial_plan_a;
 
 ReplannerOptions replanner_options() {
     ReplannerOptions o;

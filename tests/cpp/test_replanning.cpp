@@ -20,23 +20,8 @@ using namespace aerograsp;
 namespace {
 
 using test::paper_example_a;  // default vehicle and gripper
-
-// The planner settings of the closed loop: 10 % of the rotor range kept for feedback
-// (README, "Simulation"), as the re-plans also use.
-PlannerOptions closed_loop_planner() {
-    PlannerOptions o;
-    o.rotor_speed_margin = 0.1;
-    o.max_evaluations = 80;
-    // The local search alone (as the re-plans use it) keeps the tests short.
-    o.global_strategy = GlobalStrategy::None;
-    o.polish_extra_control_points = 0;
-    return o;
-}
-
-const PlanResult& initial_plan_a() {
-    static const PlanResult r = plan_grasp(paper_example_a(), closed_loop_planner());
-    return r;
-}
+using test::closed_loop_planner;
+using test::initial_plan_a;
 
 ReplannerOptions replanner_options() {
     ReplannerOptions o;

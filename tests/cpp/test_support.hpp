@@ -52,4 +52,21 @@ struct SineTrajectory {
 using aerograsp::paper_example_a;  // the paper's scenarios live in the library
 using aerograsp::paper_example_b;
 
+/// The planner settings of the closed-loop re-planning tests: 10 % of the rotor range kept for
+/// feedback, and the local search alone (as the re-plans use it), which keeps the tests short.
+inline PlannerOptions closed_loop_planner() {
+    PlannerOptions o;
+    o.rotor_speed_margin = 0.1;
+    o.max_evaluations = 80;
+    o.global_strategy = GlobalStrategy::None;
+    o.polish_extra_control_points = 0;
+    return o;
+}
+
+/// Paper example (a) planned once with closed_loop_planner(), shared by the tests that fly it.
+inline const PlanResult& initial_plan_a() {
+    static const PlanResult r = plan_grasp(paper_example_a(), closed_loop_planner());
+    return r;
+}
+
 }  // namespace aerograsp::test
