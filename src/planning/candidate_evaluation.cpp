@@ -11,6 +11,7 @@
 #include "aerograsp/planning/plan_envelope.hpp"
 #include "aerograsp/maneuvers/horizontal_maneuver.hpp"
 #include "aerograsp/maneuvers/vertical_maneuver.hpp"
+#include "transfer/duration_search.hpp"
 
 namespace aerograsp::detail {
 namespace {
@@ -162,6 +163,19 @@ std::optional<Evaluation> polished_evaluation(const GraspProblem& p, ManeuverKin
     Evaluation e = CandidateEvaluator(p, kind, richer)(q);
     if (!e.feasible) return std::nullopt;
     return e;
+}
+
+bool inside_envelope(const GraspProblem& p, const Evaluation& e, const TransferOptions& transfer) {
+    if (!e.feasible || !e.transfer_in || !e.transfer_out) return false;
+    TransferOptions o = transfer;
+    o.envelope = TransferEnvelope{p.limits, p.gripper.offset_body()};
+    if (!within_envelope(*e.transfer_in, p.vehicle, o, nullptr)) return false;
+    if (!within_envelope(*e.transfer_out, p.vehicle, o, nullptr)) return false;
+    // e.target is the target at t_g, fixed timing's shift included: the maneuver on it
+    // is the one the evaluation checked with that shift as offset.
+    const std::shared_ptr<GraspManeuver> m = make_maneuver(p, e.kind, e.parameters, 0.0, e.target);
+    double violation = 0.0;
+    return closure_outside(*m, p.limits, Eigen::Vector3d::Zero(), &violation).empty();
 }
 
 GraspPlan build_plan(const GraspProblem& p, Evaluation& e) {

@@ -68,6 +68,11 @@ private:
 std::optional<Evaluation> polished_evaluation(const GraspProblem& p, ManeuverKind kind, const ManeuverParameters& q,
                                               const PlannerOptions& options);
 
+/// Whether a feasible evaluation made under other (looser) limits is inside p's flight
+/// envelope: its transfers checked as Algorithm 2 certifies them (dense, refined extrema),
+/// its closure as the evaluation checks it.
+bool inside_envelope(const GraspProblem& p, const Evaluation& e, const TransferOptions& transfer);
+
 /// The GraspPlan of a feasible evaluation, with the maneuver at its real start time.
 GraspPlan build_plan(const GraspProblem& p, Evaluation& e);
 

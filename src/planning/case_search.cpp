@@ -84,6 +84,10 @@ nlopt::algorithm nlopt_algorithm(LocalAlgorithm a) {
 
 using Clock = std::chrono::steady_clock;
 
+// How far below the ground the relaxed search of optimize_case puts it (m): beyond any
+// plan's reach, and finite, as FlightLimits requires.
+constexpr double kGroundOutOfReach = 1e6;
+
 // Runs the searches of one case against one objective that counts evaluations, keeps the
 // best feasible evaluation, reports progress and enforces the global stage's budgets.
 class CaseOptimizer {
@@ -325,11 +329,33 @@ private:
     Clock::time_point global_start_;
 };
 
+// The problem with the ground lowered out of reach (no clearance): every other limit kept.
+GraspProblem without_ground(const GraspProblem& p) {
+    GraspProblem relaxed = p;
+    relaxed.limits.ground = p.limits.ground - kGroundOutOfReach;
+    relaxed.limits.ground_clearance = 0.0;
+    return relaxed;
+}
+
 }  // namespace
 
+// The ground is on in every plan but binds in few, and where it does not it still costs:
+// candidates the search passes through on its way dip under it, and their penalties send
+// the search a longer way round (paper (a): 120 evaluations instead of 105; issue 10,
+// item 7). So each case is searched first with the ground out of reach, and its winner
+// kept if it is above the ground anyway, by the same exact checks; only otherwise is the
+// case searched again with the ground, exactly as it would have been from the start. A
+// case the relaxed search finds infeasible is infeasible with the ground too (its limits
+// only add to the relaxed ones), so it is not searched twice.
 CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index,
                          Clock::time_point deadline) {
-    return CaseOptimizer(p, kind, o, case_index, deadline).run();
+    const GraspProblem relaxed = without_ground(p);
+    CaseSearch first = CaseOptimizer(relaxed, kind, o, case_index, deadline).run();
+    if (!first.best.feasible || inside_envelope(p, first.best, o.transfer)) return first;
+    CaseSearch second = CaseOptimizer(p, kind, o, case_index, deadline).run();
+    second.outcome.evaluations += first.outcome.evaluations;
+    second.out_of_time = second.out_of_time || first.out_of_time;
+    return second;
 }
 
 }  // namespace aerograsp::detail
