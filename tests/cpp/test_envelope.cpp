@@ -221,6 +221,31 @@ TEST_CASE("planner: the issue's fast targets stay above ground or are refused na
     }
 }
 
+TEST_CASE("planner: a ground that does not bind leaves the search as it is without one", "[envelope][planner]") {
+    // Issue 10, item 7: the default ground must not cost the plans it does not touch. Both
+    // paper examples stay far above it (checked below on a 1 kHz grid), so a search with
+    // the ground 1 km down must take the same path: same evaluations, same plan.
+    for (const GraspProblem& base : {paper_example_a(), paper_example_b()}) {
+        PlannerOptions o;
+        o.global_strategy = GlobalStrategy::None;
+        o.polish_extra_control_points = 0;
+        GraspProblem far = base;
+        far.limits.ground = -1000.0;
+        far.limits.ground_clearance = 0.0;
+        const PlanResult with_ground = plan_grasp(base, o), without = plan_grasp(far, o);
+        REQUIRE(with_ground.feasible);
+        REQUIRE(without.feasible);
+        const GraspPlan& plan = *with_ground.plan;
+        double low = 1e9;
+        for (double t = plan.start_time(); t <= plan.end_time(); t += 1e-3) low = std::min(low, plan.flat_state(t).position.z());
+        CHECK(low >= base.limits.lowest_body_height() + 0.1);
+        CHECK(with_ground.plan->total_time() == Approx(without.plan->total_time()).epsilon(1e-12));
+        REQUIRE(with_ground.candidates.size() == without.candidates.size());
+        for (std::size_t i = 0; i < without.candidates.size(); ++i)
+            CHECK(with_ground.candidates[i].evaluations == without.candidates[i].evaluations);
+    }
+}
+
 TEST_CASE("planner: a limit every case must break is said once, naming it", "[envelope][planner]") {
     GraspProblem p = paper_example_a();
     p.limits.max_speed = 0.5;  // the target moves at 1 m/s, and the gripper with it during the closure
