@@ -135,13 +135,17 @@ def summary_line(result: _core.SimulationResult) -> str:
         f"task {e.task} {'release' if e.action == _core.GripperAction.release else 'grasp'} "
         f"{'ok' if e.success else 'FAILED'} ({1000 * e.max_position_error:.2f} mm, "
         f"{1000 * e.max_velocity_error:.1f} mm/s)" for e in result.grasps)
-    return (f"simulation {'succeeded' if result.success else 'FAILED'}: {events}; max tracking error "
+    ground = ("" if result.ground_contact_time is None
+              else f"; the vehicle touched the ground at t = {result.ground_contact_time:.3f} s")
+    return (f"simulation {'succeeded' if result.success else 'FAILED'}: {events}{ground}; max tracking error "
             f"{1000 * result.max_tracking_error:.1f} mm, {result.saturation_time:.3f} s in rotor saturation")
 
 
 def _simulate(scenario: Scenario, settings: SimulationSettings, mission: MissionPlan) -> _core.SimulationResult:
     vehicle, gripper = vehicle_from_dict(scenario.vehicle), gripper_from_dict(scenario.gripper)
-    return _core.simulate_mission(mission.plans, vehicle, gripper, to_core(settings, vehicle))
+    options = to_core(settings, vehicle)
+    options.ground = scenario.limits["ground"]  # the plan's ground is the flight's
+    return _core.simulate_mission(mission.plans, vehicle, gripper, options)
 
 
 def _write_outputs(outdir: Path, scenario: Scenario, settings: SimulationSettings, mission: MissionPlan,

@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from pathlib import Path
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 
@@ -81,12 +82,25 @@ def _event_doc(event: _core.GraspEvent) -> Dict[str, Any]:
     }
 
 
+def _finite_or_none(value: float) -> Optional[float]:
+    return float(value) if math.isfinite(value) else None
+
+
+def _ground_doc(result: _core.SimulationResult) -> Dict[str, Any]:
+    """How low the flight went: heights (m) above the ground plane, and when it touched it."""
+    return {"min_body_height": _finite_or_none(result.min_body_height),
+            "min_gripper_height": _finite_or_none(result.min_gripper_height),
+            "contact_time": result.ground_contact_time}
+
+
 def simulation_summary(name: str, result: _core.SimulationResult, mission: MissionPlan,
                        plan_source: str, rotor_speed_margin: float, options: Dict[str, Any]) -> Dict[str, Any]:
     """The simulation.json document.
 
     ``success`` (every grasp and release kept the gripper within the capture tolerances for
-    the whole closure), ``grasps`` (per task: action, closure window, success, max position
+    the whole closure, and the vehicle never touched the ground), ``ground`` (min heights of
+    O_B and, outside the closures, of O_G above the ground plane; the first contact time or
+    null), ``grasps`` (per task: action, closure window, success, max position
     and velocity error of O_G against the target over the closure), tracking errors over
     the whole flight, ``saturation_time`` (s with a rotor clamped), the plan flown and every
     simulation option used (``options``).
@@ -99,6 +113,7 @@ def simulation_summary(name: str, result: _core.SimulationResult, mission: Missi
         "max_tracking_error": result.max_tracking_error,
         "rms_tracking_error": result.rms_tracking_error,
         "saturation_time": result.saturation_time,
+        "ground": _ground_doc(result),
         "start_time": float(times[0]),
         "end_time": float(times[-1]),
         "plan": {"source": plan_source, "task_count": mission.task_count, "total_time": mission.total_time,

@@ -157,6 +157,8 @@ void bind_closed_loop(py::module_& m) {
         .def_readwrite("capture_velocity_tolerance", &SimulationOptions::capture_velocity_tolerance, "m/s")
         .def_readwrite("payload_mass", &SimulationOptions::payload_mass, "kg")
         .def_readwrite("hold_time", &SimulationOptions::hold_time, "s")
+        .def_readwrite("ground", &SimulationOptions::ground,
+                       "m, height of the ground plane in W: touching it fails the flight")
         .def("validate", &SimulationOptions::validate);
     py::class_<GraspEvent>(m, "GraspEvent", "One closure or opening and whether the gripper stayed on the target.")
         .def_readonly("task", &GraspEvent::task)
@@ -173,7 +175,12 @@ void bind_closed_loop(py::module_& m) {
         .def_readonly("success", &SimulationResult::success)
         .def_readonly("max_tracking_error", &SimulationResult::max_tracking_error, "m")
         .def_readonly("rms_tracking_error", &SimulationResult::rms_tracking_error, "m")
-        .def_readonly("saturation_time", &SimulationResult::saturation_time, "s");
+        .def_readonly("saturation_time", &SimulationResult::saturation_time, "s")
+        .def_readonly("min_body_height", &SimulationResult::min_body_height, "m, min z(O_B) - ground")
+        .def_readonly("min_gripper_height", &SimulationResult::min_gripper_height,
+                      "m, min z(O_G) - ground outside the closures")
+        .def_readonly("ground_contact_time", &SimulationResult::ground_contact_time,
+                      "s, when the vehicle first touched the ground (None: never)");
     m.def("simulate_mission", &simulate_mission, "mission"_a, "vehicle"_a, "gripper"_a,
           "options"_a = SimulationOptions{}, py::call_guard<py::gil_scoped_release>(),
           "Fly the plans of a mission back to back in closed loop.");

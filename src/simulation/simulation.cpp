@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -150,6 +151,17 @@ private:
     GraspEvent event_;
 };
 
+// The lowest heights above the ground so far, and the first time the vehicle touched it:
+// O_B below the ground, or O_G below it outside a closure (in a closure O_G is at the
+// target, which may ride on the ground).
+void watch_ground(SimulationResult& result, double t, const Eigen::Vector3d& body, const Eigen::Vector3d& gripper,
+                  bool in_closure, double ground) {
+    result.min_body_height = std::min(result.min_body_height, body.z() - ground);
+    if (!in_closure) result.min_gripper_height = std::min(result.min_gripper_height, gripper.z() - ground);
+    const bool touched = body.z() < ground || (!in_closure && gripper.z() < ground);
+    if (touched && !result.ground_contact_time) result.ground_contact_time = t;
+}
+
 }  // namespace
 
 void SensorNoise::validate() const {
@@ -186,6 +198,7 @@ void SimulationOptions::validate() const {
     require_positive(capture_velocity_tolerance, "simulation.capture_velocity_tolerance");
     require_nonnegative(payload_mass, "simulation.payload_mass");
     require_nonnegative(hold_time, "simulation.hold_time");
+    require_finite(ground, "simulation.ground");
 }
 
 SimulationResult simulate_mission(const std::vector<GraspPlan>& mission, const VehicleParams& vehicle,
@@ -217,6 +230,7 @@ SimulationResult simulate_mission(const std::vector<GraspPlan>& mission, const V
     const long record_every = std::max(1L, std::lround(o.control_rate / o.record_rate));
     const long control_steps = static_cast<long>(std::ceil((ref.end_time() - ref.start_time()) / (dt * substeps) - 1e-9));
     SimulationResult result;
+    result.min_body_height = result.min_gripper_height = std::numeric_limits<double>::infinity();
     resize(result.record, control_steps / record_every + 1);  // rows at k = 0, record_every, ...
     Eigen::Index rows = 0;
     double error_sq_sum = 0.0;
@@ -242,6 +256,7 @@ SimulationResult simulate_mission(const std::vector<GraspPlan>& mission, const V
         const Eigen::Vector3d v_g = gripper.velocity_world(x.velocity, x.attitude, x.omega);
         const GraspManeuver& m = ref.plan(task).maneuver();
         judges[static_cast<std::size_t>(task)].observe(t, o_g - ref.target(task, t), v_g - m.target().velocity);
+        watch_ground(result, t, x.position, o_g, ref.phase(t) == Phase::Grasp, o.ground);
         if (judges[static_cast<std::size_t>(task)].finished(t) && !payload_moved[static_cast<std::size_t>(task)]) {
             // The payload joins the vehicle when a grasp has closed on it, and leaves it
             // at the end of a release (whether or not the carrier was under the gripper).
@@ -283,7 +298,7 @@ SimulationResult simulate_mission(const std::vector<GraspPlan>& mission, const V
         for (long s = 0; s < substeps; ++s) sim.step(u.rotor_speeds, dt);
     }
     result.rms_tracking_error = std::sqrt(error_sq_sum / static_cast<double>(control_steps + 1));
-    result.success = true;
+    result.success = !result.ground_contact_time;
     for (const GraspJudge& j : judges) {
         result.grasps.push_back(j.event());
         result.success = result.success && j.event().success;

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "aerograsp/errors.hpp"
 #include "aerograsp/planning/planner.hpp"
 #include "aerograsp/simulation/simulation.hpp"
@@ -119,6 +121,44 @@ TEST_CASE("closed loop still grasps with 5% mass error, 20 ms motor lag and sens
     }
 }
 
+TEST_CASE("a flight that goes below the ground fails, from the first instant it is below", "[simulation][envelope]") {
+    const GraspProblem p = paper_example(false);
+    const GraspPlan plan = plan_of(p, 0.0);
+    SimulationOptions o;
+    o.record_rate = o.control_rate;  // every controller step recorded: the record sees what the judge saw
+    // The record's own lowest heights, O_G outside the closures only (there it is at the target).
+    const auto lowest = [&](const SimulationResult& s, double ground, double* first_below) {
+        double body = 1e9, gripper = 1e9;
+        *first_below = -1.0;
+        for (Eigen::Index i = 0; i < s.record.time.size(); ++i) {
+            const bool closure = s.record.phase[i] == static_cast<int>(Phase::Grasp);
+            const double zb = s.record.position(i, 2) - ground, zg = s.record.gripper(i, 2) - ground;
+            body = std::min(body, zb);
+            if (!closure) gripper = std::min(gripper, zg);
+            if (*first_below < 0.0 && (zb < 0.0 || (!closure && zg < 0.0))) *first_below = s.record.time[i];
+        }
+        return std::pair<double, double>{body, gripper};
+    };
+    const SimulationResult nominal = simulate_plan(plan, p.vehicle, p.gripper, o);
+    double first = 0.0;
+    const auto [body, gripper] = lowest(nominal, 0.0, &first);
+    REQUIRE(nominal.success);
+    CHECK_FALSE(nominal.ground_contact_time);
+    CHECK(first < 0.0);
+    CHECK(nominal.min_body_height == Approx(body).margin(1e-12));
+    CHECK(nominal.min_gripper_height == Approx(gripper).margin(1e-12));
+
+    o.ground = std::min(body, gripper) + 0.05;  // 5 cm above the flight's lowest point
+    const SimulationResult grounded = simulate_plan(plan, p.vehicle, p.gripper, o);
+    const auto low = lowest(grounded, o.ground, &first);
+    REQUIRE(first >= 0.0);
+    CHECK(grounded.grasps[0].success);  // the grasp held ...
+    CHECK_FALSE(grounded.success);      // ... and the flight still failed
+    REQUIRE(grounded.ground_contact_time);
+    CHECK(*grounded.ground_contact_time == Approx(first).margin(1e-9));
+    CHECK(grounded.min_body_height == Approx(low.first).margin(1e-12));
+}
+
 TEST_CASE("simulation options are validated by name", "[simulation]") {
     auto field_of = [](const SimulationOptions& o) {
         try {
@@ -148,4 +188,7 @@ TEST_CASE("simulation options are validated by name", "[simulation]") {
     g.attitude.x() = -1.0;
     o.gains = g;
     CHECK(field_of(o) == "controller.attitude");
+    o = SimulationOptions{};
+    o.ground = std::nan("");
+    CHECK(field_of(o) == "simulation.ground");
 }

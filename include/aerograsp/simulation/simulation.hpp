@@ -41,6 +41,10 @@ struct SimulationOptions {
     double capture_velocity_tolerance = 0.10;  ///< m/s: ... and this, for the whole closure
     double payload_mass = 0.0;     ///< kg carried after a successful grasp, dropped at a release
     double hold_time = 1.0;        ///< s simulated after the end on the final setpoint (hover goals)
+    /// Height of the ground plane in W (m; the scenario's limits.ground). A flight whose
+    /// centre O_B goes below it, or whose gripper O_G does outside a closure (where O_G is
+    /// at the target), has touched the ground: it fails whatever its grasps did.
+    double ground = 0.0;
     void validate() const;         ///< InvalidParameter ("simulation.<name>") on a bad value
 };
 
@@ -74,10 +78,15 @@ struct SimulationRecord {
 struct SimulationResult {
     SimulationRecord record;
     std::vector<GraspEvent> grasps;  ///< one per task
-    bool success = false;            ///< every grasp and release succeeded
+    bool success = false;            ///< every grasp and release succeeded, and no ground contact
     double max_tracking_error = 0.0;  ///< m, max |r - r_d| over the whole flight
     double rms_tracking_error = 0.0;  ///< m
     double saturation_time = 0.0;     ///< s spent with at least one rotor saturated
+    double min_body_height = 0.0;     ///< m, min z(O_B) - ground over the flight
+    double min_gripper_height = 0.0;  ///< m, min z(O_G) - ground outside the closures
+    /// s, when the vehicle first touched the ground (see SimulationOptions::ground); the
+    /// flight then fails (success false).
+    std::optional<double> ground_contact_time;
 };
 
 /// Simulates the plans of a mission flown back to back (each starts where and when the
