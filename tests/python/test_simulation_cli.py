@@ -202,6 +202,32 @@ def test_a_failed_grasp_is_a_result_unless_success_is_required(tmp_path, capsys)
     assert simulate(path, tmp_path / "b", "--no-figures", "--require-success", "--plan", str(tmp_path / "a")) == 4
 
 
+def test_a_flight_that_touches_the_ground_fails_though_its_grasp_held(tmp_path, capsys):
+    scenario = yaml.safe_load((EXAMPLES / "paper_a.yaml").read_text())
+    # 0.9 kg picked up by a 1 kg vehicle of thrust-to-weight 1.98: it cannot carry it and sinks.
+    scenario["simulation"] = {"payload_mass": 0.9}
+    path = tmp_path / "heavy.yaml"
+    path.write_text(yaml.safe_dump(scenario))
+    assert simulate(path, tmp_path / "a", "--no-figures") == 0
+    summary = json.loads((tmp_path / "a" / "simulation.json").read_text())
+    assert summary["grasps"][0]["success"] is True
+    assert summary["success"] is False
+    # The contact, judged from simulation.csv alone: the first row with O_B below the
+    # ground, or O_G below it outside the closure (the record is at 200 Hz, the check at
+    # the controller's 1 kHz: the contact comes at most one record interval earlier).
+    sim = read_simulation_csv(tmp_path / "a" / "simulation.csv")
+    outside = sim["phase"] != "grasp"
+    below = (sim["z"] < 0.0) | (outside & (sim["gripper_z"] < 0.0))
+    assert below.any()
+    first = float(sim["t"][np.argmax(below)])
+    contact = summary["ground"]["contact_time"]
+    assert first - 1.0 / 200.0 - 1e-9 <= contact <= first
+    assert summary["ground"]["min_body_height"] == pytest.approx(float(sim["z"].min()), abs=0.05)
+    assert cli.main(["simulate", str(path), "-o", str(tmp_path / "b"), "--no-figures", "--require-success",
+                     "--plan", str(tmp_path / "a")]) == 4
+    assert f"the vehicle touched the ground at t = {contact:.3f} s" in capsys.readouterr().out
+
+
 def _paper_a_with(block: dict) -> dict:
     scenario = yaml.safe_load((EXAMPLES / "paper_a.yaml").read_text())
     for dotted, value in block.items():
