@@ -92,9 +92,12 @@ constexpr double kGroundOutOfReach = 1e6;
 // best feasible evaluation, reports progress and enforces the global stage's budgets.
 class CaseOptimizer {
 public:
+    /// `evaluations_before`: of an earlier search of the same case, counted in the progress
+    /// reports (so that a progress bar does not run backwards when a case is searched again).
     CaseOptimizer(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index,
-                  Clock::time_point deadline)
-        : problem_(p), o_(o), case_index_(case_index), deadline_(deadline), guess_(o.initial_guess.resolve(p.gripper)),
+                  Clock::time_point deadline, int evaluations_before = 0)
+        : problem_(p), o_(o), case_index_(case_index), evaluations_before_(evaluations_before), deadline_(deadline),
+          guess_(o.initial_guess.resolve(p.gripper)),
           vars_(p, kind, guess_, o.max_grasp_duration_factor), evaluate_(p, kind, o.transfer) {
         search_.outcome.kind = kind;
     }
@@ -169,7 +172,7 @@ private:
         const double best = search_.best.feasible ? search_.best.cost : std::numeric_limits<double>::infinity();
         try {
             o_.progress({search_.outcome.kind, case_index_, static_cast<int>(o_.maneuvers.size()),
-                         search_.outcome.evaluations, planned_evaluations(), best});
+                         evaluations_before_ + search_.outcome.evaluations, planned_evaluations(), best});
         } catch (...) {  // e.g. KeyboardInterrupt from Python: stop and rethrow after NLopt
             error_ = std::current_exception();
             if (current_) current_->force_stop();
@@ -316,6 +319,7 @@ private:
     const GraspProblem& problem_;
     const PlannerOptions& o_;
     int case_index_;
+    int evaluations_before_;
     Clock::time_point deadline_;
     ManeuverParameters guess_;
     CaseVariables vars_;
@@ -352,7 +356,7 @@ CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const Planner
     const GraspProblem relaxed = without_ground(p);
     CaseSearch first = CaseOptimizer(relaxed, kind, o, case_index, deadline).run();
     if (!first.best.feasible || inside_envelope(p, first.best, o.transfer)) return first;
-    CaseSearch second = CaseOptimizer(p, kind, o, case_index, deadline).run();
+    CaseSearch second = CaseOptimizer(p, kind, o, case_index, deadline, first.outcome.evaluations).run();
     second.outcome.evaluations += first.outcome.evaluations;
     second.out_of_time = second.out_of_time || first.out_of_time;
     return second;
