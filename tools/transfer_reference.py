@@ -144,6 +144,7 @@ class Reference:
     status: str            # IPOPT's return status
     solve_time_s: float
     inputs: np.ndarray     # N x 4 rotor speeds, rad/s
+    states: Optional[np.ndarray] = None  # (N+1) x 13 node states (p, v, q = (w, x, y, z), omega)
 
 
 def _dynamics(model: Model):
@@ -176,12 +177,15 @@ def _rk4_step(f, substeps: int):
 
 def solve_reference(model: Model, start: RigidState, goal: RigidState, guess_T: float,
                     guess_states: Optional[np.ndarray] = None, guess_inputs: Optional[np.ndarray] = None,
-                    intervals: int = 80, substeps: int = 2, tilt_max: Optional[float] = None) -> Reference:
+                    intervals: int = 80, substeps: int = 2, tilt_max: Optional[float] = None,
+                    end_thrusts: Optional[Tuple[float, float]] = None) -> Reference:
     """Minimum-time transfer from `start` to `goal` (full states) by multiple shooting.
 
     guess_states: (N+1) x 13 node states, guess_inputs: N x 4 rotor speeds (rad/s), e.g. the
     planner's trajectory; without them the guess is a straight line at hover.
     tilt_max (rad): optional limit of the angle between z_B and e3 at every node.
+    end_thrusts (N): optional thrusts u1 held on the first and the last interval (what a flat
+    transfer, which meets the boundary accelerations, starts and ends with).
     """
     N = intervals
     f = _dynamics(model)
@@ -207,6 +211,9 @@ def solve_reference(model: Model, start: RigidState, goal: RigidState, guess_T: 
                                qg[0] * qe[3] - qg[1] * qe[2] + qg[2] * qe[1] - qg[3] * qe[0]) == 0)
     opti.subject_to(opti.bounded((model.w_min / model.w_max) ** 2, ca.vec(U), 1.0))
     opti.subject_to(opti.bounded(0.02, T, 30.0))
+    if end_thrusts is not None:
+        opti.subject_to(model.k_f * scale * ca.sum1(U[:, 0]) == end_thrusts[0])
+        opti.subject_to(model.k_f * scale * ca.sum1(U[:, N - 1]) == end_thrusts[1])
     if tilt_max is not None:
         for k in range(1, N):
             q = X[6:10, k]
@@ -241,7 +248,8 @@ def solve_reference(model: Model, start: RigidState, goal: RigidState, guess_T: 
     errors = reintegrate(model, start, goal, T_opt, inputs)
     verified = status == "Solve_Succeeded" and errors["position_m"] < 1e-3 and errors["velocity_m_s"] < 1e-3 \
         and errors["attitude_rad"] < 1e-3 and errors["omega_rad_s"] < 1e-2 and errors["rotor_excess"] <= 1e-9
-    return Reference(T_opt, verified, errors, status, elapsed, inputs)
+    states = np.array(solution.value(X)).reshape(13, N + 1).T
+    return Reference(T_opt, verified, errors, status, elapsed, inputs, states)
 
 
 # ------------------------------------------------------------------------------------------

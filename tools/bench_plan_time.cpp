@@ -1,0 +1,112 @@
+// Benchmark of the default plan's solve time and of its polished transfers (issue 12
+// targets: the whole default plan of paper (a) within 300 ms on one core, one polished
+// certified transfer within 5 ms). CPU time of the calling thread (the planner is single
+// threaded), so the numbers do not count time the process waited for a shared core.
+//
+//   bench_plan_time [runs] [configurations]
+//       runs: plans per configuration and example (default 21); configurations: a comma
+//       list of s<N> (Subplex, N extra position control points), g<N> (gradient shape
+//       search, N points) and 0 (no polish), default "s2,g4,g6". For each: paper (a) and
+//       (b), median / quartiles of the plan's CPU time and its total time; then the two
+//       polished transfers of that plan solved alone (plan_transfer_to_drifting_goal for the
+//       transfer in, as the planner does; plan_transfer out), median CPU time over 5 x runs.
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "aerograsp/planning/planner.hpp"
+#include "bench_support.hpp"
+
+using namespace aerograsp;
+
+namespace {
+
+double thread_cpu_ms() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+struct Configuration {
+    std::string name;
+    int extra = 0;
+    TransferShapeSearch search = TransferShapeSearch::Subplex;
+};
+
+Configuration parse(const std::string& text) {
+    Configuration c{text};
+    if (text.empty()) return c;
+    if (text[0] == 's' || text[0] == 'g') {
+        c.search = text[0] == 'g' ? TransferShapeSearch::Gradient : TransferShapeSearch::Subplex;
+        c.extra = std::atoi(text.c_str() + 1);
+    } else {
+        c.extra = std::atoi(text.c_str());
+    }
+    return c;
+}
+
+PlannerOptions options_of(const Configuration& c) {
+    PlannerOptions o;
+    o.polish_extra_control_points = c.extra;
+    o.transfer.shape_search = c.search;
+    return o;
+}
+
+// Median CPU time (ms) of `f` over `runs` calls.
+template <class F>
+bench::Stats cpu_ms(int runs, F&& f) {
+    std::vector<double> ms;
+    for (int i = 0; i < runs; ++i) {
+        const double t0 = thread_cpu_ms();
+        f();
+        ms.push_back(thread_cpu_ms() - t0);
+    }
+    return bench::stats(ms);
+}
+
+void bench_configuration(const Configuration& c, int runs) {
+    const PlannerOptions o = options_of(c);
+    for (const bool second : {false, true}) {
+        const GraspProblem p = second ? paper_example_b() : paper_example_a();
+        PlanResult r;
+        const bench::Stats plan = cpu_ms(runs, [&] { r = plan_grasp(p, o); });
+        if (!r.feasible) {
+            std::printf("%-4s paper (%c): infeasible: %s\n", c.name.c_str(), second ? 'b' : 'a', r.reason.c_str());
+            continue;
+        }
+        const GraspPlan& g = *r.plan;
+        // The polished transfers alone, between the plan's own boundary states.
+        TransferOptions t = o.transfer;
+        t.extra_position_control_points = c.extra;
+        const FlatState in_goal = g.transfer_in().goal_state();
+        const Eigen::Vector3d drift = p.target.velocity;  // the grasp point moves with the target
+        FlatState in_goal_at_zero = in_goal;
+        in_goal_at_zero.position -= drift * g.transfer_in_duration();
+        double in_T = 0.0, out_T = 0.0;
+        const bench::Stats in = cpu_ms(5 * runs, [&] {
+            in_T = plan_transfer_to_drifting_goal(p.start, in_goal_at_zero, drift, p.vehicle, t).duration;
+        });
+        const bench::Stats out = cpu_ms(5 * runs, [&] {
+            out_T = plan_transfer(g.transfer_out().start_state(), p.goal, p.vehicle, t).duration;
+        });
+        std::printf("%-4s paper (%c): plan %.4f s (in %.4f, out %.4f)  plan CPU median %7.1f ms IQR [%.1f, %.1f]  "
+                    "transfer in %.4f s %6.2f ms, out %.4f s %6.2f ms (CPU medians)\n",
+                    c.name.c_str(), second ? 'b' : 'a', g.total_time(), g.transfer_in_duration(),
+                    g.transfer_out_duration(), plan.median, plan.q1, plan.q3, in_T, in.median, out_T, out.median);
+        std::fflush(stdout);
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const int runs = argc > 1 ? std::max(3, std::atoi(argv[1])) : 21;
+    std::stringstream list(argc > 2 ? argv[2] : "s2,g4,g6");
+    for (std::string item; std::getline(list, item, ',');) bench_configuration(parse(item), runs);
+    return 0;
+}
