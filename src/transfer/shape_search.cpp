@@ -12,14 +12,14 @@
 namespace aerograsp::detail {
 namespace {
 
-// Samples per merged piece that locate each rotor's extremum (then one parabolic step).
-constexpr int kSamplesPerPiece = 8;
-// A constraint this far inside its bound (squared speeds normalized) gets a zero gradient:
-// it cannot become active within one SLSQP step, and its differences would cost the most.
+// A grid point whose four constraint values (squared speeds normalized) are all this far
+// inside their bounds gets zero gradients: it cannot become active within
+// one SLSQP step, and its differences would cost the most. (Upper sides at hover are about
+// -0.5, so in practice only points far above w_min on every rotor are skipped on that side.)
 constexpr double kInactive = -1.0;
-// SLSQP keeps the sampled constraints this far inside (normalized squared speed): the
-// sampling and the parabolic step underestimate an extremum by far less, so the duration
-// search that follows starts from a shape that is feasible at the proposed T.
+// SLSQP keeps the sampled constraints this far inside (normalized squared speed): the grid
+// underestimates an extremum between its points by a little, which the duration search
+// that follows recovers with a slightly longer T.
 constexpr double kMargin = 1e-4;
 // SLSQP runs at most this often per shape (see gradient_shape_search).
 constexpr int kMaxRestarts = 4;
@@ -32,22 +32,30 @@ struct Piece {
     double a, b;
 };
 
-// A constraint's current extremum: normalized time and its side value.
-struct Located {
-    double s = 0.0;
-    double value = -1.0;
+// A point of the constraint grid: a piece and a normalized time on it (its ends included,
+// each evaluated on this piece: the snap, hence the torques, jump at the knots).
+struct GridPoint {
+    int piece;
+    double s;
 };
 
 class ShapeProblem {
 public:
     ShapeProblem(const TransferEnds& ends, const TransferShape& shape, double T0, const VehicleParams& v,
-                 Counters& counters)
+                 int samples_per_piece, Counters& counters)
         : ev_(ends, shape), v_(v), counters_(counters), T0_(T0),
           num_offsets_(3 * (shape.position_control_points - kMinPositionControlPoints) +
-                       (shape.yaw_control_points - kMinYawControlPoints)) {
+                       (shape.yaw_control_points - kMinYawControlPoints)),
+          position_values_(3 * (shape.position_control_points - kMinPositionControlPoints)) {
         ev_.set_duration(1.0);
         collect_pieces();
-        located_.resize(num_constraints());
+        for (size_t p = 0; p < pieces_.size(); ++p)
+            for (int k = 0; k <= samples_per_piece; ++k)
+                grid_.push_back({static_cast<int>(p), k == samples_per_piece
+                                                          ? pieces_[p].b
+                                                          : pieces_[p].a + k * (pieces_[p].b - pieces_[p].a) /
+                                                                               samples_per_piece});
+        active_.assign(grid_.size(), true);
         // Offsets in units of a tenth of how far the vehicle goes (m), or of how far it turns.
         const FlatState& s = ends.start;
         const FlatState g = ends.goal_at(T0);
@@ -55,22 +63,24 @@ public:
                               0.5 * (s.acceleration.norm() + g.acceleration.norm()) * T0 * T0;
         const double turn = std::abs(g.yaw - s.yaw) + (std::abs(s.yaw_rate) + std::abs(g.yaw_rate)) * T0;
         scale_.resize(num_variables());
-        const int position_values = 3 * (shape.position_control_points - kMinPositionControlPoints);
-        for (int i = 0; i < num_offsets_; ++i) scale_[i] = i < position_values ? 0.1 * travel + 0.02 : 0.1 * turn + 0.02;
+        for (int i = 0; i < num_offsets_; ++i) scale_[i] = i < position_values_ ? 0.1 * travel + 0.02 : 0.1 * turn + 0.02;
         scale_[num_offsets_] = T0;  // T in units of the initial duration
         offsets_.resize(num_offsets_);
     }
 
     int num_variables() const { return num_offsets_ + 1; }
-    int num_constraints() const { return static_cast<int>(pieces_.size()) * 8; }  // 4 rotors, 2 sides
+    int num_constraints() const { return static_cast<int>(grid_.size()) * 4; }  // one per rotor
     double scale(int i) const { return scale_[i]; }
     TransferEvaluator& evaluator() { return ev_; }
 
-    // Constraint values at z (scaled variables), locating every extremum; `grad` (m x n,
-    // row-major) by forward differences at the located points when not null.
+    // Constraint values at z (scaled variables) on the grid; `grad` (m x n, row-major) by
+    // forward differences when not null. Each value is a smooth function of z (the grid
+    // stays put in normalized time), unlike a maximum over the samples, whose location
+    // jumps: SLSQP's linearizations hold.
     void constraints(const double* z, double* c, double* grad) {
         set(z);
-        locate(c);
+        evaluate(c, true);
+        for (int i = 0; i < num_constraints(); ++i) c[i] += kMargin;
         if (grad) gradient(z, c, grad);
     }
 
@@ -100,79 +110,62 @@ private:
         }
     }
 
-    Eigen::Vector4d speeds(const Piece& p, double s) {
-        ++counters_.rotor_speeds;
-        return rotor_speeds_on_pieces(ev_.position(), p.kr, ev_.yaw(), p.ky, s * T_, v_);
-    }
-
     double side(double w, bool upper) const {
         const double b = upper ? v_.rotor_speed_max : v_.rotor_speed_min;
         return upper ? (signed_square(w) - b * b) / (b * b) : (b * b - signed_square(w)) / (b * b);
     }
 
-    // Constraint index of (piece, rotor, side).
-    static int index(size_t piece, int rotor, bool upper) {
-        return static_cast<int>(piece) * 8 + rotor * 2 + (upper ? 0 : 1);
+    // The four values of every grid point (only the active ones unless `all`); `all` also
+    // updates which points are active. One value per rotor, the larger of its two sides:
+    // the sides only trade places mid-range, where both are far inside their bounds, so
+    // the value is smooth wherever it can be active, with half the constraints (SLSQP's
+    // subproblem, not the flatness map, is the larger cost).
+    void evaluate(double* c, bool all) {
+        ++counters_.durations;
+        for (size_t q = 0; q < grid_.size(); ++q) {
+            if (!all && !active_[q]) continue;
+            const Piece& piece = pieces_[static_cast<size_t>(grid_[q].piece)];
+            ++counters_.rotor_speeds;
+            const Eigen::Vector4d w = rotor_speeds_on_pieces(ev_.position(), piece.kr, ev_.yaw(), piece.ky,
+                                                             grid_[q].s * T_, v_);
+            double largest = -std::numeric_limits<double>::infinity();
+            for (int rotor = 0; rotor < 4; ++rotor) {
+                const double x = std::max(side(w(rotor), true), side(w(rotor), false));
+                c[q * 4 + static_cast<size_t>(rotor)] = x;
+                largest = std::max(largest, x);
+            }
+            if (all) active_[q] = largest > kInactive;
+        }
     }
 
-    void locate(double* c) {
-        ++counters_.durations;
-        double s[kSamplesPerPiece + 1];
-        Eigen::Vector4d w[kSamplesPerPiece + 1];
-        for (size_t p = 0; p < pieces_.size(); ++p) {
-            const Piece& piece = pieces_[p];
-            const double h = (piece.b - piece.a) / kSamplesPerPiece;
-            for (int k = 0; k <= kSamplesPerPiece; ++k) {
-                s[k] = k == kSamplesPerPiece ? piece.b : piece.a + k * h;
-                w[k] = speeds(piece, s[k]);
-            }
-            for (int rotor = 0; rotor < 4; ++rotor) {
-                for (int upper = 0; upper < 2; ++upper) {
-                    int best = 0;
-                    double value = side(w[0](rotor), upper);
-                    for (int k = 1; k <= kSamplesPerPiece; ++k) {
-                        const double x = side(w[k](rotor), upper);
-                        if (x > value) value = x, best = k;
-                    }
-                    Located at{s[best], value};
-                    if (best > 0 && best < kSamplesPerPiece && value > kInactive) {
-                        // One parabolic step through the neighbours: a true point of the trajectory.
-                        const double f0 = side(w[best - 1](rotor), upper), f2 = side(w[best + 1](rotor), upper);
-                        const double curvature = f0 - 2.0 * value + f2;
-                        if (curvature < 0.0) {
-                            const double shift = std::clamp(0.5 * (f0 - f2) / curvature, -1.0, 1.0);
-                            const double t = s[best] + shift * h;
-                            const double x = side(speeds(piece, t)(rotor), upper);
-                            if (x > value) at = {t, x};
-                        }
-                    }
-                    located_[index(p, rotor, upper)] = at;
-                    c[index(p, rotor, upper)] = at.value + kMargin;
-                }
-            }
+    // Whether variable j moves the curves on grid point q's piece: a control point of a
+    // degree-p spline only moves the p + 1 spans it supports (T moves all of them).
+    bool supports(int j, size_t q) const {
+        if (j == num_offsets_) return true;
+        const Piece& piece = pieces_[static_cast<size_t>(grid_[q].piece)];
+        if (j < position_values_) {
+            const int point = j / 3 + 4;  // the free points follow the 4 fixed at the start
+            return piece.kr >= point - kTransferPositionDegree && piece.kr <= point;
         }
+        const int point = j - position_values_ + 2;
+        return piece.ky >= point - kTransferYawDegree && piece.ky <= point;
     }
 
     void gradient(const double* z, const double* c, double* grad) {
         const int n = num_variables(), m = num_constraints();
-        std::vector<double> shifted(z, z + n);
+        std::vector<double> shifted(z, z + n), moved(static_cast<size_t>(m), 0.0);
+        std::vector<bool> active = active_;
         for (int j = 0; j < n; ++j) {
             const double h = 1e-6 * std::max(1.0, std::abs(z[j]));
             shifted[j] = z[j] + h;
             set(shifted.data());
-            for (int i = 0; i < m; ++i) {
-                double& g = grad[i * n + j];
-                if (located_[i].value < kInactive) {
-                    g = 0.0;
-                    continue;
-                }
-                const size_t p = static_cast<size_t>(i / 8);
-                const int rotor = (i % 8) / 2;
-                const bool upper = i % 2 == 0;
-                g = (side(speeds(pieces_[p], located_[i].s)(rotor), upper) - (c[i] - kMargin)) / h;
-            }
+            for (size_t q = 0; q < grid_.size(); ++q) active_[q] = active[q] && supports(j, q);
+            evaluate(moved.data(), false);
+            for (int i = 0; i < m; ++i)
+                grad[i * n + j] = active_[static_cast<size_t>(i / 4)] ? (moved[i] - (c[i] - kMargin)) / h : 0.0;
             shifted[j] = z[j];
         }
+        active_ = active;
         set(z);
     }
 
@@ -180,9 +173,10 @@ private:
     const VehicleParams& v_;
     Counters& counters_;
     double T0_, T_ = 1.0;
-    int num_offsets_;
+    int num_offsets_, position_values_;
     std::vector<Piece> pieces_;
-    std::vector<Located> located_;
+    std::vector<GridPoint> grid_;
+    std::vector<bool> active_;
     std::vector<double> scale_, offsets_;
 };
 
@@ -275,7 +269,7 @@ TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& f
 std::optional<ShapedTransfer> gradient_shape_search(const TransferEnds& ends, const TransferShape& initial,
                                                     double initial_duration, const VehicleParams& v,
                                                     const TransferOptions& o, Counters& counters) {
-    ShapeProblem problem(ends, initial, initial_duration, v, counters);
+    ShapeProblem problem(ends, initial, initial_duration, v, o.search_samples_per_piece, counters);
     const int n = problem.num_variables();
     std::vector<double> z(n, 0.0), lower(n), upper(n);
     int k = 0;
