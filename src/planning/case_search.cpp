@@ -119,7 +119,8 @@ public:
         if (search_.best.feasible && !time_is_up()) {
             const ManeuverParameters global_best = search_.outcome.parameters;
             polish(global_best);
-            if (local_best) polish(*local_best);
+            // When the global stage kept the local winner, its polish would be a repeat.
+            if (local_best && !same_parameters(*local_best, global_best)) polish(*local_best);
         }
 
         search_.outcome.feasible = search_.best.feasible;
@@ -233,6 +234,11 @@ private:
         }
         *budget = std::max(*budget - (search_.outcome.evaluations - before), 1);
         return search_.best.feasible ? vars_.encode(search_.outcome.parameters) : x0;
+    }
+
+    static bool same_parameters(const ManeuverParameters& a, const ManeuverParameters& b) {
+        return a.zeta_g == b.zeta_g && a.xi_g == b.xi_g && a.xi_dot_g == b.xi_dot_g &&
+               a.grasp_duration == b.grasp_duration;
     }
 
     // Keeps q's polished evaluation (polished_evaluation) when it beats the best so far.

@@ -130,7 +130,7 @@ struct PlannerOptions {
     /// T (TransferOptions::extra_position_control_points); kept only when shorter. 0: off
     /// (the paper's minimal splines). With transfer.shape_search = Gradient, 4 gives paper (a)
     /// 4.17 s instead of 4.64 s (see docs/transfers.md, also for why it is not the default).
-    int polish_extra_control_points = 2;
+    int polish_extra_control_points = 4;
     /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
     /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's
     /// problem) gives the fastest plan; a tracking controller facing model errors needs

@@ -100,12 +100,13 @@ private:
 
 /// How plan_transfer optimizes the free control points (TransferOptions).
 enum class TransferShapeSearch {
-    /// SLSQP over the free points and T together, on the rotor-speed extrema of every piece
-    /// with differentiated constraints, warm-started from the solution with one position
-    /// control point fewer (so more points never give a longer transfer).
+    /// SLSQP over the free points and T together, the squared rotor speeds on a fixed grid
+    /// of every piece as differentiated constraints, warm-started from the solution with one
+    /// position control point fewer (so more points never give a longer transfer): the
+    /// default (docs/transfers.md compares both).
     Gradient,
-    /// NLopt Subplex over the free points, each objective a duration search: the default,
-    /// so that default plans are unchanged (docs/transfers.md says why).
+    /// NLopt Subplex over the free points, each objective a duration search (the default
+    /// before issue 12).
     Subplex,
 };
 
@@ -119,8 +120,8 @@ struct TransferEnvelope {
 /// Knobs of the minimum-duration search (plan_transfer).
 struct TransferOptions {
     /// Control points beyond the minimal 8 (position) and 4 (yaw). When > 0 their
-    /// values are optimized with T (NLopt Subplex over the offsets, the minimum T of each
-    /// shape as objective); the result is never slower than the minimal spline's.
+    /// values are optimized with T (shape_search); the result is never slower than the
+    /// minimal spline's.
     int extra_position_control_points = 0;
     int extra_yaw_control_points = 0;
     double duration_min = 0.05;         ///< s, lower end of the searched range, > 0
@@ -133,7 +134,7 @@ struct TransferOptions {
     int max_refine_evaluations = 16;    ///< NLopt evaluations of the 1-D refinement (per round)
     int max_shape_evaluations = 200;    ///< NLopt evaluations of the extra-point stage (per level)
     /// The extra-point stage's method (ignored without extra control points).
-    TransferShapeSearch shape_search = TransferShapeSearch::Subplex;
+    TransferShapeSearch shape_search = TransferShapeSearch::Gradient;
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
     /// Samples per piece of the many checks inside the search (the extrema are refined
