@@ -19,8 +19,8 @@ Commands::
     python3 tools/transfer_gap.py profile --configs g8,g8e1000,g16 --random 3
     python3 tools/transfer_gap.py vertical                      # the closed-form case
 
-Configurations: as tools/transfer_reference.py's --extra (``2`` Subplex with 2 extra points,
-``g8`` the gradient search with 8), optionally followed by ``e<N>``: max_shape_evaluations N.
+Configurations: as tools/transfer_reference.py's --extra (``s2`` Subplex with 2 extra points,
+``g8`` the gradient search with 8, ``2`` the default search), optionally followed by ``e<N>``: max_shape_evaluations N.
 """
 from __future__ import annotations
 
@@ -78,8 +78,8 @@ def planner(start, goal, vehicle, config: str):
     if "e" in text:
         text, evaluations = text.split("e")
         options.max_shape_evaluations = int(evaluations)
-    if text.startswith("g"):
-        options.shape_search = ag.TransferShapeSearch.gradient
+    if text[:1] in ("g", "s"):
+        options.shape_search = ag.TransferShapeSearch.gradient if text[0] == "g" else ag.TransferShapeSearch.subplex
         text = text[1:]
     options.extra_position_control_points = int(text)
     began = time.process_time()
@@ -163,13 +163,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     profile = sub.add_parser("profile", help="rotor-range usage of the reference and the planner, per pair")
-    profile.add_argument("--configs", default="0,2,g4,g8,g8e1000,g16")
+    profile.add_argument("--configs", default="0,s2,g4,g8,g8e1000,g16")
     profile.add_argument("--random", type=int, default=1)
     profile.add_argument("--seed", type=int, default=12)
     profile.add_argument("--intervals", type=int, default=80)
     profile.add_argument("--no-examples", action="store_true")
     vertical = sub.add_parser("vertical", help="the vertical rest-to-rest case against its closed form")
-    vertical.add_argument("--configs", default="0,2,g4,g8,g16,g24")
+    vertical.add_argument("--configs", default="0,s2,g2,g4,g8,g16")
     args = parser.parse_args(argv)
     return run_profile(args) if args.command == "profile" else run_vertical(args)
 

@@ -298,17 +298,18 @@ def guess_from_transfer(trajectory, vehicle: ag.VehicleParams, N: int) -> Tuple[
 
 
 def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.VehicleParams, extra: "int | str"):
-    """The planner's certified transfer and its solve time (s). `extra`: the number of extra
-    position control points, prefixed "g" for the gradient shape search (e.g. "g4")."""
+    """The planner's certified transfer and its solve time (s, CPU). `extra`: the number of
+    extra position control points, prefixed "g" for the gradient shape search or "s" for
+    Subplex (e.g. "g4"; no prefix: the default search)."""
     options = ag.PlannerOptions().transfer
     text = str(extra)
-    if text.startswith("g"):
-        options.shape_search = ag.TransferShapeSearch.gradient
+    if text[:1] in ("g", "s"):
+        options.shape_search = ag.TransferShapeSearch.gradient if text[0] == "g" else ag.TransferShapeSearch.subplex
         text = text[1:]
     options.extra_position_control_points = int(text)
-    began = time.perf_counter()
+    began = time.process_time()
     result = ag.plan_transfer(start, goal, vehicle, options)
-    return result, time.perf_counter() - began
+    return result, time.process_time() - began
 
 
 def closed_form_vertical(model: Model, height: float) -> float:
@@ -487,8 +488,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     report.add_argument("--random", type=int, default=20, help="seeded random pairs (default 20)")
     report.add_argument("--seed", type=int, default=12)
     report.add_argument("--intervals", type=int, default=80, help="multiple-shooting intervals (default 80)")
-    report.add_argument("--extra", default="0,2,g4", help="planner configurations: extra position control "
-                        "points, prefixed g for the gradient shape search (default 0,2,g4)")
+    report.add_argument("--extra", default="0,s2,g2,g4", help="planner configurations: extra position control "
+                        "points, prefixed g for the gradient shape search, s for Subplex (default 0,s2,g2,g4)")
     report.add_argument("--tilt-max", type=float, default=None, help="tilt limit of the reference (rad)")
     report.add_argument("--no-examples", action="store_true", help="random pairs only")
     report.add_argument("--cache", default=str(REPO / "build" / "transfer_reference_cache.json"))

@@ -88,8 +88,8 @@ class PlannerSettings:
     global_max_evaluations: Optional[int] = None
     global_time_budget_s: Optional[float] = None
     polish_extra_control_points: Optional[int] = None
-    #: How the polish optimizes the extra control points: "subplex" (the core's default) or
-    #: "gradient" (SLSQP on the rotor-speed extrema, docs/transfers.md).
+    #: How the polish optimizes the extra control points: "gradient" (the core's default:
+    #: SLSQP on a grid of rotor-speed constraints, docs/transfers.md) or "subplex".
     transfer_shape_search: Optional[str] = None
     seed: Optional[int] = None
 

@@ -3,15 +3,18 @@
 //
 // The minimum duration over the free control points is a min-max problem: min T over
 // (offsets, T) subject to every rotor speed inside [w_min, w_max] on every piece. It is
-// posed to NLopt's SLSQP as such, with one constraint per merged polynomial piece, rotor and
-// side of Constraint 2, each the side value (squared speeds, as in the duration search) at
-// that rotor's extremum on that piece: located on a uniform sample grid and one parabolic
-// step, then differentiated at fixed normalized time (Danskin) by forward differences in
-// every variable. Constraints far inside their bound are left out of the differences. The
-// solve only proposes a shape: its minimum duration is then found and certified by the
-// duration search (steps 2-4) with the offsets fixed, so the answer is certified exactly as
-// the minimal spline's is, flight envelope included (the SLSQP constraints see only the
-// rotor speeds: an envelope limit that binds is left to the duration search's T).
+// posed to NLopt's SLSQP on a fixed grid in normalized time (search_samples_per_piece + 1
+// points on every merged polynomial piece, its ends included): one constraint per grid
+// point and rotor, the larger of the two sides of Constraint 2 in normalized squared
+// speeds. At fixed grid points each value is a smooth function of the offsets and T (a
+// maximum over samples, the earlier formulation, jumps from sample to sample and stalled
+// SLSQP short of a local optimum), differentiated by forward differences, each variable
+// only on the pieces its control point supports. The solve only proposes a shape: its
+// minimum duration is then found and certified by the duration search (steps 2-4) with
+// the offsets fixed, so the answer is certified exactly as the minimal spline's is, flight
+// envelope included (the SLSQP constraints see only the rotor speeds: an envelope limit
+// that binds is left to the duration search's T), and an extremum between grid points
+// only lengthens T a little there.
 #pragma once
 
 #include <optional>

@@ -127,10 +127,12 @@ struct PlannerOptions {
     unsigned seed = 1;         ///< of the Multistart samples
     /// Richer transfers (issue 6): after the search, both transfers of the best plan are
     /// solved again with this many extra position control points, optimized together with
-    /// T (TransferOptions::extra_position_control_points); kept only when shorter. 0: off
-    /// (the paper's minimal splines). With transfer.shape_search = Gradient, 4 gives paper (a)
-    /// 4.17 s instead of 4.64 s (see docs/transfers.md, also for why it is not the default).
-    int polish_extra_control_points = 4;
+    /// T (TransferOptions::extra_position_control_points, by transfer.shape_search); kept
+    /// only when shorter. 0: off (the paper's minimal splines). 2 with the gradient search
+    /// keeps the closed-loop tests' tracking margins; 3-8 give shorter plans (paper (a)
+    /// 4.31 s with 3, 3.96 s with 8, against 4.63 s) that the simulated vehicle with a 20 ms
+    /// motor lag tracks less well (docs/transfers.md).
+    int polish_extra_control_points = 2;
     /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
     /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's
     /// problem) gives the fastest plan; a tracking controller facing model errors needs

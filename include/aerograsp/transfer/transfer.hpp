@@ -206,7 +206,7 @@ struct TransferResult {
 ///    minimal spline, for m_r = 9, 10, ... 8 + extra_position_control_points in turn (the
 ///    extra yaw points at every level): the free points start at the least-squares fit of
 ///    the best trajectory so far, SLSQP minimizes T over the points and T subject to the
-///    rotor speeds' extrema on every piece (shape_search.hpp), and the shape it ends at gets
+///    rotor speeds on a grid of every piece (shape_search.hpp), and the shape it ends at gets
 ///    its minimum T by steps 2-4, certified. A level's trajectory replaces the best so far
 ///    only when strictly shorter, so more position control points never give a longer
 ///    transfer. With Subplex, NLopt Subplex minimizes the minimum T over the free points'
