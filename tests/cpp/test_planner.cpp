@@ -191,6 +191,26 @@ TEST_CASE("planner: richer transfers are never slower than the minimal splines",
     REQUIRE(rebuilt.plan->total_time() == Approx(b.plan->total_time()).epsilon(1e-12));
 }
 
+TEST_CASE("planner: the default polished transfers are certified and continuous (independent 1 kHz check)",
+          "[planner][shape]") {
+    for (const bool second : {false, true}) {
+        const GraspProblem p = second ? test::paper_example_b() : paper_example_a();
+        const PlanResult r = plan_grasp(p, quick_options());  // gradient shape search, 2 extra points
+        REQUIRE(r.feasible);
+        for (const TransferTrajectory* t : {&r.plan->transfer_in(), &r.plan->transfer_out()}) {
+            INFO("example " << (second ? "b" : "a") << ", " << t->position_spline().num_control_points()
+                            << " position control points");
+            // Splines rebuilt from the control points by Cox-de Boor, rotor speeds from eq. (1)-(3)
+            // written out again (independent_checker.hpp), at 1 kHz and both sides of every knot.
+            const independent::TransferCheck c = independent::check_transfer(*t, p.vehicle);
+            CHECK(c.state_mismatch < 1e-8);
+            CHECK(c.worst_violation <= 0.005);
+            CHECK(test::worst_break_jump(t->position_polynomial(), 3) < 1e-8);  // position to jerk
+            CHECK(test::worst_break_jump(t->yaw_polynomial(), 1) < 1e-8);       // yaw and its rate
+        }
+    }
+}
+
 TEST_CASE("planner: the transfer out of a plan is minimal (1 % shorter violates the rotor bounds)", "[planner]") {
     // The reference is the independent checker (Cox-de Boor splines, its own rotor speeds),
     // not the planner's feasibility check: the returned transfer is within the bounds, and

@@ -2,6 +2,7 @@
 // trajectory whose derivatives are known in closed form (independent of the library).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -10,6 +11,7 @@
 #include "aerograsp/model/flatness.hpp"
 #include "aerograsp/planning/paper_examples.hpp"
 #include "aerograsp/planning/planner.hpp"
+#include "aerograsp/transfer/piecewise_polynomial.hpp"
 
 namespace aerograsp::test {
 
@@ -67,6 +69,20 @@ inline PlannerOptions closed_loop_planner() {
 inline const PlanResult& initial_plan_a() {
     static const PlanResult r = plan_grasp(paper_example_a(), closed_loop_planner());
     return r;
+}
+
+// Left and right limits of derivatives 0..max_order of a piecewise polynomial at every
+// interior break, relative to the size of the derivative there.
+inline double worst_break_jump(const PiecewisePolynomial& pp, int max_order) {
+    double worst = 0.0;
+    for (int k = 1; k < pp.num_pieces(); ++k) {
+        const double length = pp.breaks()(k) - pp.breaks()(k - 1);
+        for (int order = 0; order <= max_order; ++order) {
+            const Eigen::VectorXd left = pp.evaluate_piece(k - 1, length, order), right = pp.evaluate_piece(k, 0.0, order);
+            worst = std::max(worst, (left - right).norm() / (1.0 + right.norm()));
+        }
+    }
+    return worst;
 }
 
 }  // namespace aerograsp::test

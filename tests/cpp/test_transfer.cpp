@@ -18,6 +18,7 @@
 
 using namespace aerograsp;
 using aerograsp::test::uniform;
+using aerograsp::test::worst_break_jump;
 
 namespace {
 
@@ -443,20 +444,6 @@ TEST_CASE("evaluate at a break shared by the position and yaw splines takes both
         }
     }
     CHECK(shared > 300);
-}
-
-// Left and right limits of derivatives 0..max_order of a piecewise polynomial at every
-// interior break, relative to the size of the derivative there.
-double worst_break_jump(const PiecewisePolynomial& pp, int max_order) {
-    double worst = 0.0;
-    for (int k = 1; k < pp.num_pieces(); ++k) {
-        const double length = pp.breaks()(k) - pp.breaks()(k - 1);
-        for (int order = 0; order <= max_order; ++order) {
-            const Eigen::VectorXd left = pp.evaluate_piece(k - 1, length, order), right = pp.evaluate_piece(k, 0.0, order);
-            worst = std::max(worst, (left - right).norm() / (1.0 + right.norm()));
-        }
-    }
-    return worst;
 }
 
 TEST_CASE("Gradient shape search: certified, continuous at every knot, never longer with more points",
