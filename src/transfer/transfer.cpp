@@ -341,16 +341,28 @@ TransferResult solve_richer_transfer(const TransferEnds& ends, const VehiclePara
     TransferResult result = solve_transfer(ends, vehicle, minimal);
     if (!result.feasible()) return result;
     Counters counters{result.duration_evaluations, result.rotor_speed_evaluations};
+    const double minimal_duration = result.duration;
     const int levels = std::max(options.extra_position_control_points, 1);
     for (int level = 1; level <= levels; ++level) {
-        TransferShape shape;
-        shape.position_control_points = kMinPositionControlPoints + std::min(level, options.extra_position_control_points);
-        shape.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
-        shape = detail::fitted_shape(ends, *result.trajectory, shape);
-        std::optional<detail::ShapedTransfer> richer =
-            detail::gradient_shape_search(ends, shape, result.duration, vehicle, options, counters);
-        if (richer && richer->trajectory.duration() < result.duration)
-            accept(std::move(richer->trajectory), richer->report, richer->shape, result);
+        TransferShape counts;
+        counts.position_control_points = kMinPositionControlPoints + std::min(level, options.extra_position_control_points);
+        counts.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
+        // Two starts: the best trajectory so far (the warm start that makes more points never
+        // longer), and from the second level on the level's reference points (zero offsets:
+        // the minimal spline as this knot vector fits it), whose basin the warm start often
+        // does not reach (at the first level the two nearly coincide).
+        const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
+        TransferShape plain = counts;
+        plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.position_control_points - kMinPositionControlPoints);
+        plain.yaw_offsets = Eigen::VectorXd::Zero(counts.yaw_control_points - kMinYawControlPoints);
+        const std::pair<const TransferShape*, double> starts[] = {{&warm, result.duration}, {&plain, minimal_duration}};
+        for (const auto& [start, duration] : starts) {
+            if (start == &plain && level == 1) continue;
+            std::optional<detail::ShapedTransfer> richer =
+                detail::gradient_shape_search(ends, *start, duration, vehicle, options, counters);
+            if (richer && richer->trajectory.duration() < result.duration)
+                accept(std::move(richer->trajectory), richer->report, richer->shape, result);
+        }
     }
     result.duration_evaluations = counters.durations;
     result.rotor_speed_evaluations = counters.rotor_speeds;
