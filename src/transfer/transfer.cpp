@@ -348,17 +348,16 @@ TransferResult solve_richer_transfer(const TransferEnds& ends, const VehiclePara
         counts.position_control_points = kMinPositionControlPoints + std::min(level, options.extra_position_control_points);
         counts.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
         // Two starts: the best trajectory so far (the warm start that makes more points never
-        // longer), and at the last level (from the second on) the level's reference points
-        // (zero offsets: the minimal spline as this knot vector fits it), whose basin the warm
-        // start often does not reach (at the first level the two nearly coincide; at the
-        // levels between, the second start would triple the cost of many points).
+        // longer), and from the second level on the level's reference points (zero offsets:
+        // the minimal spline as this knot vector fits it), whose basin the warm start often
+        // does not reach (at the first level the two nearly coincide).
         const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
         TransferShape plain = counts;
         plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.position_control_points - kMinPositionControlPoints);
         plain.yaw_offsets = Eigen::VectorXd::Zero(counts.yaw_control_points - kMinYawControlPoints);
         const std::pair<const TransferShape*, double> starts[] = {{&warm, result.duration}, {&plain, minimal_duration}};
         for (const auto& [start, duration] : starts) {
-            if (start == &plain && (level == 1 || level < levels)) continue;
+            if (start == &plain && level == 1) continue;
             std::optional<detail::ShapedTransfer> richer =
                 detail::gradient_shape_search(ends, *start, duration, vehicle, options, counters);
             if (richer && richer->trajectory.duration() < result.duration)
