@@ -6,7 +6,7 @@
 //   bench_plan_time [runs] [configurations]
 //       runs: plans per configuration and example (default 21); configurations: a comma
 //       list of s<N> (Subplex, N extra position control points), g<N> (gradient shape
-//       search, N points) and 0 (no polish), default "s2,g4,g6". For each: paper (a) and
+//       search, N points), b<N> (both, the shorter kept: the default search) and 0 (no polish), default "s2,g4,g6". For each: paper (a) and
 //       (b), median / quartiles of the plan's CPU time and its total time; then the two
 //       polished transfers of that plan solved alone (plan_transfer_to_drifting_goal for the
 //       transfer in, as the planner does; plan_transfer out), median CPU time over 5 x runs.
@@ -41,8 +41,10 @@ struct Configuration {
 Configuration parse(const std::string& text) {
     Configuration c{text};
     if (text.empty()) return c;
-    if (text[0] == 's' || text[0] == 'g') {
-        c.search = text[0] == 'g' ? TransferShapeSearch::Gradient : TransferShapeSearch::Subplex;
+    if (text[0] == 's' || text[0] == 'g' || text[0] == 'b') {
+        c.search = text[0] == 'g'   ? TransferShapeSearch::Gradient
+                   : text[0] == 'b' ? TransferShapeSearch::Both
+                                    : TransferShapeSearch::Subplex;
         c.extra = std::atoi(text.c_str() + 1);
     } else {
         c.extra = std::atoi(text.c_str());

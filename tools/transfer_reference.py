@@ -299,12 +299,14 @@ def guess_from_transfer(trajectory, vehicle: ag.VehicleParams, N: int) -> Tuple[
 
 def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.VehicleParams, extra: "int | str"):
     """The planner's certified transfer and its solve time (s, CPU). `extra`: the number of
-    extra position control points, prefixed "g" for the gradient shape search or "s" for
-    Subplex (e.g. "g4"; no prefix: the default search)."""
+    extra position control points, prefixed "g" for the gradient shape search, "s" for
+    Subplex or "b" for both, the shorter kept (e.g. "g4"; no prefix: the default search)."""
     options = ag.PlannerOptions().transfer
     text = str(extra)
-    if text[:1] in ("g", "s"):
-        options.shape_search = ag.TransferShapeSearch.gradient if text[0] == "g" else ag.TransferShapeSearch.subplex
+    searches = {"g": ag.TransferShapeSearch.gradient, "s": ag.TransferShapeSearch.subplex,
+                "b": ag.TransferShapeSearch.both}
+    if text[:1] in searches:
+        options.shape_search = searches[text[0]]
         text = text[1:]
     options.extra_position_control_points = int(text)
     began = time.process_time()
@@ -489,7 +491,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     report.add_argument("--seed", type=int, default=12)
     report.add_argument("--intervals", type=int, default=80, help="multiple-shooting intervals (default 80)")
     report.add_argument("--extra", default="0,s2,g2,g4", help="planner configurations: extra position control "
-                        "points, prefixed g for the gradient shape search, s for Subplex (default 0,s2,g2,g4)")
+                        "points, prefixed g for the gradient shape search, s for Subplex, b for both (default 0,s2,g2,g4)")
     report.add_argument("--tilt-max", type=float, default=None, help="tilt limit of the reference (rad)")
     report.add_argument("--no-examples", action="store_true", help="random pairs only")
     report.add_argument("--cache", default=str(REPO / "build" / "transfer_reference_cache.json"))

@@ -924,6 +924,7 @@ class TransferOptions:
 class TransferShapeSearch:
     gradient: ClassVar[TransferShapeSearch]
     subplex: ClassVar[TransferShapeSearch]
+    both: ClassVar[TransferShapeSearch]
     @property
     def name(self) -> str: ...
     @property

@@ -88,8 +88,9 @@ class PlannerSettings:
     global_max_evaluations: Optional[int] = None
     global_time_budget_s: Optional[float] = None
     polish_extra_control_points: Optional[int] = None
-    #: How the polish optimizes the extra control points: "gradient" (the core's default:
-    #: SLSQP on a grid of rotor-speed constraints, docs/transfers.md) or "subplex".
+    #: How the polish optimizes the extra control points: "both" (the core's default: the
+    #: shorter of the two searches), "gradient" (SLSQP on a grid of rotor-speed
+    #: constraints, docs/transfers.md) or "subplex".
     transfer_shape_search: Optional[str] = None
     seed: Optional[int] = None
 
@@ -139,7 +140,7 @@ _PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations",
                  "polish_extra_control_points", "transfer_shape_search", "seed")
 _LOCAL_ALGORITHMS = ("bobyqa", "cobyla", "subplex", "nelder_mead")
 _GLOBAL_STRATEGIES = ("none", "multistart", "direct_l")
-_TRANSFER_SHAPE_SEARCHES = ("subplex", "gradient")
+_TRANSFER_SHAPE_SEARCHES = ("both", "subplex", "gradient")
 _GUESS_KEYS = ("zeta_g", "xi_g", "xi_dot_g", "grasp_duration")
 _TASK_KEYS = ("action", "target", "goal")
 _ACTIONS = ("grasp", "release")

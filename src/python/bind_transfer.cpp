@@ -176,7 +176,8 @@ void bind_trajectory(py::module_& m) {
 void bind_planning(py::module_& m) {
     py::enum_<TransferShapeSearch>(m, "TransferShapeSearch", "How the free control points are optimized.")
         .value("gradient", TransferShapeSearch::Gradient)
-        .value("subplex", TransferShapeSearch::Subplex);
+        .value("subplex", TransferShapeSearch::Subplex)
+        .value("both", TransferShapeSearch::Both);
 
     py::class_<TransferOptions>(m, "TransferOptions", "Knobs of the minimum-duration search (Algorithm 2).")
         .def(py::init<>())

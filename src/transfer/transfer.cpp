@@ -272,10 +272,15 @@ namespace {
 TransferResult solve_richer_transfer(const TransferEnds& ends, const VehicleParams& vehicle,
                                      const TransferOptions& options);
 
+TransferResult solve_with_both_searches(const TransferEnds& ends, const VehicleParams& vehicle,
+                                       const TransferOptions& options);
+
 // Steps 2-5 of plan_transfer (transfer.hpp), for any TransferEnds.
 TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
-    if (options.shape_search == TransferShapeSearch::Gradient &&
-        (options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0))
+    const bool richer = options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0;
+    if (richer && options.shape_search == TransferShapeSearch::Both)
+        return solve_with_both_searches(ends, vehicle, options);
+    if (richer && options.shape_search == TransferShapeSearch::Gradient)
         return solve_richer_transfer(ends, vehicle, options);
     TransferResult result;
     result.reason = boundary_state_infeasibility(ends.start, vehicle, "start");
@@ -334,6 +339,23 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
 
 // Step 5 with the gradient shape search: the minimal spline's certified transfer, then one
 // level per extra position control point, each warm-started from the best so far.
+// TransferShapeSearch::Both: each search alone, the shorter feasible result kept, the
+// work of both counted.
+TransferResult solve_with_both_searches(const TransferEnds& ends, const VehicleParams& vehicle,
+                                       const TransferOptions& options) {
+    TransferOptions gradient = options, subplex = options;
+    gradient.shape_search = TransferShapeSearch::Gradient;
+    subplex.shape_search = TransferShapeSearch::Subplex;
+    TransferResult a = solve_transfer(ends, vehicle, gradient);
+    TransferResult b = solve_transfer(ends, vehicle, subplex);
+    const int durations = a.duration_evaluations + b.duration_evaluations;
+    const int rotor_speeds = a.rotor_speed_evaluations + b.rotor_speed_evaluations;
+    TransferResult best = !b.feasible() || (a.feasible() && a.duration <= b.duration) ? std::move(a) : std::move(b);
+    best.duration_evaluations = durations;
+    best.rotor_speed_evaluations = rotor_speeds;
+    return best;
+}
+
 TransferResult solve_richer_transfer(const TransferEnds& ends, const VehicleParams& vehicle,
                                      const TransferOptions& options) {
     TransferOptions minimal = options;

@@ -477,6 +477,39 @@ TEST_CASE("Gradient shape search: certified, continuous at every knot, never lon
     CHECK(checked >= 12);
 }
 
+TEST_CASE("Both shape searches: never longer than either alone, with or without an envelope",
+          "[transfer][algorithm2][shape]") {
+    std::mt19937 rng(4711);
+    const VehicleParams v = default_vehicle();
+    FlightLimits gentle;  // an autopilot's envelope: the gradient search's grid does not hold it
+    gentle.ground = -100.0;
+    gentle.max_jerk = 10.0;
+    gentle.max_body_rate = 1.0;
+    int compared = 0;
+    for (int trial = 0; trial < 4; ++trial) {
+        const FlatState a = random_state(rng, 1.5, 2.0, 2.0), b = random_state(rng, 1.5, 2.0, 2.0);
+        for (const bool limited : {false, true}) {
+            TransferOptions o;
+            o.extra_position_control_points = 2;
+            if (limited) o.envelope = TransferEnvelope{gentle, std::nullopt};
+            o.shape_search = TransferShapeSearch::Gradient;
+            const TransferResult g = plan_transfer(a, b, v, o);
+            o.shape_search = TransferShapeSearch::Subplex;
+            const TransferResult s = plan_transfer(a, b, v, o);
+            o.shape_search = TransferShapeSearch::Both;
+            const TransferResult both = plan_transfer(a, b, v, o);
+            REQUIRE(both.feasible() == (g.feasible() || s.feasible()));
+            if (!both.feasible()) continue;
+            if (g.feasible()) CHECK(both.duration <= g.duration);
+            if (s.feasible()) CHECK(both.duration <= s.duration);
+            CHECK(both.duration_evaluations == g.duration_evaluations + s.duration_evaluations);
+            CHECK(independent_violation_1khz(*both.trajectory, v) <= 0.005);
+            ++compared;
+        }
+    }
+    CHECK(compared >= 6);
+}
+
 TEST_CASE("Gradient shape search shortens the paper's hover-to-hover transfer", "[transfer][algorithm2][shape]") {
     const VehicleParams v = default_vehicle();
     const FlatState a = hover(0, 4, 3, -3 * kPi / 4), b = hover(0, -4, 3, -3 * kPi / 4);

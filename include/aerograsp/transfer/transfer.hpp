@@ -102,12 +102,16 @@ private:
 enum class TransferShapeSearch {
     /// SLSQP over the free points and T together, the squared rotor speeds on a fixed grid
     /// of every piece as differentiated constraints, warm-started from the solution with one
-    /// position control point fewer (so more points never give a longer transfer): the
-    /// default (docs/transfers.md compares both).
+    /// position control point fewer (so more points never give a longer transfer).
     Gradient,
     /// NLopt Subplex over the free points, each objective a duration search (the default
     /// before issue 12).
     Subplex,
+    /// Both, the shorter certified transfer kept: the default. The gradient search is the
+    /// shorter one without envelope limits, Subplex mostly with them (their constraints are
+    /// not in the gradient search's grid); both together never lose to either
+    /// (docs/transfers.md compares them).
+    Both,
 };
 
 /// The flight envelope a transfer stays inside besides Constraint 2 (issue 10).
@@ -134,7 +138,7 @@ struct TransferOptions {
     int max_refine_evaluations = 16;    ///< NLopt evaluations of the 1-D refinement (per round)
     int max_shape_evaluations = 200;    ///< NLopt evaluations of the extra-point stage (per level)
     /// The extra-point stage's method (ignored without extra control points).
-    TransferShapeSearch shape_search = TransferShapeSearch::Gradient;
+    TransferShapeSearch shape_search = TransferShapeSearch::Both;
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
     /// Samples per piece of the many checks inside the search (the extrema are refined
