@@ -17,14 +17,24 @@ levels the vehicle and holds its height when targets stop coming for that long).
 ATC_INPUT_TC, the attitude controller's input time constant, lags every attitude the
 position controller or we ask for (0.15 s by default); it is lowered for both paths
 (:data:`INPUT_TC`).
+
+The EKF's sensor timing (:func:`ardupilot_sensor_needs`): EKF3 fuses each GPS fix and each
+barometer reading at the time it was *measured*, the arrival time minus the lag it is told
+(GPS1_DELAY_MS, 0 = the GPS driver's guess; EK3_HGT_DELAY, 60 ms by default). A lag told wrong
+by dt makes every fix look like one taken dt earlier or later: while the vehicle accelerates the
+EKF reads the difference as a tilt error and drifts along the motion (docs/flying-ardupilot.md
+measures 9-14 cm on the SITL). ArduPilot's SITL simulates its receiver's lag with
+SIM_GPS1_LAG_MS (older builds SIM_GPS_LAG_MS) and its barometer's with SIM_BARO_DELAY; a
+vehicle that has these parameters is a SITL, and its EKF is told the lags they describe. On a
+real vehicle these are the receiver's and the barometer's data-sheet lags, for the user to set.
 """
 from __future__ import annotations
 
 import math
-from typing import List
+from typing import Callable, List, Optional
 
 from ..setpoints.demands import PlanDemands
-from .parameters import AT_LEAST, AT_MOST, BITS_SET, ParameterNeed
+from .parameters import AT_LEAST, AT_MOST, BITS_SET, EQUALS, ParameterNeed
 
 #: Factor on the plan's speed, acceleration and jerk peaks (room for feedback corrections).
 HEADROOM = 1.5
@@ -44,6 +54,38 @@ HOVER_THROTTLE = "MOT_THST_HOVER"
 #: Never ask for less than ArduCopter's own defaults (cm/s, cm/s^2, m/s^3).
 _FLOORS = {"WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150.0, "WPNAV_ACCEL": 250.0,
            "WPNAV_ACCEL_Z": 100.0, "PSC_JERK_XY": 5.0, "PSC_JERK_Z": 5.0}
+
+
+#: The SITL's GPS reaches the EKF later than SIM_GPS1_LAG_MS says, ms: its message is written on
+#: the simulator's 5 Hz tick and read by the GPS driver's 50 Hz poll (10 ms on average) after
+#: the serial transfer. Measured as the GPS1_DELAY_MS that minimises the EKF's error against
+#: SIM_STATE over paper (a)'s plan (docs/flying-ardupilot.md, "The EKF's sensor lags").
+SITL_GPS_TRANSPORT_MS = 15.0
+#: The SITL's GPS lag parameter and the autopilot's that tells the EKF, newest builds first.
+SITL_GPS_LAGS = (("SIM_GPS1_LAG_MS", "GPS1_DELAY_MS"), ("SIM_GPS_LAG_MS", "GPS_DELAY_MS"))
+#: The SITL's barometer lag and the EKF's (ms).
+SITL_BARO_LAG = ("SIM_BARO_DELAY", "EK3_HGT_DELAY")
+
+
+def ardupilot_sensor_needs(read: Callable[[str], Optional[float]]) -> List[ParameterNeed]:
+    """On an ArduPilot SITL (it has SIM_GPS1_LAG_MS or SIM_GPS_LAG_MS), the EKF's GPS and
+    barometer lags set to the simulated ones; nothing on a real vehicle. ``read`` returns a
+    parameter's value, or None when the vehicle has no such parameter."""
+    for simulated, told in SITL_GPS_LAGS:
+        lag = read(simulated)
+        if lag is not None:
+            break
+    else:
+        return []  # not a SITL: the receiver's lag is the user's to set
+    needs = [ParameterNeed(told, EQUALS, float(round(lag + SITL_GPS_TRANSPORT_MS)),
+                           f"the EKF's GPS lag: the SITL's {simulated} {lag:g} ms + {SITL_GPS_TRANSPORT_MS:g} ms "
+                           "transport", advisory=True)]
+    baro_lag = read(SITL_BARO_LAG[0])
+    if baro_lag is not None:
+        needs.append(ParameterNeed(SITL_BARO_LAG[1], EQUALS, float(round(baro_lag)),
+                                   f"the EKF's barometer lag: the SITL's {SITL_BARO_LAG[0]} {baro_lag:g} ms",
+                                   advisory=True))
+    return needs
 
 
 def _at_least(name: str, value: float, why: str, step: float, limit: "float | None" = None) -> ParameterNeed:
@@ -87,4 +129,4 @@ def ardupilot_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
     return needs
 
 
-__all__ = ["ardupilot_needs", "HEADROOM", "TILT_MARGIN", "INPUT_TC", "GUID_THRUST_IS_THRUST"]
+__all__ = ["ardupilot_needs", "ardupilot_sensor_needs", "SITL_GPS_TRANSPORT_MS", "HEADROOM", "TILT_MARGIN", "INPUT_TC", "GUID_THRUST_IS_THRUST"]

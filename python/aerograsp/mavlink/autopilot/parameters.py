@@ -21,7 +21,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from ..errors import PlanRefusedError, VehicleAbortError
 
-AT_LEAST, AT_MOST, BITS_SET = ">=", "<=", "bits"
+AT_LEAST, AT_MOST, BITS_SET, EQUALS = ">=", "<=", "bits", "=="
 
 #: Relative tolerance of a confirmed write: PARAM_VALUE carries a float32.
 CONFIRM_TOLERANCE = 1e-5
@@ -31,13 +31,16 @@ CONFIRM_TOLERANCE = 1e-5
 class ParameterNeed:
     """``name`` must be ``relation`` ``value`` (in the autopilot's own units), because ``why``.
     ``limit``: the largest (AT_LEAST) or smallest (AT_MOST) value the autopilot accepts;
-    a need beyond it cannot be configured (the plan is outside the configurable envelope)."""
+    a need beyond it cannot be configured (the plan is outside the configurable envelope).
+    ``advisory``: the need describes the vehicle's sensors, not a limit that reshapes the plan:
+    unmet without ``--configure-autopilot`` it is reported, not refused."""
 
     name: str
     relation: str
     value: float
     why: str
     limit: Optional[float] = None
+    advisory: bool = False
 
     def met_by(self, current: float) -> bool:
         """Whether the current value already satisfies the need."""
@@ -45,6 +48,8 @@ class ParameterNeed:
             return current >= self.value
         if self.relation == AT_MOST:
             return current <= self.value
+        if self.relation == EQUALS:
+            return _same(current, self.value)
         return (int(current) & int(self.value)) == int(self.value)
 
     def target(self, current: float) -> float:
@@ -53,7 +58,7 @@ class ParameterNeed:
 
     def configurable(self) -> bool:
         """False when the need lies beyond the autopilot's accepted range."""
-        if self.limit is None or self.relation == BITS_SET:
+        if self.limit is None or self.relation in (BITS_SET, EQUALS):
             return True
         return self.value <= self.limit if self.relation == AT_LEAST else self.value >= self.limit
 
@@ -66,6 +71,9 @@ class ParameterNeed:
 
 #: (demands, control path) -> needs; each autopilot profile supplies one.
 ParameterTable = Callable[[object, str], List[ParameterNeed]]
+#: (read a parameter that may not exist -> value or None) -> needs that describe the vehicle's
+#: sensors (advisory); a profile may supply one.
+SensorTable = Callable[[Callable[[str], Optional[float]]], List[ParameterNeed]]
 
 
 def unmet(needs: Sequence[ParameterNeed], current: Dict[str, float]) -> List[Tuple[ParameterNeed, float]]:
@@ -105,6 +113,17 @@ class ParameterSession:
         self.attempts = attempts
         self.original: Dict[str, float] = {}   # name -> value before our first write
         self.changed: List[str] = []           # in the order written
+
+    def read_optional(self, name: str) -> Optional[float]:
+        """The value of ``name``, or None when the autopilot does not answer one request
+        (it has no such parameter: ArduPilot stays silent on unknown names)."""
+        self.link.state.params.pop(name, None)
+        self.link.request_param(name)
+        try:
+            self.wait_until(lambda: name in self.link.state.params, self.timeout, f"reading {name}")
+        except VehicleAbortError:
+            return None
+        return self.link.state.params[name]
 
     def read(self, names: Sequence[str]) -> Dict[str, float]:
         """The current value of each parameter (VehicleAbortError when one never answers)."""
@@ -171,5 +190,5 @@ def _same(a: float, b: float) -> bool:
     return math.isclose(a, b, rel_tol=CONFIRM_TOLERANCE, abs_tol=1e-6)
 
 
-__all__ = ["ParameterNeed", "ParameterSession", "ParameterTable", "unmet", "refusal_message",
-           "check_configurable", "AT_LEAST", "AT_MOST", "BITS_SET"]
+__all__ = ["ParameterNeed", "ParameterSession", "ParameterTable", "SensorTable", "unmet", "refusal_message",
+           "check_configurable", "AT_LEAST", "AT_MOST", "BITS_SET", "EQUALS"]

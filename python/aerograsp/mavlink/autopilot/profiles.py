@@ -14,8 +14,8 @@ from typing import Dict, Optional, Tuple
 
 from ... import _core
 from ..transport.dialect import mavlink, mavutil
-from .ardupilot import HOVER_THROTTLE, ardupilot_needs
-from .parameters import ParameterTable
+from .ardupilot import HOVER_THROTTLE, ardupilot_needs, ardupilot_sensor_needs
+from .parameters import ParameterTable, SensorTable
 from .px4 import HOVER_THRUST as PX4_HOVER_THRUST
 from .px4 import SETTLE_SPEED as PX4_SETTLE_SPEED
 from .px4 import SETTLE_TOLERANCE as PX4_SETTLE_TOLERANCE
@@ -30,6 +30,8 @@ class AutopilotProfile:
     ``prestream``: setpoints must already be streaming when the offboard mode is requested;
     ``parameter_table``: the parameters a flight depends on (:mod:`.parameters`), None when
     the profile has none yet (then nothing is read, checked or configured);
+    ``sensor_table``: needs that describe the vehicle's sensors to its estimator (advisory:
+    reported, not refused, without ``--configure-autopilot``), None for none;
     ``settle_tolerance`` / ``settle_speed``: the defaults of ``--settle-tolerance`` /
     ``--settle-speed`` (m, m/s), from the hold noise measured on the stack's SITL;
     ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
@@ -42,6 +44,7 @@ class AutopilotProfile:
     takeoff_command: bool
     prestream: bool
     parameter_table: Optional[ParameterTable] = None
+    sensor_table: Optional[SensorTable] = None
     hover_throttle_parameter: Optional[str] = None  # thrust fraction at hover (``--control attitude``)
     settle_tolerance: float = 0.1
     settle_speed: float = 0.1
@@ -71,7 +74,8 @@ def _mode_table(profile: AutopilotProfile) -> Dict[str, Tuple[float, float, floa
 
 ARDUPILOT = AutopilotProfile("ardupilot", mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, offboard_mode="GUIDED",
                              hold_mode="LOITER", takeoff_command=True, prestream=False,
-                             parameter_table=ardupilot_needs, hover_throttle_parameter=HOVER_THROTTLE)
+                             parameter_table=ardupilot_needs, sensor_table=ardupilot_sensor_needs,
+                             hover_throttle_parameter=HOVER_THROTTLE)
 PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD", hold_mode="LOITER",
                        takeoff_command=False, prestream=True, parameter_table=px4_needs,
                        hover_throttle_parameter=PX4_HOVER_THRUST, settle_tolerance=PX4_SETTLE_TOLERANCE,

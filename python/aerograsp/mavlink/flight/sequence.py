@@ -506,6 +506,8 @@ class Flight:
         if table is None or self.demands is None:
             return
         needs = table(self.demands, self.cfg.control)
+        if self.profile.sensor_table is not None:
+            needs += self.profile.sensor_table(self.params.read_optional)
         self.parameters = {"needs": [n.describe() for n in needs], "configure": self.cfg.configure_autopilot}
         check_configurable(needs)
         current = self.params.read([n.name for n in needs])
@@ -515,7 +517,14 @@ class Flight:
             self.progress.milestone("autopilot parameters: the plan's needs are met")
             return
         if not self.cfg.configure_autopilot:
-            raise PlanRefusedError(refusal_message(missing))
+            refused = [(need, value) for need, value in missing if not need.advisory]
+            for need, value in missing:
+                if need.advisory:
+                    self.progress.milestone(f"note: {need.name} is {value:g}, {need.describe()} would "
+                                            f"describe the sensor ({need.why}); --configure-autopilot sets it")
+            if refused:
+                raise PlanRefusedError(refusal_message(refused))
+            return
         for line in self.params.apply(needs, current):
             self.progress.milestone(f"set {line}")
         self.parameters["set"] = {name: self.link.state.params.get(name) for name in self.params.changed}
