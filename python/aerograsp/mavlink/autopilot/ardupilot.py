@@ -21,9 +21,10 @@ position controller or we ask for (0.15 s by default); it is lowered for both pa
 The EKF's sensor timing (:func:`ardupilot_sensor_needs`): EKF3 fuses each GPS fix and each
 barometer reading at the time it was *measured*, the arrival time minus the lag it is told
 (GPS1_DELAY_MS, 0 = the GPS driver's guess; EK3_HGT_DELAY, 60 ms by default). A lag told wrong
-by dt makes every fix look like one taken dt earlier or later: while the vehicle accelerates the
-EKF reads the difference as a tilt error and drifts along the motion (docs/flying-ardupilot.md
-measures 9-14 cm on the SITL). ArduPilot's SITL simulates its receiver's lag with
+by dt makes every reading look like one taken dt earlier or later: while the vehicle moves the
+estimate drifts along the motion (docs/flying-ardupilot.md: with the default 60 ms barometer
+lag against the SITL's 0 ms, the estimate sits 2-5 cm below the truth after the plan's dip to
+the target). ArduPilot's SITL simulates its receiver's lag with
 SIM_GPS1_LAG_MS (older builds SIM_GPS_LAG_MS) and its barometer's with SIM_BARO_DELAY; a
 vehicle that has these parameters is a SITL, and its EKF is told the lags they describe. On a
 real vehicle these are the receiver's and the barometer's data-sheet lags, for the user to set.
@@ -56,11 +57,6 @@ _FLOORS = {"WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150
            "WPNAV_ACCEL_Z": 100.0, "PSC_JERK_XY": 5.0, "PSC_JERK_Z": 5.0}
 
 
-#: The SITL's GPS reaches the EKF later than SIM_GPS1_LAG_MS says, ms: its message is written on
-#: the simulator's 5 Hz tick and read by the GPS driver's 50 Hz poll (10 ms on average) after
-#: the serial transfer. Measured as the GPS1_DELAY_MS that minimises the EKF's error against
-#: SIM_STATE over paper (a)'s plan (docs/flying-ardupilot.md, "The EKF's sensor lags").
-SITL_GPS_TRANSPORT_MS = 15.0
 #: The SITL's GPS lag parameter and the autopilot's that tells the EKF, newest builds first.
 SITL_GPS_LAGS = (("SIM_GPS1_LAG_MS", "GPS1_DELAY_MS"), ("SIM_GPS_LAG_MS", "GPS_DELAY_MS"))
 #: The SITL's barometer lag and the EKF's (ms).
@@ -77,9 +73,8 @@ def ardupilot_sensor_needs(read: Callable[[str], Optional[float]]) -> List[Param
             break
     else:
         return []  # not a SITL: the receiver's lag is the user's to set
-    needs = [ParameterNeed(told, EQUALS, float(round(lag + SITL_GPS_TRANSPORT_MS)),
-                           f"the EKF's GPS lag: the SITL's {simulated} {lag:g} ms + {SITL_GPS_TRANSPORT_MS:g} ms "
-                           "transport", advisory=True)]
+    needs = [ParameterNeed(told, EQUALS, float(round(lag)), f"the EKF's GPS lag: the SITL's {simulated} {lag:g} ms",
+                           advisory=True)]
     baro_lag = read(SITL_BARO_LAG[0])
     if baro_lag is not None:
         needs.append(ParameterNeed(SITL_BARO_LAG[1], EQUALS, float(round(baro_lag)),
@@ -129,4 +124,4 @@ def ardupilot_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
     return needs
 
 
-__all__ = ["ardupilot_needs", "ardupilot_sensor_needs", "SITL_GPS_TRANSPORT_MS", "HEADROOM", "TILT_MARGIN", "INPUT_TC", "GUID_THRUST_IS_THRUST"]
+__all__ = ["ardupilot_needs", "ardupilot_sensor_needs", "HEADROOM", "TILT_MARGIN", "INPUT_TC", "GUID_THRUST_IS_THRUST"]
