@@ -44,11 +44,14 @@ class LoopGains:
     paper (a)'s gripper error fell from 0.059-0.063 to 0.045 m, docs/flying-ardupilot.md).
     Stiffer horizontal gains swing the gripper and are not reliably better. ``lead`` was 0.06 s
     (measured best on the preset's older, 25 m/s^3 plans); on its 10 m/s^3 plans 0.04 s keeps
-    the gripper closer (paper (b) 0.061 -> 0.052 m), 0.09 s is worse."""
+    the gripper closer (paper (b) 0.061 -> 0.052 m), 0.09 s is worse. Once the EKF was told
+    the SITL's barometer lag (EK3_HGT_DELAY 0), the vertical gains 20, 9, 6 (from 14, 7, 4)
+    took the estimated gripper error from 0.035 to 0.032 m (paper a) and 0.054 to 0.051 m
+    (paper b), the truth's from 0.064 to 0.058 m on paper (b)."""
 
-    kp: Tuple[float, float, float] = (6.0, 6.0, 14.0)
-    kd: Tuple[float, float, float] = (4.0, 4.0, 7.0)
-    ki: Tuple[float, float, float] = (1.0, 1.0, 4.0)
+    kp: Tuple[float, float, float] = (6.0, 6.0, 20.0)
+    kd: Tuple[float, float, float] = (4.0, 4.0, 9.0)
+    ki: Tuple[float, float, float] = (1.0, 1.0, 6.0)
     lead: float = 0.04
     integral_limit: float = 2.0
 
