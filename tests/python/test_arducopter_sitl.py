@@ -3,7 +3,7 @@
 Paper example (a)'s boundary states and target with ``vehicle: {preset: arducopter_sitl}``,
 planned with defaults, flown by ``aerograsp fly --configure-autopilot`` (the default
 control path) at speed-up 1; the gripper must stay within the bound of the target over the
-closure window (GRIPPER_BOUND: what is reached, not the issue's 5 cm) by the autopilot's
+closure window (GRIPPER_BOUND: what is reached with margin, not the issue's 5 cm) by the autopilot's
 estimate and by the simulator's truth (SIM_STATE), and
 every parameter set for the flight must be back afterwards (read by a second client on the
 SITL's SERIAL1 port, independently of fly).
@@ -29,14 +29,15 @@ import yaml
 ROOT = Path(__file__).resolve().parents[2]
 HOST = "127.0.0.1"
 #: The bounds the flight holds over the closure window (m, m/s). NOT the issue's requirement
-#: (5 cm, 0.1 m/s), which is reached for the velocity but not the position: with the preset's
-#: envelope (max_jerk 10 m/s^3, max_body_rate 1.0 rad/s), the loop's vertical gains and lead
-#: 0.04 s measured 0.040-0.045 m / 0.084-0.101 m (estimate / truth) and 0.07-0.13 m/s at loads 1-3
-#: (docs/flying-ardupilot.md); the bounds
-#: leave room for a loaded machine (+-30 % measured under load) and catch a regression to the
-#: 0.2-1.4 m of GUIDED's own position path and of unconfigured limits.
-GRIPPER_BOUND = 0.20
-GRIPPER_VELOCITY_BOUND = 0.5
+#: (5 cm, 0.1 m/s): with the EKF told the SITL's sensor lags (EK3_HGT_DELAY 0) and the loop's
+#: vertical gains 20, 9, 6, paper (a) measured 0.030-0.032 m / 0.054-0.063 m (estimate / truth)
+#: and 0.065-0.083 m/s at loads 3-5 (docs/flying-ardupilot.md); the bounds leave room for a
+#: loaded machine (+-30 % measured under load, more on the velocity, which a late target
+#: shows first) and catch a regression to the 0.08-0.10 m truth error of an EKF told the wrong
+#: barometer lag (0.084-0.101 m measured), to GUIDED's own position path and to unconfigured
+#: limits (0.2-1.4 m).
+GRIPPER_BOUND = 0.10
+GRIPPER_VELOCITY_BOUND = 0.25
 
 
 def sitl_dir() -> "Path | None":
@@ -112,7 +113,10 @@ def arducopter(tmp_path):
 
 #: ArduCopter's defaults of the parameters fly sets (the SITL starts from them).
 DEFAULTS = {"ANGLE_MAX": 3000.0, "ATC_INPUT_TC": 0.15, "GUID_OPTIONS": 0.0, "ATC_ANGLE_BOOST": 1.0,
-            "GUID_TIMEOUT": 3.0}
+            "GUID_TIMEOUT": 3.0, "GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0}
+#: What the EKF is told for the flight: the SITL's own SIM_GPS1_LAG_MS and SIM_BARO_DELAY
+#: (start.sh's copter.parm leaves them at ArduPilot's SITL defaults, 100 ms and 0 ms).
+SENSOR_LAGS = {"GPS1_DELAY_MS": 100.0, "EK3_HGT_DELAY": 0.0}
 
 
 def test_a_grasp_on_the_arducopter_sitl_keeps_the_gripper_at_the_target(arducopter, tmp_path):
@@ -136,5 +140,7 @@ def test_a_grasp_on_the_arducopter_sitl_keeps_the_gripper_at_the_target(arducopt
         assert gripper[source]["samples"] >= 10, summary
         assert gripper[source]["max"] <= GRIPPER_BOUND, (source, gripper)
         assert velocity[source]["max"] <= GRIPPER_VELOCITY_BOUND, (source, velocity)
+    assert summary["autopilot_parameters"]["set"] == pytest.approx({**summary["autopilot_parameters"]["set"],
+                                                                     **SENSOR_LAGS})
     assert summary["autopilot_parameters"]["restored"] is True
     assert read_parameters(arducopter + 2, list(DEFAULTS)) == pytest.approx(DEFAULTS, abs=1e-4)
