@@ -51,10 +51,10 @@ def plan_dir(tmp_path_factory) -> Path:
 class Sitl:
     """`aerograsp sitl` on a free port, stopped (or killed) at the end."""
 
-    def __init__(self, log: Path, flavour: str = "ardupilot", refuse: str = "") -> None:
+    def __init__(self, log: Path, flavour: str = "ardupilot", refuse: str = "", sensor_lags: bool = False) -> None:
         self.port = free_udp_port()
         self._log = open(log, "w")
-        extra = ["--refuse-param", refuse] if refuse else []
+        extra = (["--refuse-param", refuse] if refuse else []) + (["--sitl-sensor-lags"] if sensor_lags else [])
         self.proc = subprocess.Popen(aerograsp("sitl", "--listen", f"udpin:{HOST}:{self.port}", "--speedup", SPEEDUP,
                                                "--duration", 1200, "--flavour", flavour, *extra),
                                      stdout=self._log, stderr=subprocess.STDOUT)
@@ -166,6 +166,43 @@ def test_configured_parameters_are_restored_after_the_flight(plan_dir, sitl, tmp
     set_angle = json.loads((tmp_path / "out" / "flight.json").read_text())["autopilot_parameters"]["set"]["ANGLE_MAX"]
     assert set_angle >= 100 * _peak_tilt_deg(plan_dir)
     assert read_parameters(sitl.port, list(DEFAULTS)) == DEFAULTS
+
+
+#: The EKF lags of a vehicle with ArduPilot SITL's parameters (the test vehicle's --sitl-sensor-lags):
+#: ArduPilot's defaults, and what fly tells the EKF (the simulated SIM_GPS1_LAG_MS 100, SIM_BARO_DELAY 0).
+SENSOR_DEFAULTS = {"GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0}
+
+
+def test_a_sitl_sensor_lag_mismatch_is_reported_not_refused(plan_dir, tmp_path):
+    vehicle = Sitl(tmp_path / "sitl.log", sensor_lags=True)
+    try:
+        done = subprocess.run(without(fly_args(plan_dir, vehicle.port, tmp_path / "out"), "--configure-autopilot"),
+                              capture_output=True, text=True, timeout=60)
+        after = read_parameters(vehicle.port, list(SENSOR_DEFAULTS))
+    finally:
+        vehicle.stop()
+    assert done.returncode == 3, done.stderr  # refused for the limits (ANGLE_MAX ...), not for the lags
+    refusal = [x for x in done.stderr.splitlines() if x.startswith("infeasible:")]
+    assert len(refusal) == 1 and "ANGLE_MAX is 3000" in refusal[0], done.stderr
+    assert "GPS1_DELAY_MS" not in refusal[0] and "EK3_HGT_DELAY" not in refusal[0]
+    assert "note: GPS1_DELAY_MS is 0, GPS1_DELAY_MS == 100" in done.stderr
+    assert "note: EK3_HGT_DELAY is 60, EK3_HGT_DELAY == 0" in done.stderr
+    assert after == SENSOR_DEFAULTS  # nothing written
+
+
+def test_a_sitl_is_told_its_sensor_lags_for_the_flight_and_they_are_restored(plan_dir, tmp_path):
+    vehicle = Sitl(tmp_path / "sitl.log", sensor_lags=True)
+    try:
+        done = subprocess.run(fly_args(plan_dir, vehicle.port, tmp_path / "out"), capture_output=True, text=True,
+                              timeout=120)
+        after = read_parameters(vehicle.port, list(SENSOR_DEFAULTS))
+    finally:
+        vehicle.stop()
+    assert done.returncode == 0, done.stderr
+    assert "set GPS1_DELAY_MS 0 -> 100" in done.stderr and "set EK3_HGT_DELAY 60 -> 0" in done.stderr
+    summary = json.loads((tmp_path / "out" / "flight.json").read_text())["autopilot_parameters"]
+    assert {k: summary["set"][k] for k in SENSOR_DEFAULTS} == {"GPS1_DELAY_MS": 100.0, "EK3_HGT_DELAY": 0.0}
+    assert summary["restored"] is True and after == SENSOR_DEFAULTS
 
 
 def test_a_refused_parameter_write_aborts_and_restores_the_others(plan_dir, tmp_path):

@@ -19,6 +19,12 @@ ARDUCOPTER_DEFAULTS: Dict[str, float] = {
     "GUID_TIMEOUT": 3.0,
 }
 
+#: What ArduPilot's SITL adds (``--sitl-sensor-lags``): the simulated receiver's and barometer's
+#: lags (SIM_*) and the EKF's own, at their defaults (../shared/sitl/ardupilot reports these).
+ARDUPILOT_SITL_SENSOR_LAGS: Dict[str, float] = {
+    "SIM_GPS1_LAG_MS": 100.0, "SIM_BARO_DELAY": 0.0, "GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0,
+}
+
 #: PX4 1.17 defaults (the values the PX4 SIH SITL of ../shared/sitl/px4 reports), for the px4 flavour.
 PX4_DEFAULTS: Dict[str, float] = {
     "MPC_TILTMAX_AIR": 45.0, "MPC_XY_VEL_MAX": 12.0, "MPC_Z_VEL_MAX_UP": 3.0, "MPC_Z_VEL_MAX_DN": 1.5,
@@ -43,4 +49,4 @@ class ParameterStore:
         return self.values[name]
 
 
-__all__ = ["ParameterStore", "ARDUCOPTER_DEFAULTS", "PX4_DEFAULTS"]
+__all__ = ["ParameterStore", "ARDUCOPTER_DEFAULTS", "ARDUPILOT_SITL_SENSOR_LAGS", "PX4_DEFAULTS"]

@@ -53,12 +53,14 @@ def _home(text: "str | None"):
 
 def _parameters(args: argparse.Namespace):
     """The parameter store: ArduCopter's defaults for the ardupilot flavour, PX4's for px4."""
-    from .parameters import PX4_DEFAULTS, ParameterStore
+    from .parameters import ARDUPILOT_SITL_SENSOR_LAGS, PX4_DEFAULTS, ParameterStore
 
     refused = frozenset(n.strip() for n in (args.refuse_param or "").split(",") if n.strip())
     store = ParameterStore(refused=refused)
     if args.flavour == "px4":
         store = ParameterStore(values=dict(PX4_DEFAULTS), refused=refused)
+    elif getattr(args, "sitl_sensor_lags", False):
+        store.values.update(ARDUPILOT_SITL_SENSOR_LAGS)
     unknown = sorted(refused - set(store.values))
     if unknown:
         raise _core.InvalidParameterError(f"--refuse-param: no such parameter {unknown[0]!r} "
@@ -133,6 +135,9 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     p.add_argument("--refuse-param", metavar="NAMES",
                    help="comma-separated parameters whose PARAM_SET the vehicle does not take (it answers with "
                         "the old value), to exercise fly's handling of a refused write")
+    p.add_argument("--sitl-sensor-lags", action="store_true",
+                   help="ardupilot flavour: also have the sensor-lag parameters of ArduPilot's SITL "
+                        "(SIM_GPS1_LAG_MS 100, SIM_BARO_DELAY 0, GPS1_DELAY_MS 0, EK3_HGT_DELAY 60; they change nothing here)")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S s of simulation time")
     p.add_argument("-q", "--quiet", action="store_true", help="no log lines on stderr")
     p.set_defaults(handler=run)
