@@ -10,8 +10,8 @@ difference is free of any MAVLink timing. The flight's plan time is placed on th
 by matching flight.csv's estimate rows (LOCAL_POSITION_NED, stamped with time_boot_ms) to XKF1.
 
 Prints, in W (east, north, up), cm: truth - estimate over the plan stage (its value just
-before the plan removed: the two origins differ by a constant), and its mean over the grasp
-window; and how late flight.csv's truth rows (SIM_STATE, stamped on arrival) are against SIM2.
+before the plan removed: the two origins differ by a constant), its mean over the grasp
+window and the velocity's there (cm/s); and how late flight.csv's truth rows (SIM_STATE, stamped on arrival) are against SIM2.
 """
 from __future__ import annotations
 
@@ -76,6 +76,7 @@ def main() -> None:
     args = parser.parse_args()
     log = read_log(args.log)
     tk, pk = series(log["XKF1"], "PN", "PE", "PD")
+    _, vk = series(log["XKF1"], "VN", "VE", "VD")
     ts, ps = series(log["SIM2"], "PN", "PE", "PD")
     _, vs = series(log["SIM2"], "VN", "VE", "VD")
     estimate, truth = flight_rows(args.outdir, "estimate"), flight_rows(args.outdir, "truth")
@@ -93,6 +94,9 @@ def main() -> None:
     if window:
         in_window = (tk >= window[0] + offset) & (tk <= window[1] + offset)
         print("truth - estimate over the grasp window (cm, E/N/U): mean", np.round(d[in_window].mean(0) * 100, 1))
+        dv = (at(tk, ts, vs) - vk)[in_window]
+        print("truth - estimate velocity over the grasp window (cm/s, E/N/U): mean", np.round(dv.mean(0) * 100, 1),
+              "max |.|", round(float(np.linalg.norm(dv, axis=1).max()) * 100, 1))
     rows = truth[truth[:, 7] == 1]
     if len(rows):
         def lateness(shift: float) -> float:
