@@ -115,9 +115,9 @@ def arducopter(tmp_path):
 #: ArduCopter's defaults of the parameters fly sets (the SITL starts from them).
 DEFAULTS = {"ANGLE_MAX": 3000.0, "ATC_INPUT_TC": 0.15, "GUID_OPTIONS": 0.0, "ATC_ANGLE_BOOST": 1.0,
             "GUID_TIMEOUT": 3.0, "GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0}
-#: What the EKF is told for the flight: the SITL's own SIM_GPS1_LAG_MS and SIM_BARO_DELAY
-#: (start.sh's copter.parm leaves them at ArduPilot's SITL defaults, 100 ms and 0 ms).
-SENSOR_LAGS = {"GPS1_DELAY_MS": 100.0, "EK3_HGT_DELAY": 0.0}
+#: What the EKF is told for the flight: the SITL's own SIM_GPS1_LAG_MS (+ 15 ms to the EKF) and
+#: SIM_BARO_DELAY (start.sh's copter.parm leaves them at ArduPilot's SITL defaults, 100 ms and 0 ms).
+SENSOR_LAGS = {"GPS1_DELAY_MS": 115.0, "EK3_HGT_DELAY": 0.0}
 
 
 def test_a_grasp_on_the_arducopter_sitl_keeps_the_gripper_at_the_target(arducopter, tmp_path):

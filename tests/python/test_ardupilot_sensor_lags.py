@@ -1,7 +1,8 @@
 """The EKF's sensor lags on an ArduPilot SITL (``fly --configure-autopilot``'s sensor table).
 
 The expected values are written out from the SITL's own parameters (SIM_GPS1_LAG_MS 100 ms,
-SIM_BARO_DELAY 0 ms on ../shared/sitl/ardupilot), not recomputed with the table's code.
+SIM_BARO_DELAY 0 ms on ../shared/sitl/ardupilot) plus the 15 ms a fix takes on top of that
+to reach the EKF (measured, docs/flying-ardupilot.md), not recomputed with the table's code.
 """
 from __future__ import annotations
 
@@ -26,14 +27,14 @@ def reader(values):
 def test_a_sitl_gets_its_simulated_gps_and_barometer_lags():
     needs = ardupilot_sensor_needs(reader({"SIM_GPS1_LAG_MS": 100.0, "SIM_BARO_DELAY": 0.0}))
     assert [(n.name, n.relation, n.value) for n in needs] == [
-        ("GPS1_DELAY_MS", EQUALS, 100.0), ("EK3_HGT_DELAY", EQUALS, 0.0)]
+        ("GPS1_DELAY_MS", EQUALS, 115.0), ("EK3_HGT_DELAY", EQUALS, 0.0)]
     assert all(n.advisory for n in needs)
     assert "SIM_GPS1_LAG_MS 100" in needs[0].why
 
 
 def test_older_sitl_builds_name_the_gps_lag_without_the_instance_number():
     needs = ardupilot_sensor_needs(reader({"SIM_GPS_LAG_MS": 200.0, "SIM_BARO_DELAY": 30.0}))
-    assert [(n.name, n.value) for n in needs] == [("GPS_DELAY_MS", 200.0),
+    assert [(n.name, n.value) for n in needs] == [("GPS_DELAY_MS", 215.0),
                                                  ("EK3_HGT_DELAY", 30.0)]
 
 

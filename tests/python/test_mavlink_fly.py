@@ -169,7 +169,7 @@ def test_configured_parameters_are_restored_after_the_flight(plan_dir, sitl, tmp
 
 
 #: The EKF lags of a vehicle with ArduPilot SITL's parameters (the test vehicle's --sitl-sensor-lags):
-#: ArduPilot's defaults, and what fly tells the EKF (the simulated SIM_GPS1_LAG_MS 100, SIM_BARO_DELAY 0).
+#: ArduPilot's defaults; fly tells the EKF SIM_GPS1_LAG_MS 100 + 15 ms and SIM_BARO_DELAY 0.
 SENSOR_DEFAULTS = {"GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0}
 
 
@@ -185,7 +185,7 @@ def test_a_sitl_sensor_lag_mismatch_is_reported_not_refused(plan_dir, tmp_path):
     refusal = [x for x in done.stderr.splitlines() if x.startswith("infeasible:")]
     assert len(refusal) == 1 and "ANGLE_MAX is 3000" in refusal[0], done.stderr
     assert "GPS1_DELAY_MS" not in refusal[0] and "EK3_HGT_DELAY" not in refusal[0]
-    assert "note: GPS1_DELAY_MS is 0, GPS1_DELAY_MS == 100" in done.stderr
+    assert "note: GPS1_DELAY_MS is 0, GPS1_DELAY_MS == 115" in done.stderr
     assert "note: EK3_HGT_DELAY is 60, EK3_HGT_DELAY == 0" in done.stderr
     assert after == SENSOR_DEFAULTS  # nothing written
 
@@ -199,9 +199,9 @@ def test_a_sitl_is_told_its_sensor_lags_for_the_flight_and_they_are_restored(pla
     finally:
         vehicle.stop()
     assert done.returncode == 0, done.stderr
-    assert "set GPS1_DELAY_MS 0 -> 100" in done.stderr and "set EK3_HGT_DELAY 60 -> 0" in done.stderr
+    assert "set GPS1_DELAY_MS 0 -> 115" in done.stderr and "set EK3_HGT_DELAY 60 -> 0" in done.stderr
     summary = json.loads((tmp_path / "out" / "flight.json").read_text())["autopilot_parameters"]
-    assert {k: summary["set"][k] for k in SENSOR_DEFAULTS} == {"GPS1_DELAY_MS": 100.0, "EK3_HGT_DELAY": 0.0}
+    assert {k: summary["set"][k] for k in SENSOR_DEFAULTS} == {"GPS1_DELAY_MS": 115.0, "EK3_HGT_DELAY": 0.0}
     assert summary["restored"] is True and after == SENSOR_DEFAULTS
 
 

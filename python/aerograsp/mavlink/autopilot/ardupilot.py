@@ -24,7 +24,8 @@ barometer reading at the time it was *measured*, the arrival time minus the lag 
 by dt makes every reading look like one taken dt earlier or later: while the vehicle moves the
 estimate drifts along the motion (docs/flying-ardupilot.md: with the default 60 ms barometer
 lag against the SITL's 0 ms, the estimate sits 2-5 cm below the truth after the plan's dip to
-the target). ArduPilot's SITL simulates its receiver's lag with
+the target; told the simulated GPS lag alone, the horizontal estimate falls up to 12 cm behind
+in the plan's fast sweeps, half that with :data:`SITL_GPS_TRANSPORT_MS` added). ArduPilot's SITL simulates its receiver's lag with
 SIM_GPS1_LAG_MS (older builds SIM_GPS_LAG_MS) and its barometer's with SIM_BARO_DELAY; a
 vehicle that has these parameters is a SITL, and its EKF is told the lags they describe. On a
 real vehicle these are the receiver's and the barometer's data-sheet lags, for the user to set.
@@ -57,6 +58,10 @@ _FLOORS = {"WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150
            "WPNAV_ACCEL_Z": 100.0, "PSC_JERK_XY": 5.0, "PSC_JERK_Z": 5.0}
 
 
+#: What the SITL's GPS fix takes on top of SIM_GPS1_LAG_MS before EKF3 fuses it, ms: told
+#: SIM_GPS1_LAG_MS + 10..25 ms, EKF3's error against the simulator's truth over paper (a)'s plan
+#: halves (RMS 7.2 -> 3.1-3.8 cm, docs/flying-ardupilot.md); 15 ms is inside that range.
+SITL_GPS_TRANSPORT_MS = 15.0
 #: The SITL's GPS lag parameter and the autopilot's that tells the EKF, newest builds first.
 SITL_GPS_LAGS = (("SIM_GPS1_LAG_MS", "GPS1_DELAY_MS"), ("SIM_GPS_LAG_MS", "GPS_DELAY_MS"))
 #: The SITL's barometer lag and the EKF's (ms).
@@ -73,7 +78,8 @@ def ardupilot_sensor_needs(read: Callable[[str], Optional[float]]) -> List[Param
             break
     else:
         return []  # not a SITL: the receiver's lag is the user's to set
-    needs = [ParameterNeed(told, EQUALS, float(round(lag)), f"the EKF's GPS lag: the SITL's {simulated} {lag:g} ms",
+    needs = [ParameterNeed(told, EQUALS, float(round(lag + SITL_GPS_TRANSPORT_MS)),
+                           f"the EKF's GPS lag: the SITL's {simulated} {lag:g} ms + {SITL_GPS_TRANSPORT_MS:g} ms to the EKF",
                            advisory=True)]
     baro_lag = read(SITL_BARO_LAG[0])
     if baro_lag is not None:
@@ -124,4 +130,4 @@ def ardupilot_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
     return needs
 
 
-__all__ = ["ardupilot_needs", "ardupilot_sensor_needs", "HEADROOM", "TILT_MARGIN", "INPUT_TC", "GUID_THRUST_IS_THRUST"]
+__all__ = ["ardupilot_needs", "ardupilot_sensor_needs", "SITL_GPS_TRANSPORT_MS", "HEADROOM", "TILT_MARGIN", "INPUT_TC", "GUID_THRUST_IS_THRUST"]

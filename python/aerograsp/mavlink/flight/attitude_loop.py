@@ -47,10 +47,14 @@ class LoopGains:
     the gripper closer (paper (b) 0.061 -> 0.052 m), 0.09 s is worse. Once the EKF was told
     the SITL's barometer lag (EK3_HGT_DELAY 0), the vertical gains 20, 9, 6 (from 14, 7, 4)
     took the estimated gripper error from 0.035 to 0.032 m (paper a) and 0.054 to 0.051 m
-    (paper b), the truth's from 0.064 to 0.058 m on paper (b)."""
+    (paper b), the truth's from 0.064 to 0.058 m on paper (b). With the GPS lag told
+    SIM_GPS1_LAG_MS + 15 ms the estimate's velocity is closer to the truth's, and a stiffer
+    horizontal damping (kd 6 instead of 4) took paper (b) to 0.033-0.034 m / 0.035-0.040 m
+    (estimate / truth) and 0.06-0.08 m/s; paper (a) stays at 0.033-0.034 m by the estimate but
+    0.067-0.075 m by the truth."""
 
     kp: Tuple[float, float, float] = (6.0, 6.0, 20.0)
-    kd: Tuple[float, float, float] = (4.0, 4.0, 9.0)
+    kd: Tuple[float, float, float] = (6.0, 6.0, 9.0)
     ki: Tuple[float, float, float] = (1.0, 1.0, 6.0)
     lead: float = 0.04
     integral_limit: float = 2.0

@@ -206,7 +206,7 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                         "autopilot's attitude lag)")
     p.add_argument("--loop-gains", metavar="KP,KD,KI",
                    help="--control attitude: position, velocity and integral gains of the loop, every axis, "
-                        "1/s^2, 1/s, 1/s^3 (default 6,4,1 horizontal and 20,9,6 vertical)")
+                        "1/s^2, 1/s, 1/s^3 (default 6,6,1 horizontal and 20,9,6 vertical)")
     p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2; default 50)")
     p.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
     p.add_argument("--speedup", type=float, default=1.0, metavar="K",
