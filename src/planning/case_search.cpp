@@ -84,13 +84,20 @@ nlopt::algorithm nlopt_algorithm(LocalAlgorithm a) {
 
 using Clock = std::chrono::steady_clock;
 
+// How far below the ground the relaxed search of optimize_case puts it (m): beyond any
+// plan's reach, and finite, as FlightLimits requires.
+constexpr double kGroundOutOfReach = 1e6;
+
 // Runs the searches of one case against one objective that counts evaluations, keeps the
 // best feasible evaluation, reports progress and enforces the global stage's budgets.
 class CaseOptimizer {
 public:
+    /// `evaluations_before`: of an earlier search of the same case, counted in the progress
+    /// reports (so that a progress bar does not run backwards when a case is searched again).
     CaseOptimizer(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index,
-                  Clock::time_point deadline)
-        : problem_(p), o_(o), case_index_(case_index), deadline_(deadline), guess_(o.initial_guess.resolve(p.gripper)),
+                  Clock::time_point deadline, int evaluations_before = 0)
+        : problem_(p), o_(o), case_index_(case_index), evaluations_before_(evaluations_before), deadline_(deadline),
+          guess_(o.initial_guess.resolve(p.gripper)),
           vars_(p, kind, guess_, o.max_grasp_duration_factor), evaluate_(p, kind, o.transfer) {
         search_.outcome.kind = kind;
     }
@@ -165,7 +172,7 @@ private:
         const double best = search_.best.feasible ? search_.best.cost : std::numeric_limits<double>::infinity();
         try {
             o_.progress({search_.outcome.kind, case_index_, static_cast<int>(o_.maneuvers.size()),
-                         search_.outcome.evaluations, planned_evaluations(), best});
+                         evaluations_before_ + search_.outcome.evaluations, planned_evaluations(), best});
         } catch (...) {  // e.g. KeyboardInterrupt from Python: stop and rethrow after NLopt
             error_ = std::current_exception();
             if (current_) current_->force_stop();
@@ -312,6 +319,7 @@ private:
     const GraspProblem& problem_;
     const PlannerOptions& o_;
     int case_index_;
+    int evaluations_before_;
     Clock::time_point deadline_;
     ManeuverParameters guess_;
     CaseVariables vars_;
@@ -325,11 +333,33 @@ private:
     Clock::time_point global_start_;
 };
 
+// The problem with the ground lowered out of reach (no clearance): every other limit kept.
+GraspProblem without_ground(const GraspProblem& p) {
+    GraspProblem relaxed = p;
+    relaxed.limits.ground = p.limits.ground - kGroundOutOfReach;
+    relaxed.limits.ground_clearance = 0.0;
+    return relaxed;
+}
+
 }  // namespace
 
+// The ground is on in every plan but binds in few, and where it does not it still costs:
+// candidates the search passes through on its way dip under it, and their penalties send
+// the search a longer way round (paper (a): 120 evaluations instead of 105; issue 10,
+// item 7). So each case is searched first with the ground out of reach, and its winner
+// kept if it is above the ground anyway, by the same exact checks; only otherwise is the
+// case searched again with the ground, exactly as it would have been from the start. A
+// case the relaxed search finds infeasible is infeasible with the ground too (its limits
+// only add to the relaxed ones), so it is not searched twice.
 CaseSearch optimize_case(const GraspProblem& p, ManeuverKind kind, const PlannerOptions& o, int case_index,
                          Clock::time_point deadline) {
-    return CaseOptimizer(p, kind, o, case_index, deadline).run();
+    const GraspProblem relaxed = without_ground(p);
+    CaseSearch first = CaseOptimizer(relaxed, kind, o, case_index, deadline).run();
+    if (!first.best.feasible || inside_envelope(p, first.best, o.transfer)) return first;
+    CaseSearch second = CaseOptimizer(p, kind, o, case_index, deadline, first.outcome.evaluations).run();
+    second.outcome.evaluations += first.outcome.evaluations;
+    second.out_of_time = second.out_of_time || first.out_of_time;
+    return second;
 }
 
 }  // namespace aerograsp::detail
