@@ -49,7 +49,7 @@ class LoopGains:
     took the estimated gripper error from 0.035 to 0.032 m (paper a) and 0.054 to 0.051 m
     (paper b), the truth's from 0.064 to 0.058 m on paper (b). With the GPS lag told
     SIM_GPS1_LAG_MS + 15 ms the estimate's velocity is closer to the truth's, and a stiffer
-    horizontal damping (kd 6 instead of 4) took paper (b) to 0.033-0.034 m / 0.035-0.040 m
+    horizontal damping (kd 6 instead of 4) took paper (b) (its 7.564 s plan) to 0.033-0.034 m / 0.035-0.040 m
     (estimate / truth) and 0.06-0.08 m/s; paper (a) stays at 0.033-0.034 m by the estimate but
     0.067-0.075 m by the truth."""
 
