@@ -1,5 +1,5 @@
 # examples/paper_b.yaml's boundary states and target for PX4's SIH quadrotor (docs/flying-px4.md):
-# vehicle preset px4_sih_quadx, and 20 % of the rotor-speed range kept free for PX4's feedback.
+# vehicle preset px4_sih_quadx, and 35 % of the rotor-speed range kept free for PX4's feedback and SIH's drag.
 name: paper-fig7-px4
 vehicle:
   preset: px4_sih_quadx
@@ -18,5 +18,5 @@ target:
   position: [0, 0, 0.478]
   velocity: [0, 1, 0]
 planner:
-  rotor_speed_margin: 0.2
+  rotor_speed_margin: 0.35
   maneuvers: [horizontal_ccw, horizontal_cw, vertical]

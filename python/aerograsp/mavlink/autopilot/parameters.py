@@ -21,7 +21,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from ..errors import PlanRefusedError, VehicleAbortError
 
-AT_LEAST, AT_MOST, BITS_SET = ">=", "<=", "bits"
+AT_LEAST, AT_MOST, BITS_SET, EQUAL = ">=", "<=", "bits", "=="
 
 #: Relative tolerance of a confirmed write: PARAM_VALUE carries a float32.
 CONFIRM_TOLERANCE = 1e-5
@@ -45,6 +45,8 @@ class ParameterNeed:
             return current >= self.value
         if self.relation == AT_MOST:
             return current <= self.value
+        if self.relation == EQUAL:
+            return _same(current, self.value)
         return (int(current) & int(self.value)) == int(self.value)
 
     def target(self, current: float) -> float:
@@ -53,7 +55,7 @@ class ParameterNeed:
 
     def configurable(self) -> bool:
         """False when the need lies beyond the autopilot's accepted range."""
-        if self.limit is None or self.relation == BITS_SET:
+        if self.limit is None or self.relation in (BITS_SET, EQUAL):
             return True
         return self.value <= self.limit if self.relation == AT_LEAST else self.value >= self.limit
 
@@ -172,4 +174,4 @@ def _same(a: float, b: float) -> bool:
 
 
 __all__ = ["ParameterNeed", "ParameterSession", "ParameterTable", "unmet", "refusal_message",
-           "check_configurable", "AT_LEAST", "AT_MOST", "BITS_SET"]
+           "check_configurable", "AT_LEAST", "AT_MOST", "BITS_SET", "EQUAL"]

@@ -10,16 +10,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Dict, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 from ... import _core
 from ..transport.dialect import mavlink, mavutil
 from .ardupilot import HOVER_THROTTLE, ardupilot_needs
-from .parameters import ParameterTable
+from .parameters import ParameterNeed, ParameterTable
+from .px4 import ACCEL_LEAD as PX4_ACCEL_LEAD
 from .px4 import HOVER_THRUST as PX4_HOVER_THRUST
 from .px4 import SETTLE_SPEED as PX4_SETTLE_SPEED
 from .px4 import SETTLE_TOLERANCE as PX4_SETTLE_TOLERANCE
-from .px4 import px4_needs
+from .px4 import EV_HEIGHT_FROM_MSL, external_position_boot_needs, external_position_needs, px4_needs
 
 
 @dataclass(frozen=True)
@@ -33,7 +34,15 @@ class AutopilotProfile:
     ``settle_tolerance`` / ``settle_speed``: the defaults of ``--settle-tolerance`` /
     ``--settle-speed`` (m, m/s), from the hold noise measured on the stack's SITL;
     ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
-    from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`)."""
+    from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`);
+    ``external_position_table``: (declared noise m, latency s) -> the parameters that make the
+    estimator fuse an external position source (``--external-position``); None where
+    aerograsp does not configure one yet; ``external_height_from_msl``: the estimator takes
+    the external fix's z as down from mean sea level rather than from its origin
+    (:data:`~aerograsp.mavlink.autopilot.px4.EV_HEIGHT_FROM_MSL`), so the fix is sent so;
+    ``external_boot_table``: (latency s) -> what the estimator reads at boot only for such a
+    source (checked and warned about, never set); ``accel_lead``: the default of
+    ``--accel-lead`` (s)."""
 
     name: str
     autopilot_id: int
@@ -46,6 +55,10 @@ class AutopilotProfile:
     settle_tolerance: float = 0.1
     settle_speed: float = 0.1
     start_correction: bool = False
+    external_position_table: Optional[Callable[[float, float], List[ParameterNeed]]] = None
+    external_height_from_msl: bool = False
+    external_boot_table: Optional[Callable[[float], List[ParameterNeed]]] = None
+    accel_lead: float = 0.0
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""
@@ -75,7 +88,10 @@ ARDUPILOT = AutopilotProfile("ardupilot", mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, o
 PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD", hold_mode="LOITER",
                        takeoff_command=False, prestream=True, parameter_table=px4_needs,
                        hover_throttle_parameter=PX4_HOVER_THRUST, settle_tolerance=PX4_SETTLE_TOLERANCE,
-                       settle_speed=PX4_SETTLE_SPEED, start_correction=True)
+                       settle_speed=PX4_SETTLE_SPEED, start_correction=True,
+                       external_position_table=external_position_needs,
+                       external_height_from_msl=EV_HEIGHT_FROM_MSL,
+                       external_boot_table=external_position_boot_needs, accel_lead=PX4_ACCEL_LEAD)
 PROFILES = {"ardupilot": ARDUPILOT, "px4": PX4}
 
 

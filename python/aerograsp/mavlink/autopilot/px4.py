@@ -29,7 +29,7 @@ import math
 from typing import Dict, List
 
 from ..setpoints.demands import PlanDemands
-from .parameters import AT_LEAST, ParameterNeed
+from .parameters import AT_LEAST, AT_MOST, BITS_SET, EQUAL, ParameterNeed
 
 #: Collective thrust (0..1) PX4 assumes at hover: scales SET_ATTITUDE_TARGET thrust (--control attitude).
 HOVER_THRUST = "MPC_THR_HOVER"
@@ -41,6 +41,9 @@ SETTLE_TOLERANCE = 0.5
 SETTLE_SPEED = 0.8
 #: Factor on the plan's speed peaks (room for the position loop's corrections).
 HEADROOM = 1.5
+#: Default of ``--accel-lead`` on PX4, s: the acceleration fed forward is taken this far ahead
+#: (what is left of the attitude lag with the MC_* gains of TRACKING_GAINS).
+ACCEL_LEAD = 0.1
 #: Tilt room above the plan's largest tilt, rad (10 deg).
 TILT_MARGIN = math.radians(10.0)
 #: PX4's defaults: never asked for less (deg, m/s).
@@ -57,6 +60,24 @@ TRACKING_GAINS: Dict[str, float] = {
     "MPC_XY_VEL_D_ACC": 0.3,  # (0.2)
     "MPC_Z_VEL_P_ACC": 8.0,   # (4.0)
     "MPC_Z_VEL_I_ACC": 3.0,   # (2.0)
+    # PX4's attitude P gain 4 gives the thrust direction a 0.25 s time constant: the SIH
+    # vehicle's acceleration lagged its setpoint by 0.2-0.3 s in the transfers (PX4's log);
+    # with 10 (and body-rate limits that let it act) the tracking maxima halved.
+    "MC_ROLL_P": 10.0,        # (4.0) 1/s
+    "MC_PITCH_P": 10.0,       # (4.0)
+    "MC_ROLLRATE_MAX": 400.0,  # (220) deg/s
+    "MC_PITCHRATE_MAX": 400.0,  # (220)
+}
+
+
+#: EKF2's IMU noise: PX4's defaults (0.35 m/s^2, 0.015 rad/s) trust SIH's simulated IMU more
+#: than it deserves, so EKF2 corrects slowly from its position source: in a 30 s hold on SIH's
+#: GPS the estimate was 0.25 m RMS from the truth with the defaults, 0.14 m with these; with
+#: an external position source the closure error by the truth dropped from 12 to 9 cm
+#: (docs/flying-px4.md).
+ESTIMATOR_NOISE: Dict[str, float] = {
+    "EKF2_ACC_NOISE": 1.0,    # (0.35) m/s^2, PX4's largest accepted value
+    "EKF2_GYR_NOISE": 0.05,   # (0.015) rad/s
 }
 
 
@@ -81,9 +102,61 @@ def px4_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
         _at_least("MPC_Z_VEL_MAX_DN", h * demands.descent_speed,
                   f"plan descent {demands.descent_speed:.2f} m/s {x}", 0.5),
     ]
-    needs += [ParameterNeed(name, AT_LEAST, value, "tracking gain (hold noise, docs/flying-px4.md)")
+    needs += [ParameterNeed(name, AT_LEAST, value, "tracking gain (docs/flying-px4.md)")
               for name, value in TRACKING_GAINS.items()]
+    needs += [ParameterNeed(name, AT_LEAST, value, "estimator: the simulated IMU's noise (docs/flying-px4.md)")
+              for name, value in ESTIMATOR_NOISE.items()]
     return needs
 
 
-__all__ = ["px4_needs", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
+#: EKF2_EV_CTRL bits: horizontal (0) and vertical (1) position from external vision.
+EV_POSITION_BITS = 0b11
+#: EKF2_HGT_REF 3: external vision is the height reference.
+HEIGHT_REF_VISION = 3
+#: EKF2 with vision as its height reference resets its altitude (above mean sea level) to
+#: -z of the vision fix (``ev_height_control.cpp``: ``resetAltitudeTo(-measurement)``), while
+#: LOCAL_POSITION_NED's z stays relative to the origin's altitude: a fix sent with the local
+#: z put the SIH vehicle's LOCAL_POSITION_NED z at +488.7 m (the origin's altitude, 489.05 m,
+#: plus the fix's -0.35 m). So the fix's z is sent as local z minus the origin's altitude.
+EV_HEIGHT_FROM_MSL = True
+#: EKF2_EVP_NOISE's smallest accepted value, m.
+EVP_NOISE_MIN = 0.01
+
+
+def external_position_needs(noise: float, delay: float) -> List[ParameterNeed]:
+    """EKF2 set to fuse an external position source (motion capture, ``--external-position``)
+    instead of GNSS: position from external vision (horizontal and vertical), vision as the
+    height reference, GNSS not fused (with GNSS on, EKF2 fuses vision only as relative
+    position), the source's declared noise ``noise`` (m, 1 sigma; EKF2_EVP_NOISE is the floor
+    of the covariance each fix carries). The latency ``delay`` (s) is EKF2_EV_DELAY, read at
+    boot only: :func:`external_position_boot_needs`."""
+    why = "external position (--external-position)"
+    return [
+        ParameterNeed("EKF2_EV_CTRL", BITS_SET, EV_POSITION_BITS, why + ": fuse its horizontal and vertical position"),
+        ParameterNeed("EKF2_HGT_REF", EQUAL, HEIGHT_REF_VISION, why + ": it is the height reference"),
+        ParameterNeed("EKF2_GPS_CTRL", AT_MOST, 0, why + ": GNSS not fused"),
+        ParameterNeed("EKF2_EVP_NOISE", EQUAL, max(noise, EVP_NOISE_MIN), why + ": its noise floor, m"),
+    ]
+
+
+#: EKF2's delayed-time horizon for an external position source, ms: EKF2 fuses every sensor
+#: EKF2_DELAY_MAX (default 200 ms) in the past and predicts the rest from the IMU; with the
+#: default, the SIH vehicle's estimate was 8-12 cm RMS from the fixes it fused during the
+#: transfers, with 30 ms 5-6 cm (docs/flying-px4.md).
+EV_DELAY_MAX = 50.0
+#: How far EKF2_EV_DELAY may differ from the source's declared latency before fly warns, ms.
+EV_DELAY_TOLERANCE = 5.0
+
+
+def external_position_boot_needs(delay: float) -> List[ParameterNeed]:
+    """What EKF2 reads at boot only (PX4: rebootRequired), for an external position source of
+    latency ``delay`` (s): fly cannot set these for one flight, it reads them and warns."""
+    ms = delay * 1000.0
+    why = "read at boot only: set it and reboot the autopilot"
+    return [ParameterNeed("EKF2_DELAY_MAX", AT_MOST, EV_DELAY_MAX, f"EKF2's delay horizon, ms ({why})"),
+            ParameterNeed("EKF2_EV_DELAY", AT_LEAST, max(ms - EV_DELAY_TOLERANCE, 0.0),
+                          f"the source's latency {ms:g} ms ({why})"),
+            ParameterNeed("EKF2_EV_DELAY", AT_MOST, ms + EV_DELAY_TOLERANCE, f"the source's latency {ms:g} ms ({why})")]
+
+
+__all__ = ["ESTIMATOR_NOISE", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]

@@ -9,6 +9,9 @@ ArduPilot's SITL one (``SIM_Frame.cpp``, ``SIM_Motor.cpp``), in body axes with `
   ``-linear * sqrt(T / T_hover) * v_b`` (Faessler et al. 2018's rotor drag has this form);
 * bluff-body drag, quadratic per body axis: ``-quadratic * v_b,i |v_b,i|``.
 
+PX4's SIH applies plain linear drag, ``-SIH_KDV v`` (world frame, independent of thrust):
+that is the model with ``thrust_scaled=False`` (isotropic, so body or world frame is the same).
+
 The force is added to the acceleration fed forward: ``a_ff = a + R D(R^T v) / m`` with
 ``D = -drag``, so the thrust covers it (``flight.json`` records the coefficients used).
 """
@@ -24,10 +27,13 @@ from ... import _core
 
 @dataclass(frozen=True)
 class DragModel:
-    """Coefficients: ``linear`` N/(m/s) at hover thrust, ``quadratic`` N/(m/s)^2."""
+    """Coefficients: ``linear`` N/(m/s) at hover thrust, ``quadratic`` N/(m/s)^2;
+    ``thrust_scaled``: the linear drag grows with sqrt(thrust / hover thrust) (rotor drag,
+    ArduPilot's SITL) or not (PX4 SIH's linear drag)."""
 
     linear: float = 0.0
     quadratic: float = 0.0
+    thrust_scaled: bool = True
 
     def __post_init__(self) -> None:
         for name in ("linear", "quadratic"):
@@ -44,11 +50,13 @@ class DragModel:
         """The drag force (W, N) on a body moving at ``velocity_w`` with attitude ``r_w``;
         ``thrust_ratio``: total thrust over hover thrust."""
         v_b = r_w.T @ np.asarray(velocity_w, dtype=float)
-        f_b = -self.linear * np.sqrt(max(thrust_ratio, 0.0)) * v_b - self.quadratic * v_b * np.abs(v_b)
+        scale = np.sqrt(max(thrust_ratio, 0.0)) if self.thrust_scaled else 1.0
+        f_b = -self.linear * scale * v_b - self.quadratic * v_b * np.abs(v_b)
         return r_w @ f_b
 
     def as_dict(self) -> Dict[str, float]:
-        return {"linear_n_per_m_s": self.linear, "quadratic_n_per_m2_s2": self.quadratic}
+        return {"linear_n_per_m_s": self.linear, "quadratic_n_per_m2_s2": self.quadratic,
+                "thrust_scaled": self.thrust_scaled}
 
 
 #: ArduPilot's SITL quad (model-source/SIM_Frame.cpp defaults, air density at the SITL's home,
@@ -56,8 +64,11 @@ class DragModel:
 #: (mdrag_coef 0.2, A_prop = 0.385 / 4 m^2, rho 1.169 kg/m^3, T_hover = 29.4 N); bluff-body
 #: 0.5 rho areaCd = 0.102 N/(m/s)^2 (areaCd 0.174 m^2 from refSpd 15.08 m/s at refAngle 45 deg).
 ARDUCOPTER_SITL_DRAG = DragModel(linear=0.728, quadratic=0.102)
+#: PX4 SIH's quadrotor: SIH_KDV = 1.0 N/(m/s), linear, world frame (docs/flying-px4.md measures
+#: k = 1.02 1/s on the 1 kg vehicle).
+PX4_SIH_DRAG = DragModel(linear=1.0, quadratic=0.0, thrust_scaled=False)
 #: The drag model of a plan's vehicle preset (none for the others: the planner's model has no drag).
-PRESET_DRAG = {"arducopter_sitl": ARDUCOPTER_SITL_DRAG}
+PRESET_DRAG = {"arducopter_sitl": ARDUCOPTER_SITL_DRAG, "px4_sih_quadx": PX4_SIH_DRAG}
 
 
 def attitude_of_acceleration(acceleration_w: np.ndarray, yaw: float, gravity: float) -> np.ndarray:
@@ -77,4 +88,4 @@ def drag_acceleration(model: DragModel, velocity_w: np.ndarray, acceleration_w: 
     return -model.force(velocity_w, r, ratio) / mass
 
 
-__all__ = ["DragModel", "ARDUCOPTER_SITL_DRAG", "PRESET_DRAG", "drag_acceleration", "attitude_of_acceleration"]
+__all__ = ["DragModel", "ARDUCOPTER_SITL_DRAG", "PX4_SIH_DRAG", "PRESET_DRAG", "drag_acceleration", "attitude_of_acceleration"]

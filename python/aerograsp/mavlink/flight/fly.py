@@ -59,6 +59,13 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
     if not (math.isfinite(args.lead) and 0.0 <= args.lead <= 0.5):
         raise _core.InvalidParameterError(f"--lead: must be in [0, 0.5] s, got {args.lead!r}", "--lead")
     values["lead"] = float(args.lead)
+    accel_lead = getattr(args, "accel_lead", None)
+    if accel_lead is None:
+        accel_lead = profile.accel_lead if profile is not None else 0.0
+    if not (math.isfinite(accel_lead) and 0.0 <= accel_lead <= 0.5):
+        raise _core.InvalidParameterError(f"--accel-lead: must be in [0, 0.5] s, got {accel_lead!r}",
+                                          "--accel-lead")
+    values["accel_lead"] = float(accel_lead)
     values["start_correction"] = (choice == "on" or (choice == "auto" and profile is not None
                                                      and profile.start_correction))
     if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
@@ -67,16 +74,33 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
     if control not in CONTROLS:
         raise _core.InvalidParameterError(f"--control: must be one of {', '.join(CONTROLS)}, got {args.control!r}",
                                           "--control")
+    values.update(_external_from(args, profile))
     return FlyConfig(origin=origin_from(args), configure_autopilot=bool(args.configure_autopilot),
                      control=control, **values)
+
+
+def _external_from(args: argparse.Namespace, profile: "AutopilotProfile | None") -> dict:
+    """The FlyConfig fields of --external-position and its noise and latency (each checked)."""
+    from .external_position import ExternalPositionSource
+
+    name = getattr(args, "external_position", None)
+    noise = float(getattr(args, "external_position_noise", 0.005))
+    delay = float(getattr(args, "external_position_delay", 0.015))
+    ExternalPositionSource(noise, delay)  # InvalidParameterError naming the option when out of range
+    if name is not None and profile is not None and profile.external_position_table is None:
+        raise _core.InvalidParameterError(f"--external-position: not available for {profile.name} (aerograsp "
+                                          "configures an external position source on PX4 only)",
+                                          "--external-position")
+    return {"external_position": name, "external_noise": noise, "external_delay": delay}
 
 
 def drag_from(args: argparse.Namespace, preset: "str | None") -> "DragModel":
     """--drag LINEAR,QUADRATIC, or the plan's preset's drag model (none for presets without one)."""
     from .drag import PRESET_DRAG, DragModel
 
+    preset_model = PRESET_DRAG.get(preset or "", DragModel())
     if args.drag is None:
-        return PRESET_DRAG.get(preset or "", DragModel())
+        return preset_model
     parts = args.drag.split(",")
     try:
         values = [float(x) for x in parts]
@@ -85,7 +109,7 @@ def drag_from(args: argparse.Namespace, preset: "str | None") -> "DragModel":
     if len(values) != 2:
         raise _core.InvalidParameterError(f"--drag: expected LINEAR,QUADRATIC (two numbers), got {args.drag!r}",
                                           "--drag")
-    return DragModel(*values)
+    return DragModel(*values, thrust_scaled=preset_model.thrust_scaled)  # the preset's drag law, new coefficients
 
 
 def _output_dir(args: argparse.Namespace) -> Path:
@@ -200,13 +224,26 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                         "autopilot's offboard mode")
     p.add_argument("--drag", metavar="LINEAR,QUADRATIC",
                    help="drag fed forward, N/(m/s) (rotor drag at hover thrust) and N/(m/s)^2 (bluff body), "
-                        "e.g. 0,0 for none (default: the plan's vehicle preset's model; arducopter_sitl: 0.728,0.102)")
+                        "e.g. 0,0 for none (default: the plan's vehicle preset's model; arducopter_sitl: 0.728,0.102 "
+                        "rotor drag growing with sqrt(thrust); px4_sih_quadx: 1.0,0, SIH's plain linear drag)")
     p.add_argument("--loop-lead", type=float, metavar="S",
                    help="--control attitude: how far ahead the feed-forward is taken, s (default 0.04: the "
                         "autopilot's attitude lag)")
     p.add_argument("--loop-gains", metavar="KP,KD,KI",
                    help="--control attitude: position, velocity and integral gains of the loop, every axis, "
                         "1/s^2, 1/s, 1/s^3 (default 6,4,1 horizontal and 14,7,4 vertical)")
+    p.add_argument("--external-position", choices=("sitl-truth",), default=None, metavar="SOURCE",
+                   help="feed the estimator an external position source instead of GNSS, as motion capture "
+                        "is in a lab (PX4: ODOMETRY to EKF2 as external vision; needs --configure-autopilot, "
+                        "which sets EKF2_EV_CTRL, EKF2_HGT_REF, EKF2_GPS_CTRL, EKF2_EVP_NOISE "
+                        "and restores them). sitl-truth: SITL ONLY, a motion-capture stand-in forwarding the "
+                        "simulator's ground truth plus --external-position-noise")
+    p.add_argument("--external-position-noise", type=float, default=0.005, metavar="M",
+                   help="1-sigma position noise of the external source, m: added to sitl-truth's fixes and "
+                        "declared to the estimator (default 0.005, a lab motion-capture system)")
+    p.add_argument("--external-position-delay", type=float, default=0.015, metavar="S",
+                   help="latency of the external source, s: fly checks that EKF2_EV_DELAY (read at boot only) "
+                        "matches it (default 0.015, sitl-truth's measured latency)")
     p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2; default 50)")
     p.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
     p.add_argument("--speedup", type=float, default=1.0, metavar="K",
@@ -231,6 +268,10 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     p.add_argument("--lead", type=float, default=0.0, metavar="S",
                    help="--control position: send the plan S s ahead of time, to make up for the autopilot's "
                         "response lag (flight.csv's reference stays the plan at its time); default 0")
+    p.add_argument("--accel-lead", type=float, default=None, metavar="S",
+                   help="--control position: take the acceleration fed forward S s further ahead than the "
+                        "position and velocity setpoints (the autopilot's attitude and thrust lag: tilting "
+                        "takes time); default PX4 0.1, ArduPilot 0")
     p.add_argument("--hold-time", type=float, default=2.0, metavar="S",
                    help="how long the final setpoint is held, s (default 2)")
     p.add_argument("--hold-mode", metavar="MODE",

@@ -83,6 +83,7 @@ def flight_summary(flight: Flight, status: str, message: str, args: argparse.Nam
     doc["autopilot_parameters"] = flight.parameters
     doc["start_correction"] = flight.start_offset
     doc["lead_s"] = flight.cfg.lead
+    doc["external_position"] = None if flight.external is None else flight.external.describe()
     doc.update(flight.recorder.summary(flight.plan.grasp_window()))
     return doc
 

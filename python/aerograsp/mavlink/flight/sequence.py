@@ -41,6 +41,7 @@ from .grasp import GraspReference
 from .progress import FlightProgress
 from .track import TRUTH, FlightRecorder, TrackRow
 from .start_correction import StartCorrection
+from .external_position import ExternalPositionSource, make_source, odometry_message
 from .truth import LocalTruth, SimStateOfHil
 
 #: Modes a pilot (or a failsafe) may have chosen on purpose: we never override them with a hold.
@@ -70,9 +71,14 @@ class FlyConfig:
     configure_autopilot: bool = False  # set the parameters the plan needs (restored afterwards)
     start_correction: bool = False     # plan streamed from the measured state (start_correction.py)
     lead: float = 0.0                  # s the position setpoints run ahead of the plan (--lead)
+    accel_lead: float = 0.0            # s the acceleration fed forward runs further ahead (--accel-lead)
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
+    external_position: Optional[str] = None  # --external-position SOURCE (external_position.py)
+    external_noise: float = 0.005      # m, 1 sigma: added to (sitl-truth) and declared with each fix
+    external_delay: float = 0.015      # s, the source's latency (EKF2_EV_DELAY is checked against it)
+    external_agreement: float = 0.1    # m: the estimate follows the source when this close for settle_time
 
 
 @dataclass
@@ -106,6 +112,9 @@ class Flight:
         self.params = ParameterSession(link, self.wait_until, progress.milestone)
         self.parameters: dict = {}  # what flight.json reports about the autopilot's parameters
         self.truth = LocalTruth()
+        self.external: Optional[ExternalPositionSource] = make_source(
+            config.external_position, self.truth, config.external_noise, config.external_delay)
+        self.external_fix = None  # the last fix forwarded (NED)
         self.loop: Optional[AttitudeLoop] = None
         self.correction: Optional[StartCorrection] = None
         self.start_offset: Optional[dict] = None  # what flight.json reports about the start correction
@@ -180,6 +189,8 @@ class Flight:
         kind = msg.get_type()
         if kind == "GPS_GLOBAL_ORIGIN":
             self.truth.set_origin(msg.latitude, msg.longitude, msg.altitude)
+        if self.external is not None:
+            self._forward_external(msg)
         if kind == "SIM_STATE":
             self._on_truth(msg)
             return
@@ -204,6 +215,18 @@ class Flight:
         if seg.stage == "plan":
             self._last_error = row.error
             self._max_error = row.error if self._max_error is None else max(self._max_error, row.error)
+
+    def _forward_external(self, msg: object) -> None:
+        """Send the external position source's fix, if ``msg`` gives one, as ODOMETRY."""
+        fix = self.external.on_message(msg)
+        if fix is None:
+            return
+        down_offset = 0.0  # what is added to the fix's z on the wire
+        if self.profile.external_height_from_msl and self.truth.origin is not None:
+            down_offset = -self.truth.origin[2]  # z below mean sea level, not below the origin
+        self.link.send(odometry_message(fix, int(self.clock.now() * 1e6), self.external.noise, down_offset))
+        self.external.sent += 1
+        self.external_fix = fix
 
     def _attitude_target(self, stamp_ms: int):
         """SET_ATTITUDE_TARGET from our loop on the latest telemetry, extrapolated to ``stamp_ms``."""
@@ -305,6 +328,10 @@ class Flight:
             w = self.plan.world(np.array([t_cmd]))
             dp, dv, da = self.correction.at(t_cmd) if self.correction is not None else (0.0, 0.0, 0.0)
             p, v, a = w.position[0] + dp, w.velocity[0] + dv, w.acceleration[0] + da
+            if self.cfg.accel_lead > 0.0:  # the acceleration from further ahead (--accel-lead)
+                t_acc = min(t_cmd + self.cfg.accel_lead, self.plan.end_time)
+                ahead = self.plan.world(np.array([t_acc]))
+                a = ahead.acceleration[0] + (self.correction.at(t_acc)[2] if self.correction is not None else 0.0)
             a_ff = a + drag_acceleration(self.cfg.drag, v, a, float(w.yaw[0]), self.mass, self.gravity)
             sp = ned_setpoint(p, v, a_ff, float(w.yaw[0]), float(w.yaw_rate[0]), self.cfg.origin)
             ref = p
@@ -329,6 +356,38 @@ class Flight:
         truth = {"ardupilot": mavlink.MAVLINK_MSG_ID_SIM_STATE, "px4": mavlink.MAVLINK_MSG_ID_HIL_STATE_QUATERNION}
         self.link.request_interval(truth[self.profile.name], self.cfg.telemetry_rate)
         self.link.command(mavlink.MAV_CMD_REQUEST_MESSAGE, float(mavlink.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN))
+        if self.external is not None:
+            self._wait_external_stream()
+
+    def _wait_external_stream(self) -> None:
+        """Wait until the external source's fixes flow (sitl-truth: it needs the EKF origin,
+        asked for again every second, and the simulator's truth)."""
+        last = [time.monotonic()]
+
+        def flowing() -> bool:
+            if self.truth.origin is None and time.monotonic() - last[0] > 1.0:
+                self.link.command(mavlink.MAV_CMD_REQUEST_MESSAGE, float(mavlink.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN))
+                last[0] = time.monotonic()
+            return self.external.sent >= 10
+        self.wait_until(flowing, self.cfg.arm_timeout, f"external position ({self.external.name}): waiting for "
+                        "fixes to forward (sitl-truth needs GPS_GLOBAL_ORIGIN and the simulator's truth)")
+        self.progress.milestone(f"external position ({self.external.name}): forwarding fixes as ODOMETRY, "
+                                f"noise {self.external.noise:g} m, latency {self.external.delay * 1000:g} ms declared")
+
+    def wait_for_external_estimate(self) -> None:
+        """Wait until the estimate follows the external source (within external_agreement for
+        settle_time): the estimator has switched to it."""
+        since = [None]
+
+        def following() -> bool:
+            lp, fix = self.link.state.local_position, self.external_fix
+            close = (lp is not None and fix is not None and float(np.linalg.norm(
+                np.array([lp.x, lp.y, lp.z]) - fix.position_ned)) <= self.cfg.external_agreement)
+            since[0] = (since[0] if since[0] is not None else self.clock.now()) if close else None
+            return since[0] is not None and self.clock.now() - since[0] >= self.cfg.settle_time
+        self.wait_until(following, self.cfg.arm_timeout, f"the estimator following the external position "
+                        f"(LOCAL_POSITION_NED within {self.cfg.external_agreement:g} m of it)", stream_time=True)
+        self.progress.milestone("the estimator follows the external position")
 
     def wait_for_position(self) -> None:
         """Wait for the first LOCAL_POSITION_NED."""
@@ -506,6 +565,9 @@ class Flight:
         if table is None or self.demands is None:
             return
         needs = table(self.demands, self.cfg.control)
+        if self.external is not None:
+            needs += self.profile.external_position_table(self.external.noise, self.external.delay)
+            self._check_boot_parameters()
         self.parameters = {"needs": [n.describe() for n in needs], "configure": self.cfg.configure_autopilot}
         check_configurable(needs)
         current = self.params.read([n.name for n in needs])
@@ -519,6 +581,19 @@ class Flight:
         for line in self.params.apply(needs, current):
             self.progress.milestone(f"set {line}")
         self.parameters["set"] = {name: self.link.state.params.get(name) for name in self.params.changed}
+
+    def _check_boot_parameters(self) -> None:
+        """Warn (never set) about what the estimator reads at boot only for the external source."""
+        table = self.profile.external_boot_table
+        if table is None:
+            return
+        boot = table(self.external.delay)
+        current = self.params.read(sorted({n.name for n in boot}))
+        warnings = [f"{n.name} is {value:g}, the external position wants {n.describe()} ({n.why})"
+                    for n, value in unmet(boot, current)]
+        self.parameters["boot"] = {"values": current, "warnings": warnings}
+        for line in warnings:
+            self.progress.milestone(f"warning: {line}")
 
     def restore_parameters(self) -> List[str]:
         """Write back what :meth:`check_parameters` changed; the failures (also in flight.json)."""
@@ -539,6 +614,8 @@ class Flight:
             self.connect()
             self.check_parameters()  # before the EKF is ready: a refusal needs no position
             self.wait_for_position()
+            if self.external is not None:
+                self.wait_for_external_estimate()
             self.prepare()
             self.approach_and_settle()
             self.stream_plan()

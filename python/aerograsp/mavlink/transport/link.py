@@ -12,6 +12,7 @@ HEARTBEAT has arrived for ``heartbeat_timeout`` seconds (default 3 s: two missed
 """
 from __future__ import annotations
 
+import struct
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional
@@ -41,7 +42,23 @@ class VehicleState:
     attitude: Optional[object] = None         # last ATTITUDE
     acks: Dict[int, List[int]] = field(default_factory=dict)  # command -> results received
     params: Dict[str, float] = field(default_factory=dict)    # name -> value of its last PARAM_VALUE
+    param_types: Dict[str, int] = field(default_factory=dict)  # name -> MAV_PARAM_TYPE of its last PARAM_VALUE
     sim_state: Optional[object] = None        # last SIM_STATE (a simulator's ground truth)
+
+
+#: MAV_PARAM_TYPEs of integer parameters (PX4 sends and takes them bytewise in the float field).
+INT_PARAM_TYPES = (mavlink.MAV_PARAM_TYPE_INT8, mavlink.MAV_PARAM_TYPE_UINT8, mavlink.MAV_PARAM_TYPE_INT16,
+                   mavlink.MAV_PARAM_TYPE_UINT16, mavlink.MAV_PARAM_TYPE_INT32, mavlink.MAV_PARAM_TYPE_UINT32)
+
+
+def int32_as_float(value: int) -> float:
+    """The float whose 4 bytes are those of the int32 ``value`` (MAVLink's bytewise encoding)."""
+    return struct.unpack("<f", struct.pack("<i", value))[0]
+
+
+def float_as_int32(value: float) -> int:
+    """The int32 whose 4 bytes are those of the float ``value`` (the inverse of :func:`int32_as_float`)."""
+    return struct.unpack("<i", struct.pack("<f", value))[0]
 
 
 def _is_vehicle_heartbeat(msg: object) -> bool:
@@ -120,10 +137,20 @@ class VehicleLink:
         self._conn.mav.param_request_read_send(self.target_system, self.target_component, name.encode("ascii"), -1)
 
     def set_param(self, name: str, value: float) -> None:
-        """PARAM_SET ``name`` = ``value`` (REAL32: ArduPilot converts to the parameter's own type
-        and answers with a PARAM_VALUE of the value it now holds)."""
+        """PARAM_SET ``name`` = ``value``. ArduPilot: REAL32 (it converts to the parameter's own
+        type and answers with a PARAM_VALUE of the value it now holds). PX4 takes the 4 bytes
+        of param_value as they are (MAVLink's bytewise encoding): an integer parameter (its type
+        known from a PARAM_VALUE read before) is sent as INT32 bytes, never as a float's bytes."""
+        kind = self.state.param_types.get(name, mavlink.MAV_PARAM_TYPE_REAL32)
+        if self._bytewise() and kind in INT_PARAM_TYPES:
+            self._conn.mav.param_set_send(self.target_system, self.target_component, name.encode("ascii"),
+                                          int32_as_float(int(round(value))), mavlink.MAV_PARAM_TYPE_INT32)
+            return
         self._conn.mav.param_set_send(self.target_system, self.target_component, name.encode("ascii"), float(value),
                                       mavlink.MAV_PARAM_TYPE_REAL32)
+
+    def _bytewise(self) -> bool:
+        return self.profile.autopilot_id == mavlink.MAV_AUTOPILOT_PX4
 
     def request_mode(self, name: str) -> None:
         """Ask for mode ``name`` (MAV_CMD_DO_SET_MODE with the profile's parameters)."""
@@ -162,7 +189,12 @@ class VehicleLink:
             self.state.attitude = msg
         elif kind == "PARAM_VALUE":
             name = msg.param_id.decode("ascii", "replace") if isinstance(msg.param_id, bytes) else msg.param_id
-            self.state.params[name.rstrip("\x00")] = float(msg.param_value)
+            name = name.rstrip("\x00")
+            value = float(msg.param_value)
+            if self._bytewise() and msg.param_type in INT_PARAM_TYPES:
+                value = float(float_as_int32(value))
+            self.state.params[name] = value
+            self.state.param_types[name] = int(msg.param_type)
         elif kind == "SIM_STATE":
             self.state.sim_state = msg
         elif kind == "STATUSTEXT":
