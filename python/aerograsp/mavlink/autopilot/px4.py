@@ -142,8 +142,9 @@ def external_position_needs(noise: float, delay: float) -> List[ParameterNeed]:
 #: EKF2's delayed-time horizon for an external position source, ms: EKF2 fuses every sensor
 #: EKF2_DELAY_MAX (default 200 ms) in the past and predicts the rest from the IMU; with the
 #: default, the SIH vehicle's estimate was 8-12 cm RMS from the fixes it fused during the
-#: transfers, with 30 ms 5-6 cm (docs/flying-px4.md).
-EV_DELAY_MAX = 50.0
+#: transfers, with 100 ms 5-6 cm (docs/flying-px4.md). PX4 keeps it at least the largest
+#: EKF2_*_DELAY, and EKF2_ASP_DELAY (airspeed) defaults to 100 ms.
+EV_DELAY_MAX = 100.0
 #: How far EKF2_EV_DELAY may differ from the source's declared latency before fly warns, ms.
 EV_DELAY_TOLERANCE = 5.0
 
