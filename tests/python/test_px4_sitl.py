@@ -1,15 +1,18 @@
-"""One grasp flown on the real PX4 SITL (SIH): `aerograsp fly --autopilot px4 --configure-autopilot`.
+"""One grasp flown twice on the real PX4 SITL (SIH): `aerograsp fly --autopilot px4 --configure-autopilot`,
+on SIH's simulated GPS, then with `--external-position sitl-truth` (the motion-capture stand-in).
 
 The SITL is found at ``$AEROGRASP_PX4_SITL`` or ``<repo>/../shared/sitl/px4`` (its
 ``start.sh``); where neither exists this test alone is skipped, with one line saying so.
 It starts its own PX4 on a free instance (ports 14540 + i ...) in a fresh run directory
-(default parameters), and kills it afterwards. About 35 s of wall time.
+(default parameters), sets the two parameters EKF2 reads at boot only (BOOT_PARAMETERS),
+restarts it, and kills it afterwards. About 100 s of wall time.
 
-Checked independently of fly: the exit code and flight.json's status; the autopilot's
-parameters, read back over MAVLink by a second client after the flight, are PX4's defaults
-again (fly set and restored them); the closure window's gripper-to-target error, from the
-estimate and from the simulator's truth, is measured and within bounds that every measured
-flight met (GRIPPER_BOUND; docs/flying-px4.md gives the figures).
+Checked independently of fly: the exit codes and flight.json's status; the autopilot's
+parameters, read back over MAVLink by a second client after the flights, are PX4's defaults
+again (fly set and restored them; the integer ones decoded from PX4's bytewise encoding here);
+the closure window's gripper-to-target error, from the estimate and from the simulator's
+truth, is measured and within bounds that every measured flight met (GRIPPER_BOUND,
+EXTERNAL_BOUND; docs/flying-px4.md gives the figures).
 """
 from __future__ import annotations
 
@@ -18,6 +21,7 @@ import math
 import os
 import signal
 import socket
+import struct
 import subprocess
 import sys
 import time
@@ -27,13 +31,20 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 #: What fly sets on PX4 for this plan and must restore (PX4 defaults in a fresh run directory).
-RESTORED = {"MPC_XY_P": 0.95, "MPC_XY_VEL_P_ACC": 1.8, "MPC_TILTMAX_AIR": 45.0, "MPC_Z_VEL_MAX_DN": 1.5}
+RESTORED = {"MPC_XY_P": 0.95, "MPC_XY_VEL_P_ACC": 1.8, "MPC_TILTMAX_AIR": 45.0, "MC_ROLL_P": 4.0,
+            "EKF2_ACC_NOISE": 0.35, "EKF2_EV_CTRL": 0, "EKF2_HGT_REF": 1, "EKF2_GPS_CTRL": 7}
+INTEGER_PARAMETERS = ("EKF2_EV_CTRL", "EKF2_HGT_REF", "EKF2_GPS_CTRL")
+#: Read by EKF2 at boot only: set before the flights (a restart), as docs/flying-px4.md does.
+BOOT_PARAMETERS = {"EKF2_DELAY_MAX": 30.0, "EKF2_EV_DELAY": 15.0}
 #: Gripper-to-target bounds over the closure asserted here, m (estimate, truth). Not the grasp's
 #: 10 cm, which this SITL does not reach (its estimator, docs/flying-px4.md: 0.15-0.61 m by the
 #: estimate, 0.31-1.03 m by the truth on the paper's plans): bounds that every measured flight
 #: met and that a flight gone wrong (a frame or sign error, a limit left unconfigured, a stale
 #: clock) exceeds by metres.
 GRIPPER_BOUND = {"estimate": 0.8, "truth": 1.5}
+#: The same with the motion-capture stand-in (--external-position sitl-truth): estimate and
+#: truth agree to a few cm, and what is left is PX4's tracking (docs/flying-px4.md).
+EXTERNAL_BOUND = {"estimate": 0.35, "truth": 0.4}
 
 SCENARIO = """\
 name: px4-sitl-test
@@ -42,7 +53,7 @@ gripper: {alpha: 0.7853981633974483, beta: 2.6, rho: 0.35, grasp_time_min: 0.5}
 start: {position: [0, 2, 3], yaw: -2.356194490192345}
 goal: {position: [0, -2, 3], yaw: -2.356194490192345}
 target: {position: [0, 0, 0.478], velocity: [0, 1, 0], timing: free}
-planner: {maneuvers: [horizontal_ccw, horizontal_cw, vertical], rotor_speed_margin: 0.2}
+planner: {maneuvers: [horizontal_ccw, horizontal_cw, vertical], rotor_speed_margin: 0.35}
 """
 
 
@@ -98,46 +109,97 @@ def read_parameters(port: int, names: list) -> dict:
         client.close()
 
 
+def start_px4(sitl: Path, instance: int, run_dir: Path) -> int:
+    out = subprocess.run(["bash", str(sitl / "start.sh"), "-i", str(instance), "-d", str(run_dir)],
+                         capture_output=True, text=True, timeout=60, check=True)
+    return int(out.stdout.strip().splitlines()[-1])
+
+
+def stop_px4(pid: int) -> None:
+    os.kill(pid, signal.SIGTERM)
+    for _ in range(50):
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
+    os.kill(pid, signal.SIGKILL)
+
+
+def set_boot_parameters(port: int, values: dict) -> None:
+    """PARAM_SET (float parameters) with a second client, each confirmed by its PARAM_VALUE."""
+    from pymavlink import mavutil
+
+    client = mavutil.mavlink_connection(f"udpin:0.0.0.0:{port}", source_system=250)
+    try:
+        assert client.wait_heartbeat(timeout=20) is not None
+        for name, value in values.items():
+            for _ in range(10):
+                client.mav.param_set_send(client.target_system, 1, name.encode(), value,
+                                          mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
+                msg = client.recv_match(type="PARAM_VALUE", blocking=True, timeout=1.0)
+                if msg is not None and msg.param_id == name and math.isclose(msg.param_value, value):
+                    break
+            else:
+                raise AssertionError(f"{name} = {value} not confirmed")
+    finally:
+        client.close()
+
+
 @pytest.fixture
 def px4(tmp_path):
     sitl = find_sitl()
     if sitl is None:
         pytest.skip("PX4 SITL not found (../shared/sitl/px4 or $AEROGRASP_PX4_SITL): PX4 flight test skipped")
     instance = free_instance()
-    out = subprocess.run(["bash", str(sitl / "start.sh"), "-i", str(instance), "-d", str(tmp_path / "px4")],
-                         capture_output=True, text=True, timeout=60, check=True)
-    pid = int(out.stdout.strip().splitlines()[-1])
+    run_dir = tmp_path / "px4"
+    pid = start_px4(sitl, instance, run_dir)
     try:
-        yield 14540 + instance
+        # what EKF2 reads at boot only, for the external position (docs/flying-px4.md): set, then restart
+        set_boot_parameters(14540 + instance, BOOT_PARAMETERS)
     finally:
-        os.kill(pid, signal.SIGTERM)
-        for _ in range(50):
-            try:
-                os.kill(pid, 0)
-            except ProcessLookupError:
-                break
-            time.sleep(0.1)
-        else:
-            os.kill(pid, signal.SIGKILL)
+        stop_px4(pid)
+    pid = start_px4(sitl, instance, run_dir)
+    try:
+        yield 14540 + instance, run_dir
+    finally:
+        stop_px4(pid)
 
 
-def test_a_grasp_flown_on_px4_sitl(px4, tmp_path):
-    scenario = tmp_path / "scenario.yaml"
-    scenario.write_text(SCENARIO)
-    subprocess.run(aerograsp("plan", scenario, "-o", tmp_path / "plan", "-q"), check=True, timeout=120)
-    done = subprocess.run(aerograsp("fly", tmp_path / "plan", "--connect", f"udpin:0.0.0.0:{px4}", "--autopilot",
-                                    "px4", "--configure-autopilot", "-o", tmp_path / "out"),
+def fly(plan: Path, port: int, out: Path, *extra: str) -> dict:
+    done = subprocess.run(aerograsp("fly", plan, "--connect", f"udpin:0.0.0.0:{port}", "--autopilot", "px4",
+                                    "--configure-autopilot", "-o", out, *extra),
                           capture_output=True, text=True, timeout=150)
     assert done.returncode == 0, done.stderr
-    summary = json.loads((tmp_path / "out" / "flight.json").read_text())
+    summary = json.loads((out / "flight.json").read_text())
     assert summary["status"] == "completed"
     assert summary["autopilot_parameters"]["restored"] is True
+    return summary
+
+
+def check_gripper(summary: dict, bound: dict) -> None:
     for source in ("estimate", "truth"):
         error = summary["gripper_to_target_m"][source]
         assert error["samples"] > 10, (source, error)
-        assert math.isfinite(error["max"]) and error["max"] <= GRIPPER_BOUND[source], (
-            source, summary["gripper_to_target_m"])
-    after = read_parameters(px4, list(RESTORED))
+        assert math.isfinite(error["max"]) and error["max"] <= bound[source], (source, summary["gripper_to_target_m"])
+
+
+def test_a_grasp_flown_on_px4_sitl(px4, tmp_path):
+    port, run_dir = px4
+    scenario = tmp_path / "scenario.yaml"
+    scenario.write_text(SCENARIO)
+    subprocess.run(aerograsp("plan", scenario, "-o", tmp_path / "plan", "-q"), check=True, timeout=120)
+    # 1. on SIH's simulated GPS (PX4's own estimator, as a user flies it)
+    check_gripper(fly(tmp_path / "plan", port, tmp_path / "gps"), GRIPPER_BOUND)
+    # 2. with the motion-capture stand-in: the simulator's truth fed to EKF2 as external vision
+    summary = fly(tmp_path / "plan", port, tmp_path / "ev", "--external-position", "sitl-truth")
+    assert summary["external_position"]["fixes_sent"] > 500, summary["external_position"]
+    assert not summary["autopilot_parameters"]["boot"]["warnings"], summary["autopilot_parameters"]["boot"]
+    check_gripper(summary, EXTERNAL_BOUND)
+    after = read_parameters(port, list(RESTORED))
     assert after.keys() == RESTORED.keys(), after
     for name, default in RESTORED.items():
-        assert math.isclose(after[name], default, rel_tol=1e-5), (name, after[name])
+        value = after[name]
+        if name in INTEGER_PARAMETERS:  # PX4 sends its integers bytewise in the float field
+            value = struct.unpack("<i", struct.pack("<f", value))[0]
+        assert math.isclose(value, default, rel_tol=1e-5), (name, value)

@@ -22,6 +22,10 @@ def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyCo
     start, end = setpoint_from_table(table, 0), setpoint_from_table(table, len(times) - 1)
     steps = ["wait for the vehicle's HEARTBEAT; send ours at 1 Hz",
              f"MAV_CMD_SET_MESSAGE_INTERVAL: LOCAL_POSITION_NED and ATTITUDE at {config.telemetry_rate:g} Hz"]
+    if config.external_position is not None:
+        steps.append(f"external position ({config.external_position}): forward each fix as ODOMETRY "
+                     f"(MAV_FRAME_LOCAL_NED, noise {config.external_noise:g} m); the estimator is set to fuse it "
+                     "instead of GNSS (with the parameters below), and the flight waits until it follows it")
     if profile.parameter_table is not None:
         steps.append("read the parameters the plan depends on; " + (
             "set the unmet ones (each confirmed by PARAM_VALUE), restored after the flight"
