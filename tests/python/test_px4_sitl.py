@@ -5,7 +5,7 @@ The SITL is found at ``$AEROGRASP_PX4_SITL`` or ``<repo>/../shared/sitl/px4`` (i
 ``start.sh``); where neither exists this test alone is skipped, with one line saying so.
 It starts its own PX4 on a free instance (ports 14540 + i ...) in a fresh run directory
 (default parameters), sets the two parameters EKF2 reads at boot only (BOOT_PARAMETERS),
-restarts it, and kills it afterwards. About 100 s of wall time.
+restarts it, and kills it afterwards. About 65 s of wall time.
 
 Checked independently of fly: the exit codes and flight.json's status; the autopilot's
 parameters, read back over MAVLink by a second client after the flights, are PX4's defaults
@@ -36,15 +36,18 @@ RESTORED = {"MPC_XY_P": 0.95, "MPC_XY_VEL_P_ACC": 1.8, "MPC_TILTMAX_AIR": 45.0, 
 INTEGER_PARAMETERS = ("EKF2_EV_CTRL", "EKF2_HGT_REF", "EKF2_GPS_CTRL")
 #: Read by EKF2 at boot only: set before the flights (a restart), as docs/flying-px4.md does.
 BOOT_PARAMETERS = {"EKF2_DELAY_MAX": 30.0, "EKF2_EV_DELAY": 15.0}
-#: Gripper-to-target bounds over the closure asserted here, m (estimate, truth). Not the grasp's
-#: 10 cm, which this SITL does not reach (its estimator, docs/flying-px4.md: 0.15-0.61 m by the
-#: estimate, 0.31-1.03 m by the truth on the paper's plans): bounds that every measured flight
-#: met and that a flight gone wrong (a frame or sign error, a limit left unconfigured, a stale
-#: clock) exceeds by metres.
-GRIPPER_BOUND = {"estimate": 0.8, "truth": 1.5}
+#: Gripper-to-target bounds over the closure asserted here, m (estimate, truth), on SIH's GPS.
+#: Not the grasp's 10 cm, which this SITL's estimator does not allow (docs/flying-px4.md: the
+#: paper's plans 0.07-0.26 m by the estimate, 0.15-0.57 m by the truth; this test's plan
+#: 0.20-0.22 / 0.39-0.47 m in 3 runs): bounds that every measured flight met and that a
+#: flight gone wrong (a frame or sign error, a limit left unconfigured, a stale clock) exceeds
+#: by metres. (Before the estimator tuning and attitude gains: 0.8 / 1.5 m.)
+GRIPPER_BOUND = {"estimate": 0.5, "truth": 0.9}
 #: The same with the motion-capture stand-in (--external-position sitl-truth): estimate and
-#: truth agree to a few cm, and what is left is PX4's tracking (docs/flying-px4.md).
-EXTERNAL_BOUND = {"estimate": 0.35, "truth": 0.4}
+#: truth agree to a few cm and what is left is PX4's tracking (paper plans 0.09-0.52 m by the
+#: estimate, 0.06-0.32 m by the truth, the worst a flight whose estimate lost the fixes for a
+#: moment; this test's plan 0.11-0.12 / 0.11-0.18 m in 3 runs).
+EXTERNAL_BOUND = {"estimate": 0.6, "truth": 0.5}
 
 SCENARIO = """\
 name: px4-sitl-test
@@ -74,11 +77,24 @@ def _udp_free(port: int) -> bool:
     return True
 
 
+def _px4_listening(path: Path) -> bool:
+    """Whether a PX4 serves its shell socket at ``path`` (PX4 leaves the file behind when it
+    stops, and replaces a stale one when it starts: only a live listener takes the instance)."""
+    if not path.exists():
+        return False
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
+        try:
+            s.connect(str(path))
+        except OSError:
+            return False
+    return True
+
+
 def free_instance() -> int:
     """A PX4 instance in 2..9 whose UDP ports (ours and PX4's own) are all free."""
     for i in range(2, 10):
         ports = (14540 + i, 14580 + i, 18570 + i, 14280 + i, 13030 + i, 19450 + i)
-        if all(_udp_free(p) for p in ports) and not Path(f"/tmp/px4-sock-{i}").exists():
+        if all(_udp_free(p) for p in ports) and not _px4_listening(Path(f"/tmp/px4-sock-{i}")):
             return i
     pytest.skip("no free PX4 SITL instance (2..9): every one has a port in use")
 
@@ -127,7 +143,7 @@ def stop_px4(pid: int) -> None:
 
 
 def set_boot_parameters(port: int, values: dict) -> None:
-    """PARAM_SET (float parameters) with a second client, each confirmed by its PARAM_VALUE."""
+    """PARAM_SET (float parameters) with a second client, each confirmed by its PARAM_VALUE, then saved."""
     from pymavlink import mavutil
 
     client = mavutil.mavlink_connection(f"udpin:0.0.0.0:{port}", source_system=250)
@@ -142,6 +158,12 @@ def set_boot_parameters(port: int, values: dict) -> None:
                     break
             else:
                 raise AssertionError(f"{name} = {value} not confirmed")
+        # written to the run directory's parameters.bson now (PX4 saves on its own only later)
+        client.mav.command_long_send(client.target_system, 1, mavutil.mavlink.MAV_CMD_PREFLIGHT_STORAGE, 0,
+                                     1, 0, 0, 0, 0, 0, 0)
+        ack = client.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
+        assert ack is not None and ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED, ack
+        time.sleep(1.0)
     finally:
         client.close()
 

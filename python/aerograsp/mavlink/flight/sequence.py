@@ -567,8 +567,9 @@ class Flight:
         needs = table(self.demands, self.cfg.control)
         if self.external is not None:
             needs += self.profile.external_position_table(self.external.noise, self.external.delay)
-            self._check_boot_parameters()
         self.parameters = {"needs": [n.describe() for n in needs], "configure": self.cfg.configure_autopilot}
+        if self.external is not None:
+            self._check_boot_parameters()
         check_configurable(needs)
         current = self.params.read([n.name for n in needs])
         self.parameters["before"] = current
