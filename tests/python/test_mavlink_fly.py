@@ -186,8 +186,11 @@ def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
     vehicle = Sitl(tmp_path / "sitl.log", flavour="px4")
     try:
         # the test vehicle holds its start exactly: settle as tightly as on ArduPilot (PX4's
-        # defaults, 0.5 m / 0.8 m/s, come from the SIH vehicle's hold noise)
-        args = fly_args(plan_dir, vehicle.port, tmp_path / "out", "--settle-tolerance", "0.1", "--settle-speed", "0.1")
+        # defaults, 0.5 m / 0.8 m/s, come from the SIH vehicle's hold noise); and it has no
+        # attitude lag for PX4's default --accel-lead (0.1 s, the SIH vehicle's) to make up:
+        # with it the test vehicle fell 5.6 m behind the plan in the dive
+        args = fly_args(plan_dir, vehicle.port, tmp_path / "out", "--settle-tolerance", "0.1", "--settle-speed", "0.1",
+                        "--accel-lead", "0")
         args[args.index("ardupilot")] = "px4"
         done = subprocess.run(args, capture_output=True, text=True, timeout=120)
     finally:

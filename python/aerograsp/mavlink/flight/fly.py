@@ -236,8 +236,9 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="feed the estimator an external position source instead of GNSS, as motion capture "
                         "is in a lab (PX4: ODOMETRY to EKF2 as external vision; needs --configure-autopilot, "
                         "which sets EKF2_EV_CTRL, EKF2_HGT_REF, EKF2_GPS_CTRL, EKF2_EVP_NOISE "
-                        "and restores them). sitl-truth: SITL ONLY, a motion-capture stand-in forwarding the "
-                        "simulator's ground truth plus --external-position-noise")
+                        "and restores them, and warns about EKF2_DELAY_MAX and EKF2_EV_DELAY, read at boot only). "
+                        "sitl-truth: SITL ONLY, a motion-capture stand-in forwarding the simulator's ground truth "
+                        "plus --external-position-noise")
     p.add_argument("--external-position-noise", type=float, default=0.005, metavar="M",
                    help="1-sigma position noise of the external source, m: added to sitl-truth's fixes and "
                         "declared to the estimator (default 0.005, a lab motion-capture system)")
