@@ -13,7 +13,7 @@ from aerograsp import cli, io
 from aerograsp.mavlink.setpoints import gate
 from aerograsp.mavlink.transport.frames import LocalOrigin
 from aerograsp.mavlink.setpoints.tlog import read_tlog
-from aerograsp.plan_files import load_plan_dir
+from aerograsp.io.plan_files import load_plan_dir
 
 ROOT = Path(__file__).resolve().parents[2]
 LOG_START = 1_700_000_000.0

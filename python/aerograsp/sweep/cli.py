@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 from .._fields import fail
-from ..help_format import ParagraphHelpFormatter
+from ..cli.help_format import ParagraphHelpFormatter
 from .executors import DEFAULT_TIMEOUT, make_executor
 from .grid import Point, sweep_points
 from .runner import PointTask, Row

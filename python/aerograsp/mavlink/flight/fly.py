@@ -19,7 +19,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 from ... import _core
-from ...plan_files import load_plan_dir
+from ...io.plan_files import load_plan_dir
 from ..errors import EXIT_LINK_LOST, EXIT_REFUSED, EXIT_VEHICLE_ABORT, MavlinkToolError
 from ..options import add_setpoint_options, encoder_from, positive
 from ..setpoints import gate

@@ -13,7 +13,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from ... import _core
-from ...plan_files import PlanFiles
+from ...io.plan_files import PlanFiles
 
 
 @dataclass

@@ -13,7 +13,7 @@ from typing import Dict
 
 import numpy as np
 
-from ...plan_files import PlanFiles
+from ...io.plan_files import PlanFiles
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from ... import _core
-from ...plan_files import load_plan_dir
+from ...io.plan_files import load_plan_dir
 from ..errors import MavlinkToolError
 from ..options import add_setpoint_options, encoder_from, origin_from, positive
 from . import gate

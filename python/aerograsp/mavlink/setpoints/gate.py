@@ -30,7 +30,7 @@ from typing import Dict, List
 import numpy as np
 
 from ... import _core
-from ...plan_files import PlanFiles
+from ...io.plan_files import PlanFiles
 from ...planning import vehicle_from_dict
 from ..errors import PlanRefusedError
 

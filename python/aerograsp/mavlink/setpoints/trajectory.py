@@ -12,7 +12,7 @@ from typing import Dict, Optional
 
 import numpy as np
 
-from ...plan_files import PlanFiles
+from ...io.plan_files import PlanFiles
 from ..transport.frames import LocalOrigin, NedSetpoint, position_w_to_ned, vector_w_to_ned, wrap_pi, yaw_rate_w_to_ned, yaw_w_to_ned
 from .resample import hermite, interval_index
 

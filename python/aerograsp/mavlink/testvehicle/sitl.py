@@ -29,7 +29,7 @@ def _vehicle(path: "str | None") -> "_core.VehicleParams":
     if p.is_dir():
         p = p / "plan.json"
     if p.suffix == ".json" and p.name == "plan.json":
-        from ...plan_files import read_plan_summary
+        from ...io.plan_files import read_plan_summary
 
         return vehicle_from_dict(read_plan_summary(p)["vehicle"])
     from ...scenario import load_scenario

@@ -14,8 +14,8 @@ from typing import Any, Dict
 
 import numpy as np
 
-from . import _core
-from .io import TRAJECTORY_COLUMNS, read_trajectory_csv
+from .. import _core
+from . import TRAJECTORY_COLUMNS, read_trajectory_csv
 
 #: Vehicle keys every plan.json ``vehicle`` block must hold (docs/files.md, resolved block).
 VEHICLE_KEYS = ("mass", "inertia", "arm_length", "k_f", "k_m", "rotor_speed_min", "rotor_speed_max", "gravity")

@@ -18,8 +18,8 @@ from typing import Callable, Dict, List, Tuple
 
 import numpy as np
 
-from . import _core
-from .mission import MissionPlan
+from .. import _core
+from ..mission import MissionPlan
 
 #: Seconds between two stroboscopic snapshots of the vehicle.
 STROBE_PERIOD = 0.25

@@ -12,9 +12,9 @@ from typing import Dict, List, Tuple
 
 import numpy as np
 
-from . import _core
-from .plots import fit_equal_view
-from .scenario import Scenario
+from .. import _core
+from . import fit_equal_view
+from ..scenario import Scenario
 
 AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
 ROTOR_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple")

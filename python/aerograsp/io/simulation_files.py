@@ -22,9 +22,9 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-from . import _core
-from .io import PHASE_NAMES
-from .mission import MissionPlan
+from .. import _core
+from . import PHASE_NAMES
+from ..mission import MissionPlan
 
 #: The simulation.csv header, in order.
 SIMULATION_COLUMNS: List[str] = (

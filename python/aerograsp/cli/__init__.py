@@ -10,8 +10,8 @@ import sys
 from pathlib import Path
 from typing import List, Optional
 
-from . import _core, io, planning
-from .scenario import load_scenario
+from .. import _core, io, planning
+from ..scenario import load_scenario
 
 EXIT_OK, EXIT_BUG, EXIT_BAD_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
 
@@ -54,7 +54,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         raise _core.InvalidParameterError(f"--output: cannot create {outdir}: {exc.strerror}", "--output") from None
     if args.figure:
         _require_matplotlib()
-    if scenario.is_mission:  # tasks: planned one after the other (aerograsp.mission_cli)
+    if scenario.is_mission:  # tasks: planned one after the other (aerograsp.cli.mission_cli)
         from . import mission_cli
 
         return mission_cli.plan_command(scenario, outdir, args.quiet, not args.quiet and sys.stderr.isatty() or args.progress,
@@ -76,7 +76,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             f"(transfer in {p.transfer_in_duration:.3f} s, grasp {p.grasp_duration:.3f} s, "
             f"transfer out {p.transfer_out_duration:.3f} s)")
     if args.figure:
-        from .plan_plots import write_plan_figure
+        from ..plots.plan_plots import write_plan_figure
 
         write_plan_figure(outdir / "fig_plan.png", samples, scenario, f"{scenario.name or 'plan'}: {line}")
     if not args.quiet:
@@ -126,16 +126,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _register_mavlink_tools(sub: "argparse._SubParsersAction") -> None:
     """export, fly, sitl (aerograsp.mavlink); their modules load pymavlink only when run."""
-    from .mavlink.flight import fly
-    from .mavlink.setpoints import export
-    from .mavlink.testvehicle import sitl
+    from ..mavlink.flight import fly
+    from ..mavlink.setpoints import export
+    from ..mavlink.testvehicle import sitl
 
     for tool in (export, fly, sitl):
         tool.register(sub)
 
 
 def _register_simulation(sub: "argparse._SubParsersAction") -> None:
-    """simulate (aerograsp.simulate_cli)."""
+    """simulate (aerograsp.cli.simulate_cli)."""
     from . import simulate_cli
 
     simulate_cli.register(sub)
@@ -143,7 +143,7 @@ def _register_simulation(sub: "argparse._SubParsersAction") -> None:
 
 def _register_sweep(sub: "argparse._SubParsersAction") -> None:
     """sweep (aerograsp.sweep.cli)."""
-    from .sweep import cli as sweep_cli
+    from ..sweep import cli as sweep_cli
 
     sweep_cli.register(sub)
 
@@ -166,7 +166,3 @@ def main(argv: Optional[List[str]] = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -9,10 +9,10 @@ from typing import Any, Dict, List
 
 import numpy as np
 
-from . import _core
-from . import mission as mission_module
-from .planning import problem_from_scenario
-from .scenario import Scenario, TargetSpec
+from .. import _core
+from .. import mission as mission_module
+from ..planning import problem_from_scenario
+from ..scenario import Scenario, TargetSpec
 
 #: The trajectory.csv header, in order (docs/files.md).
 TRAJECTORY_COLUMNS: List[str] = (

@@ -11,17 +11,17 @@ import sys
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
-from . import _core, io, plots
+from .. import _core, io, plots
 from .help_format import ParagraphHelpFormatter
-from ._fields import integer
-from .mission import MissionPlan, rebuild_mission, sample_mission
+from .._fields import integer
+from ..mission import MissionPlan, rebuild_mission, sample_mission
 from .mission_cli import plan_with_bar
-from .plan_files import load_plan_dir
-from .planning import gripper_from_dict, vehicle_from_dict
+from ..io.plan_files import load_plan_dir
+from ..planning import gripper_from_dict, vehicle_from_dict
 from .progress import StageBar
-from .scenario import MAX_ROTOR_SPEED_MARGIN, Scenario, load_scenario
-from .simulation_files import simulation_summary, write_simulation_csv, write_simulation_json
-from .simulation_settings import (ALLOCATION_MODES, MAX_SEED, SimulationSettings, settings_document, to_core,
+from ..scenario import MAX_ROTOR_SPEED_MARGIN, Scenario, load_scenario
+from ..io.simulation_files import simulation_summary, write_simulation_csv, write_simulation_json
+from ..simulation_settings import (ALLOCATION_MODES, MAX_SEED, SimulationSettings, settings_document, to_core,
                                   validate)
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_GRASP_FAILED = 0, 3, 4

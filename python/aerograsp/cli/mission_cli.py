@@ -7,11 +7,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from . import _core, io
-from .mission import MissionPlan, plan_mission, sample_mission
-from .planning import gripper_from_dict, vehicle_from_dict
+from .. import _core, io
+from ..mission import MissionPlan, plan_mission, sample_mission
+from ..planning import gripper_from_dict, vehicle_from_dict
 from .progress import MissionPlanningBar
-from .scenario import Scenario
+from ..scenario import Scenario
 
 EXIT_OK, EXIT_INFEASIBLE = 0, 3
 
@@ -46,7 +46,7 @@ def plan_command(scenario: Scenario, outdir: Path, quiet: bool, show_progress: b
         return EXIT_INFEASIBLE
     io.write_trajectory_csv(outdir / "trajectory.csv", samples)
     if figure:
-        from .plan_plots import write_plan_figure
+        from ..plots.plan_plots import write_plan_figure
 
         write_plan_figure(outdir / "fig_plan.png", samples, scenario,
                           f"{scenario.name or 'mission'}: {mission.task_count} tasks, {mission.total_time:.3f} s")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 
-from . import _core
+from .. import _core
 
 
 def _tqdm(**kwargs):
