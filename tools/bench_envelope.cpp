@@ -22,12 +22,6 @@ using namespace aerograsp;
 
 namespace {
 
-double cpu_ms() {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
-
 struct Config {
     const char* name;
     FlightLimits limits;
@@ -69,9 +63,9 @@ int main(int argc, char** argv) {
             std::vector<double> ms;
             PlanResult r;
             for (int i = 0; i < runs; ++i) {
-                const double t0 = cpu_ms();
+                const double t0 = bench::thread_cpu_ms();
                 r = plan_grasp(p, o);
-                ms.push_back(cpu_ms() - t0);
+                ms.push_back(bench::thread_cpu_ms() - t0);
             }
             const bench::Stats s = bench::stats(ms);
             const double T = r.feasible ? r.plan->total_time() : 0.0;

@@ -26,12 +26,6 @@ using namespace aerograsp;
 
 namespace {
 
-double thread_cpu_ms() {
-    timespec t{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
-}
-
 struct Configuration {
     std::string name;
     int extra = 0;
@@ -64,9 +58,9 @@ template <class F>
 bench::Stats cpu_ms(int runs, F&& f) {
     std::vector<double> ms;
     for (int i = 0; i < runs; ++i) {
-        const double t0 = thread_cpu_ms();
+        const double t0 = bench::thread_cpu_ms();
         f();
-        ms.push_back(thread_cpu_ms() - t0);
+        ms.push_back(bench::thread_cpu_ms() - t0);
     }
     return bench::stats(ms);
 }
