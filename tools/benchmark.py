@@ -2,9 +2,9 @@
 """Benchmarks of issue 3, section 5 (run on demand, never part of the test suite).
 
 Builds the C++ benchmarks (build-bench/, Release) and runs, pinned to one core:
-  1. one Algorithm 2 solve (tools/bench_transfer.cpp),
+  1. one Algorithm 2 solve (tools/bench/bench_transfer.cpp),
   2. one full three-case plan of paper example (a), plus the local-search comparison
-     (tools/bench_planner.cpp),
+     (tools/bench/bench_planner.cpp),
   3. the same plan through the CLI, process start included (`aerograsp plan ... -q`).
 Prints the raw outputs and a Markdown table for docs/benchmarks.md.
 

@@ -13,7 +13,7 @@
 // thrust in flight (conservative per rotor). The arm is SIH_L_ROLL: our "+" allocation then
 // needs at least the per-rotor thrust change that SIH's X frame needs for any roll/pitch
 // torque (at most twice it), so what is feasible for the model is feasible for SIH.
-// Checked by identification flights on the SITL (tools/px4_sih_identify.py,
+// Checked by identification flights on the SITL (tools/sitl/px4_sih_identify.py,
 // docs/flying-px4.md): hover thrust 0.492 of full (model 0.490), full-throttle climb
 // dv/dt = 9.73 - 1.02 v (model at the motors' measured mean command: 9.73 - 1.00 v).
 //

@@ -23,7 +23,7 @@ VehiclePreset default_preset() {
 //   MOT_SPIN_MAX), which ArduCopter linearises: thrust = fraction x full thrust. A rotor "speed"
 //   w proportional to v_out makes that k_f w^2 with w_max = 1000 rad/s at c = 1. Full thrust
 //   4 k_f w_max^2 = 76.14 N = m g / 0.3864, the hover thrust fraction measured in flight
-//   (tools/identify_arducopter_sitl.py: hover PWM 1588; full-throttle specific force 25.41 m/s^2);
+//   (tools/sitl/identify_arducopter_sitl.py: hover PWM 1588; full-throttle specific force 25.41 m/s^2);
 // - w_min = 316 rad/s: 10 % of full thrust per rotor, room below the plan for feedback;
 // - k_m: the SITL's yaw torque 0.05 d c T per rotor, linearised at the hover command c = 0.5475:
 //   k_m = 0.0175 x 0.5475 k_f.

@@ -1,5 +1,5 @@
 // An independent checker of transfer trajectories, shared by the C++ tests and the stress
-// target (tools/stress_transfer.cpp). Nothing here calls the library's spline, flatness or
+// target (tools/bench/stress_transfer.cpp). Nothing here calls the library's spline, flatness or
 // feasibility code: the knot vector is rebuilt from its definition, the basis functions come
 // from the textbook Cox-de Boor recursion (with derivatives by the derivative formula of a
 // B-spline), the attitude from the construction of the conventions (z_B along a + g e3,

@@ -10,7 +10,7 @@ import pytest
 import aerograsp as ag
 from aerograsp.scenario import parse_scenario
 
-MASS, DIAGONAL, HOVER_FRACTION_MEASURED = 3.0, 0.35, 0.3864  # SIM_Frame.h; tools/identify_arducopter_sitl.py
+MASS, DIAGONAL, HOVER_FRACTION_MEASURED = 3.0, 0.35, 0.3864  # SIM_Frame.h; tools/sitl/identify_arducopter_sitl.py
 
 
 def test_the_preset_is_the_sitl_frame_in_the_papers_model():

@@ -95,7 +95,7 @@ struct ReplannerOptions {
     /// fraction of the current plan's shorter remaining transfer (never below
     /// planner.transfer.duration_min). Algorithm 2 scans durations upwards from duration_min
     /// and a re-plan's transfers are close to the current ones, so a scan from 0.05 s spends
-    /// most of its steps on durations far too short (measured: tools/bench_replan.cpp). A
+    /// most of its steps on durations far too short (measured: tools/bench/bench_replan.cpp). A
     /// transfer shorter than this floor is not found (the floor is returned instead, still
     /// feasible). 0 keeps planner.transfer.duration_min.
     double scan_start_fraction = 0.5;

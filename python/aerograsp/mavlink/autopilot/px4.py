@@ -35,7 +35,7 @@ from .parameters import AT_LEAST, AT_MOST, BITS_SET, EQUALS, ParameterNeed
 HOVER_THRUST = "MPC_THR_HOVER"
 #: Settled at the start (defaults of --settle-tolerance / --settle-speed on PX4): the SIH
 #: vehicle, configured with TRACKING_GAINS, holds a fixed setpoint within 0.20-0.45 m and
-#: 0.3-0.8 m/s (95th percentiles of 10 s holds, tools/px4_sih_identify.py); what is left of
+#: 0.3-0.8 m/s (95th percentiles of 10 s holds, tools/sitl/px4_sih_identify.py); what is left of
 #: the offset when the plan starts is taken up by the start correction before the closure.
 SETTLE_TOLERANCE = 0.5
 SETTLE_SPEED = 0.8

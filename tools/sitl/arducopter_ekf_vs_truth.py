@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How far ArduCopter's EKF3 is from the SITL's truth over a flown plan, from the SITL's own log.
 
-    python3 tools/arducopter_ekf_vs_truth.py OUTDIR SITL_RUNDIR/logs/00000001.BIN
+    python3 tools/sitl/arducopter_ekf_vs_truth.py OUTDIR SITL_RUNDIR/logs/00000001.BIN
 
 OUTDIR is ``aerograsp fly -o OUTDIR`` (flight.csv, flight.json); the log is the dataflash log
 the SITL writes while armed (``start.sh -d SITL_RUNDIR``). Both the estimate (XKF1, core 0) and

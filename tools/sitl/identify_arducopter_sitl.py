@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Identification flights on an ArduCopter SITL: hover throttle, full-throttle climb, tilt step.
 
-    python3 tools/identify_arducopter_sitl.py tcp:127.0.0.1:5770
+    python3 tools/sitl/identify_arducopter_sitl.py tcp:127.0.0.1:5770
 
 Connects to a freshly started SITL (see docs/flying-ardupilot.md), sets GUID_OPTIONS 8
 (SET_ATTITUDE_TARGET thrust is thrust; restored at the end), arms in GUIDED, takes off to

@@ -17,7 +17,7 @@ compares what the vehicle does with what those parameters predict:
 
 Usage (PX4 SITL running, e.g. `../shared/sitl/px4/start.sh -i 1`: its offboard port is 14540 + i):
 
-    python3 tools/px4_sih_identify.py --connect udpin:0.0.0.0:14541 [--json out.json]
+    python3 tools/sitl/px4_sih_identify.py --connect udpin:0.0.0.0:14541 [--json out.json]
 
 The vehicle takes off to 3 m above its start and is left in HOLD (AUTO LOITER) at the end.
 ``--set NAME=VALUE,...`` sets float parameters for the experiments (each write confirmed by its

@@ -25,8 +25,8 @@ the library or of its tests.
 
 Commands::
 
-    python3 tools/transfer_reference.py selfcheck            # closed-form vertical bang-bang case
-    python3 tools/transfer_reference.py report --random 20   # paper (a)/(b) transfers + random pairs
+    python3 tools/transfers/transfer_reference.py selfcheck            # closed-form vertical bang-bang case
+    python3 tools/transfers/transfer_reference.py report --random 20   # paper (a)/(b) transfers + random pairs
 
 ``report`` prints, for each pair, the reference's minimum time and the planner's certified
 transfer time for each configuration (--extra, the number of extra position control points;
@@ -58,7 +58,7 @@ except ImportError as error:  # the bench extra is optional
 
 import aerograsp as ag
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 # ------------------------------------------------------------------------------------------

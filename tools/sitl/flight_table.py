@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A Markdown table of `aerograsp fly` results: one row per OUTDIR/flight.json.
 
-    python3 tools/flight_table.py OUTDIR [OUTDIR ...]
+    python3 tools/sitl/flight_table.py OUTDIR [OUTDIR ...]
 
 Columns: status, the plan's duration, the vehicle's tracking error (max over the plan, max in
 the closure window), the gripper-to-target error over the closure window from the estimate

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Where the planner's transfers lose time against the optimal-control reference (issue 12).
 
-A benchmark tool (needs the optional `bench` extra, as tools/transfer_reference.py). For each
-pair it solves the reference (tools/transfer_reference.py's multiple shooting, the best
+A benchmark tool (needs the optional `bench` extra, as tools/transfers/transfer_reference.py). For each
+pair it solves the reference (tools/transfers/transfer_reference.py's multiple shooting, the best
 verified of its two starts) and the planner's transfer in several configurations, and prints
 for each how the rotor range is used over time:
 
@@ -15,11 +15,11 @@ for each how the rotor range is used over time:
 
 Commands::
 
-    python3 tools/transfer_gap.py profile                       # paper (a)/(b) transfers, random/0
-    python3 tools/transfer_gap.py profile --configs g8,g8e1000,g16 --random 3
-    python3 tools/transfer_gap.py vertical                      # the closed-form case
+    python3 tools/transfers/transfer_gap.py profile                       # paper (a)/(b) transfers, random/0
+    python3 tools/transfers/transfer_gap.py profile --configs g8,g8e1000,g16 --random 3
+    python3 tools/transfers/transfer_gap.py vertical                      # the closed-form case
 
-Configurations: as tools/transfer_reference.py's --extra (``s2`` Subplex with 2 extra points,
+Configurations: as tools/transfers/transfer_reference.py's --extra (``s2`` Subplex with 2 extra points,
 ``g8`` the gradient search with 8, ``2`` the default search), optionally followed by ``e<N>``: max_shape_evaluations N.
 """
 from __future__ import annotations
