@@ -15,23 +15,15 @@
 #include "aerograsp/planning/planner.hpp"
 #include "aerograsp/replanning/replanner.hpp"
 #include "aerograsp/transfer/transfer.hpp"
+#include "independent_checker.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;
+using independent::attitude_of;
 using test::uniform;
 
 namespace {
 
-const double kPi = 3.141592653589793;
-
-Eigen::Matrix3d attitude_of(const Eigen::Vector3d& acc, double yaw, double g) {
-    const Eigen::Vector3d z = (acc + Eigen::Vector3d(0, 0, g)).normalized();
-    const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
-    const Eigen::Vector3d x = y_c.cross(z).normalized();
-    Eigen::Matrix3d R;
-    R << x, z.cross(x), z;
-    return R;
-}
 
 // The envelope quantities at one flat state, independently: heights, speed, tilt,
 // accelerations, jerk, and the body rate from a central difference of the attitude.
@@ -40,7 +32,7 @@ struct Independent {
     Eigen::Vector3d position;
 };
 
-Independent independent(const FlatState& s, const VehicleParams& v, const Eigen::Vector3d& rg) {
+Independent independent_values(const FlatState& s, const VehicleParams& v, const Eigen::Vector3d& rg) {
     const double h = 1e-5;
     auto R_at = [&](double tau) {
         const Eigen::Vector3d a = s.acceleration + tau * s.jerk + 0.5 * tau * tau * s.snap;
@@ -74,7 +66,7 @@ double worst_excess_1khz(const TransferTrajectory& tr, const VehicleParams& v, c
     };
     const int n = static_cast<int>(std::ceil(tr.duration() * 1000.0));
     for (int i = 0; i <= n; ++i) {
-        const Independent q = independent(tr.evaluate(std::min(i * 1e-3, tr.duration())), v, rg);
+        const Independent q = independent_values(tr.evaluate(std::min(i * 1e-3, tr.duration())), v, rg);
         consider(l.ground + l.ground_clearance - q.body_z, "ground_clearance");
         consider(l.ground - q.gripper_z, "ground (gripper)");
         consider(((l.geofence_min - q.position).cwiseMax(q.position - l.geofence_max)).maxCoeff(), "geofence");
@@ -89,15 +81,9 @@ double worst_excess_1khz(const TransferTrajectory& tr, const VehicleParams& v, c
     return worst;
 }
 
+// Heights 0.6-3.0 m: low enough that the ground binds.
 FlatState random_state(std::mt19937& rng, double speed, double acc, double jerk) {
-    FlatState s;
-    s.position = Eigen::Vector3d(uniform(rng, -3, 3), uniform(rng, -3, 3), uniform(rng, 0.6, 3));
-    s.velocity = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * speed;
-    s.acceleration = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * acc;
-    s.jerk = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)) * jerk;
-    s.yaw = uniform(rng, -kPi, kPi);
-    s.yaw_rate = uniform(rng, -0.5, 0.5);
-    return s;
+    return test::random_flat_state(rng, speed, acc, jerk, 0.6, 3.0);
 }
 
 // A random envelope around the states (they must lie inside it): some limits on, some off.
@@ -134,7 +120,7 @@ TEST_CASE("envelope check: its peaks are the true extrema (vs 100 kHz independen
         double low_body = 1e9, low_gripper = 1e9, speed = 0, tilt = 0, rate = 0, jerk = 0, up = -1e9;
         const int n = static_cast<int>(tr.duration() * 100000);
         for (int i = 0; i <= n; ++i) {
-            const Independent q = independent(tr.evaluate(tr.duration() * i / n), v, rg);
+            const Independent q = independent_values(tr.evaluate(tr.duration() * i / n), v, rg);
             low_body = std::min(low_body, q.body_z);
             low_gripper = std::min(low_gripper, q.gripper_z);
             speed = std::max(speed, q.speed);
@@ -209,7 +195,7 @@ TEST_CASE("planner: the issue's fast targets stay above ground or are refused na
         const Eigen::Vector3d rg = p.gripper.offset_body();
         double low_body = 1e9, low_gripper = 1e9;
         for (double t = plan.start_time(); t <= plan.end_time(); t += 1e-3) {
-            const Independent q = independent(plan.flat_state(t), p.vehicle, rg);
+            const Independent q = independent_values(plan.flat_state(t), p.vehicle, rg);
             low_body = std::min(low_body, q.body_z);
             if (plan.phase(t) != Phase::Grasp) low_gripper = std::min(low_gripper, q.gripper_z);
         }
@@ -314,7 +300,7 @@ TEST_CASE("re-planning honours the limits: every adopted plan stays inside them"
         const GraspPlan& now = replanner.plan();
         const Eigen::Vector3d rg = p.gripper.offset_body();
         for (double t = now.start_time(); t <= now.end_time(); t += 1e-3) {
-            const Independent q = independent(now.flat_state(t), p.vehicle, rg);
+            const Independent q = independent_values(now.flat_state(t), p.vehicle, rg);
             REQUIRE(q.body_z >= p.limits.lowest_body_height() - 1e-3);
             REQUIRE(q.tilt <= p.limits.max_tilt * 1.005);
         }

@@ -19,6 +19,21 @@ inline double uniform(std::mt19937& rng, double lo, double hi) {
     return std::uniform_real_distribution<double>(lo, hi)(rng);
 }
 
+/// A seeded random flat state: position in [-3, 3]^2 x [z_min, z_max] (m); velocity,
+/// acceleration and jerk uniform per axis, scaled by speed, acc and jerk (the vertical
+/// velocity and acceleration half as wide); yaw anywhere, yaw rate within 0.5 rad/s.
+inline FlatState random_flat_state(std::mt19937& rng, double speed, double acc, double jerk, double z_min,
+                                   double z_max) {
+    FlatState s;
+    s.position = Eigen::Vector3d(uniform(rng, -3, 3), uniform(rng, -3, 3), uniform(rng, z_min, z_max));
+    s.velocity = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * speed;
+    s.acceleration = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * acc;
+    s.jerk = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)) * jerk;
+    s.yaw = uniform(rng, -M_PI, M_PI);
+    s.yaw_rate = uniform(rng, -0.5, 0.5);
+    return s;
+}
+
 /// A rows x cols matrix of seeded uniform draws in [-scale, scale] (Eigen's Random is not
 /// seeded by the test and would make a failure irreproducible across runs and platforms).
 inline Eigen::MatrixXd random_matrix(std::mt19937& rng, int rows, int cols, double scale = 1.0) {

@@ -58,15 +58,9 @@ FlatState maneuver_start() {
     return s;
 }
 
+// Heights 1.0-4.0 m: well above the ground.
 FlatState random_state(std::mt19937& rng, double speed, double acc, double jerk) {
-    FlatState s;
-    s.position = Eigen::Vector3d(uniform(rng, -3, 3), uniform(rng, -3, 3), uniform(rng, 1, 4));
-    s.velocity = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * speed;
-    s.acceleration = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -0.5, 0.5)) * acc;
-    s.jerk = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)) * jerk;
-    s.yaw = uniform(rng, -kPi, kPi);
-    s.yaw_rate = uniform(rng, -0.5, 0.5);
-    return s;
+    return test::random_flat_state(rng, speed, acc, jerk, 1.0, 4.0);
 }
 
 void check_boundary(const FlatState& expected, const FlatState& got, double tol) {
