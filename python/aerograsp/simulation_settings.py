@@ -188,9 +188,12 @@ def resolved_gains(settings: SimulationSettings, vehicle: _core.VehicleParams) -
     return gains
 
 
-def to_core(settings: SimulationSettings, vehicle: "_core.VehicleParams | None" = None) -> _core.SimulationOptions:
-    """The core :class:`SimulationOptions` (gains resolved for ``vehicle``; unset without one)."""
+def to_core(settings: SimulationSettings, vehicle: "_core.VehicleParams | None" = None,
+            ground: float = 0.0) -> _core.SimulationOptions:
+    """The core :class:`SimulationOptions` (gains resolved for ``vehicle``; unset without one).
+    ``ground``: the scenario's ``limits.ground`` (m), the plane a flight fails on touching."""
     o = _core.SimulationOptions()
+    o.ground = ground
     for name, _ in _SCALARS:
         target = o.model if name in ("motor_time_constant", "mass_scale", "inertia_scale") else o
         setattr(target, name, getattr(settings, name))

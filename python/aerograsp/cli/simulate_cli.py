@@ -143,8 +143,7 @@ def summary_line(result: _core.SimulationResult) -> str:
 
 def _simulate(scenario: Scenario, settings: SimulationSettings, mission: MissionPlan) -> _core.SimulationResult:
     vehicle, gripper = vehicle_from_dict(scenario.vehicle), gripper_from_dict(scenario.gripper)
-    options = to_core(settings, vehicle)
-    options.ground = scenario.limits["ground"]  # the plan's ground is the flight's
+    options = to_core(settings, vehicle, ground=scenario.limits["ground"])  # the plan's ground is the flight's
     return _core.simulate_mission(mission.plans, vehicle, gripper, options)
 
 

@@ -93,8 +93,9 @@ def _plan_fields(result: _core.PlanResult) -> Row:
 def _simulation_fields(scenario: Scenario, result: _core.PlanResult) -> Row:
     vehicle = planning.vehicle_from_dict(scenario.vehicle)
     gripper = planning.gripper_from_dict(scenario.gripper)
+    options = to_core(scenario.simulation, vehicle, ground=scenario.limits["ground"])
     started = time.perf_counter()
-    flight = _core.simulate_plan(result.plan, vehicle, gripper, to_core(scenario.simulation, vehicle))
+    flight = _core.simulate_plan(result.plan, vehicle, gripper, options)
     elapsed = time.perf_counter() - started
     grasps = list(flight.grasps)
     return {
