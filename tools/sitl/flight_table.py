@@ -10,6 +10,7 @@ correction's offset. Then the same maxima over all rows.
 """
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -52,5 +53,15 @@ def main(argv: List[str]) -> int:
     return 0
 
 
+def _parse(argv: List[str]) -> List[str]:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("outdirs", nargs="+", metavar="OUTDIR", help="an `aerograsp fly -o` directory")
+    outdirs = parser.parse_args(argv).outdirs
+    missing = [d for d in outdirs if not (Path(d) / "flight.json").is_file()]
+    if missing:
+        parser.exit(2, f"error: no flight.json in {missing[0]}\n")
+    return outdirs
+
+
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main(_parse(sys.argv[1:])))

@@ -129,7 +129,10 @@ def main(url: str, out: "str | None") -> int:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        print(__doc__, file=sys.stderr)
-        sys.exit(2)
-    sys.exit(main(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else None))
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("url", help="the SITL's MAVLink address, e.g. tcp:127.0.0.1:5770")
+    parser.add_argument("out", nargs="?", default=None, help="a JSON file for the raw samples")
+    args = parser.parse_args()
+    sys.exit(main(args.url, args.out))
