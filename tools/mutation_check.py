@@ -80,20 +80,20 @@ MUTATIONS: List[Mutation] = [
     Mutation("frames-no-xy-swap", "W to NED frames", "mavlink/transport/frames.py",
              "W_TO_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])",
              "W_TO_NED = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])",
-             python=True, pytest_files=("tests/python/test_mavlink_export.py", "tests/python/test_mavlink_fly.py")),
+             python=True, pytest_files=("tests/python/mavlink/test_mavlink_export.py", "tests/python/mavlink/test_mavlink_fly.py")),
     Mutation("frames-no-xy-swap-in-flight", "W to NED frames, seen in flight", "mavlink/transport/frames.py",
              "W_TO_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])",
              "W_TO_NED = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])",
              python=True, pytest_files=(
-                 "tests/python/test_mavlink_fly.py::test_the_vehicle_flies_the_plan_in_the_world_frame",)),
+                 "tests/python/mavlink/test_mavlink_fly.py::test_the_vehicle_flies_the_plan_in_the_world_frame",)),
     Mutation("frames-yaw-offset", "W to NED yaw", "mavlink/transport/frames.py",
              "return wrap_pi(math.pi / 2.0 - np.asarray(psi, dtype=float))",
              "return wrap_pi(np.asarray(psi, dtype=float))",
-             python=True, pytest_files=("tests/python/test_mavlink_export.py", "tests/python/test_mavlink_fly.py")),
+             python=True, pytest_files=("tests/python/mavlink/test_mavlink_export.py", "tests/python/mavlink/test_mavlink_fly.py")),
     Mutation("setpoint-type-mask", "setpoint type_mask", "mavlink/transport/frames.py",
              "        return mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE\n",
              "        return mavlink.POSITION_TARGET_TYPEMASK_YAW_IGNORE\n",
-             python=True, pytest_files=("tests/python/test_mavlink_export.py", "tests/python/test_mavlink_fly.py")),
+             python=True, pytest_files=("tests/python/mavlink/test_mavlink_export.py", "tests/python/mavlink/test_mavlink_fly.py")),
 ]
 
 

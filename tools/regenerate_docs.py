@@ -15,7 +15,7 @@ commit and the machine. Run it after any change that changes plans or simulation
     python3 tools/regenerate_docs.py mission      # only the blocks of these recipes
     python3 tools/regenerate_docs.py --check      # exit 1 if a deterministic block is stale
 
-Needs the installed package (tools/setup.sh). tests/python/test_docs.py runs the
+Needs the installed package (tools/setup.sh). tests/python/docs/test_docs.py runs the
 deterministic recipes (``Recipe.deterministic``) and compares them with the docs.
 """
 from __future__ import annotations

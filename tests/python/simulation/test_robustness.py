@@ -18,7 +18,7 @@ from aerograsp import cli
 
 from independent_checker import gripper_offset, quaternion_to_matrix
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 EXAMPLES = ROOT / "examples"
 
 

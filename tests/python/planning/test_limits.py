@@ -12,7 +12,7 @@ import aerograsp as ag
 from aerograsp import planning
 from aerograsp.scenario import parse_scenario
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def paper_a() -> dict:

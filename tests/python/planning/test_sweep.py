@@ -27,7 +27,7 @@ from aerograsp.sweep.variant import apply_point
 
 from independent_checker import check_plan
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 #: Paper example (a) with a fixed-timing target, so that a short window is infeasible.
 BASE = yaml.safe_load((ROOT / "examples" / "paper_a.yaml").read_text())

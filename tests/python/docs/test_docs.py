@@ -22,7 +22,7 @@ from aerograsp import scenario as scenario_module
 from aerograsp import simulation_settings
 from aerograsp.sweep import spec as spec_module
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 DOCS = ROOT / "docs"
 PAGES = [ROOT / "README.md"] + sorted(DOCS.glob("*.md"))
 #: Pages other branches write (flight envelope, ArduPilot, PX4, robustness, transfers, testing);

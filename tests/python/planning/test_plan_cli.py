@@ -17,7 +17,7 @@ from aerograsp import cli, io
 
 from independent_checker import check_plan
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 EXAMPLES = ROOT / "examples"
 
 

@@ -27,7 +27,7 @@ from aerograsp.mavlink.flight.truth import LocalTruth
 from aerograsp.mavlink.transport.dialect import mavlink
 from aerograsp.mavlink.transport.link import float_as_int32, int32_as_float
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 LAT0, LON0, ALT0_MM = 473977452, 85455943, 488944  # a GPS_GLOBAL_ORIGIN of the SIH SITL
 
 

@@ -10,7 +10,7 @@ import pytest
 import aerograsp
 from aerograsp import planning, scenario
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 EXAMPLE = ROOT / "examples" / "01_plan.py"
 
 

@@ -22,7 +22,7 @@ import pytest
 
 from aerograsp import cli
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 SPEEDUP = 2.0  # 5 is too fast on a loaded 2-core machine: a starved process misses setpoints
 HOST = "127.0.0.1"  # never any other address
 

@@ -15,7 +15,7 @@ from aerograsp.mavlink.transport.frames import LocalOrigin
 from aerograsp.mavlink.setpoints.tlog import read_tlog
 from aerograsp.io.plan_files import load_plan_dir
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 LOG_START = 1_700_000_000.0
 
 

@@ -22,7 +22,7 @@ from aerograsp import cli, io
 from independent_checker import gripper_offset, quaternion_to_matrix
 from mission_checker import check_mission
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 EXAMPLES = ROOT / "examples"
 FIGURES = ["fig_gripper_position.png", "fig_robot_position.png", "fig_gripper_velocity.png", "fig_orientation.png",
            "fig_side_view.png", "fig_top_view.png", "fig_overview.png"]

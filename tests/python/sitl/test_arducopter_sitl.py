@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 HOST = "127.0.0.1"
 #: The bounds the flight holds over the closure window (m, m/s). NOT the issue's requirement
 #: (5 cm, 0.1 m/s), which paper (b) now meets but paper (a), flown here, only by the estimate:
