@@ -523,6 +523,7 @@ class PlannerOptions:
     global_starts: int
     seed: int
     polish_extra_control_points: int
+    polish_extra_yaw_control_points: int
     initial_guess: ManeuverGuess
     transfer: TransferOptions
     max_evaluations: int

@@ -76,7 +76,8 @@ def _apply_search_settings(settings, options: _core.PlannerOptions) -> None:
         options.local_algorithm = _core.local_algorithm_from_string(settings.local_algorithm)
     if settings.global_strategy is not None:
         options.global_strategy = _core.global_strategy_from_string(settings.global_strategy)
-    for key in ("global_max_evaluations", "global_time_budget_s", "polish_extra_control_points", "seed"):
+    for key in ("global_max_evaluations", "global_time_budget_s", "polish_extra_control_points",
+                "polish_extra_yaw_control_points", "seed"):
         value = getattr(settings, key)
         if value is not None:
             setattr(options, key, value)

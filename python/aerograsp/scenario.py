@@ -88,6 +88,8 @@ class PlannerSettings:
     global_max_evaluations: Optional[int] = None
     global_time_budget_s: Optional[float] = None
     polish_extra_control_points: Optional[int] = None
+    #: Extra yaw control points of the same polish (PlannerOptions.polish_extra_yaw_control_points).
+    polish_extra_yaw_control_points: Optional[int] = None
     #: How the polish optimizes the extra control points: "both" (the core's default: the
     #: shorter of the two searches), "gradient" (SLSQP on a grid of rotor-speed
     #: constraints, docs/transfers.md) or "subplex".
@@ -137,7 +139,7 @@ _STATE_KEYS = ("position", "velocity", "acceleration", "jerk", "yaw", "yaw_rate"
 _TARGET_KEYS = ("position", "velocity", "timing", "time", "window")
 _PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations", "rotor_speed_margin",
                  "local_algorithm", "global_strategy", "global_max_evaluations", "global_time_budget_s",
-                 "polish_extra_control_points", "transfer_shape_search", "seed")
+                 "polish_extra_control_points", "polish_extra_yaw_control_points", "transfer_shape_search", "seed")
 _LOCAL_ALGORITHMS = ("bobyqa", "cobyla", "subplex", "nelder_mead")
 _GLOBAL_STRATEGIES = ("none", "multistart", "direct_l")
 _TRANSFER_SHAPE_SEARCHES = ("both", "subplex", "gradient")
@@ -381,6 +383,9 @@ def _parse_search_settings(block: Mapping[str, Any], settings: PlannerSettings) 
     if "polish_extra_control_points" in block:
         settings.polish_extra_control_points = _integer(block["polish_extra_control_points"],
                                                         "planner.polish_extra_control_points", 0, 8)
+    if "polish_extra_yaw_control_points" in block:
+        settings.polish_extra_yaw_control_points = _integer(block["polish_extra_yaw_control_points"],
+                                                            "planner.polish_extra_yaw_control_points", 0, 8)
     if "transfer_shape_search" in block:
         settings.transfer_shape_search = _choice(block["transfer_shape_search"], "planner.transfer_shape_search",
                                                  _TRANSFER_SHAPE_SEARCHES)

@@ -160,6 +160,7 @@ std::optional<Evaluation> polished_evaluation(const GraspProblem& p, ManeuverKin
     if (options.polish_extra_control_points <= 0) return std::nullopt;
     TransferOptions richer = options.transfer;
     richer.extra_position_control_points = options.polish_extra_control_points;
+    richer.extra_yaw_control_points = options.polish_extra_yaw_control_points;
     Evaluation e = CandidateEvaluator(p, kind, richer)(q);
     if (!e.feasible) return std::nullopt;
     return e;

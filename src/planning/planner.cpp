@@ -193,6 +193,8 @@ void PlannerOptions::validate() const {
         throw InvalidParameter("planner.max_grasp_duration_factor", "must be >= 1");
     if (polish_extra_control_points < 0 || polish_extra_control_points > 8)
         throw InvalidParameter("planner.polish_extra_control_points", "must be in [0, 8]");
+    if (polish_extra_yaw_control_points < 0 || polish_extra_yaw_control_points > 8)
+        throw InvalidParameter("planner.polish_extra_yaw_control_points", "must be in [0, 8]");
     if (global_max_evaluations < 1) throw InvalidParameter("planner.global_max_evaluations", "must be >= 1");
     require_finite(global_time_budget_s, "planner.global_time_budget_s");
     if (!(global_time_budget_s > 0.0)) throw InvalidParameter("planner.global_time_budget_s", "must be > 0");

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -74,20 +76,23 @@ double shape_objective(unsigned n, const double* x, double*, void* data) {
     return value;
 }
 
-// Offsets of the free points (Subplex from zero offsets); returns the best shape found
-// and its minimum duration (+inf when none is feasible).
+// Offsets of the free points (the extra position points' and `extra_yaw` yaw points'): Subplex
+// for at most `evaluations` objective values, from zero offsets or from `initial`'s position
+// offsets (its yaw offsets: zero) at reference_T; returns the best shape found and its
+// minimum duration (+inf when none is feasible).
 std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double reference_T, const VehicleParams& v,
-                                                const TransferOptions& o, Counters& counters) {
+                                                const TransferOptions& o, Counters& counters, int extra_yaw,
+                                                int evaluations, const TransferShape* initial = nullptr) {
     TransferShape shape;
     shape.position_control_points = kMinPositionControlPoints + o.extra_position_control_points;
-    shape.yaw_control_points = kMinYawControlPoints + o.extra_yaw_control_points;
+    shape.yaw_control_points = kMinYawControlPoints + extra_yaw;
     shape.position_offsets = Eigen::Matrix3Xd::Zero(3, o.extra_position_control_points);
-    shape.yaw_offsets = Eigen::VectorXd::Zero(o.extra_yaw_control_points);
+    shape.yaw_offsets = Eigen::VectorXd::Zero(extra_yaw);
     TransferEvaluator ev(ends, shape);
 
     const FlatState& start = ends.start;
     const FlatState goal = ends.goal_at(reference_T);
-    const unsigned n = static_cast<unsigned>(3 * o.extra_position_control_points + o.extra_yaw_control_points);
+    const unsigned n = static_cast<unsigned>(3 * o.extra_position_control_points + extra_yaw);
     // Initial steps: a few percent of how far the vehicle travels, and of the turn.
     const double T = reference_T;
     const double travel = (goal.position - start.position).norm() + (start.velocity.norm() + goal.velocity.norm()) * T +
@@ -96,13 +101,17 @@ std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double
     std::vector<double> x(n, 0.0), step(n);
     for (unsigned i = 0; i < n; ++i)
         step[i] = i < 3u * o.extra_position_control_points ? 0.05 * travel + 0.01 : 0.05 * turn + 0.01;
+    if (initial && initial->position_offsets.cols() == o.extra_position_control_points) {
+        for (int j = 0; j < o.extra_position_control_points; ++j)
+            for (int d = 0; d < 3; ++d) x[static_cast<size_t>(3 * j + d)] = initial->position_offsets(d, j);
+    }
 
     ShapeProblem problem{&ev, &v, &o, &counters, reference_T, std::numeric_limits<double>::infinity(), {}};
     nlopt_opt opt = nlopt_create(NLOPT_LN_SBPLX, n);
     nlopt_set_min_objective(opt, &shape_objective, &problem);
     nlopt_set_initial_step(opt, step.data());
     nlopt_set_ftol_rel(opt, 0.1 * o.duration_tolerance);
-    nlopt_set_maxeval(opt, o.max_shape_evaluations);
+    nlopt_set_maxeval(opt, evaluations);
     double f = 0.0;
     nlopt_optimize(opt, x.data(), &f);
     nlopt_destroy(opt);
@@ -111,7 +120,7 @@ std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double
         const double* b = problem.best_x.data();
         for (int j = 0; j < o.extra_position_control_points; ++j)
             for (int d = 0; d < 3; ++d) shape.position_offsets(d, j) = *b++;
-        for (int j = 0; j < o.extra_yaw_control_points; ++j) shape.yaw_offsets(j) = *b++;
+        for (int j = 0; j < extra_yaw; ++j) shape.yaw_offsets(j) = *b++;
     }
     return {shape, problem.best_duration};
 }
@@ -269,19 +278,9 @@ std::string boundary_state_infeasibility(const FlatState& state, const VehiclePa
 
 namespace {
 
-TransferResult solve_richer_transfer(const TransferEnds& ends, const VehicleParams& vehicle,
-                                     const TransferOptions& options);
-
-TransferResult solve_with_both_searches(const TransferEnds& ends, const VehicleParams& vehicle,
-                                       const TransferOptions& options);
-
-// Steps 2-5 of plan_transfer (transfer.hpp), for any TransferEnds.
-TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
-    const bool richer = options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0;
-    if (richer && options.shape_search == TransferShapeSearch::Both)
-        return solve_with_both_searches(ends, vehicle, options);
-    if (richer && options.shape_search == TransferShapeSearch::Gradient)
-        return solve_richer_transfer(ends, vehicle, options);
+// Steps 2-4 of plan_transfer (transfer.hpp) for any TransferEnds: the minimal spline's
+// certified minimum duration.
+TransferResult solve_minimal(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
     TransferResult result;
     result.reason = boundary_state_infeasibility(ends.start, vehicle, "start");
     if (result.reason.empty()) result.reason = boundary_state_infeasibility(ends.goal, vehicle, "goal");
@@ -306,20 +305,11 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
         return finish(result);
     };
     if (!minimal.found) return not_found(minimal);
-    double T = minimal.duration;
-    if (options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0) {
-        auto [extra_shape, extra_T] = optimize_shape(ends, T, vehicle, options, counters);
-        // Only a strictly shorter, certified trajectory replaces the minimal one.
-        if (extra_T < T && certify(ends, extra_shape, extra_T, vehicle, options, counters, result) &&
-            result.duration < T)
-            return finish(result);
-        result = TransferResult{};
-    }
     if (minimal.certified) {
         accept(std::move(*minimal.certified), minimal.certified_report, shape, result);
         return finish(result);
     }
-    if (certify(ends, shape, T, vehicle, options, counters, result, 1)) return finish(result);
+    if (certify(ends, shape, minimal.duration, vehicle, options, counters, result, 1)) return finish(result);
     // The search's sparser checks missed a violation the certification found (a narrow
     // dip of one rotor): search again at the certification's density, then certify.
     MinimumDuration dense =
@@ -337,57 +327,129 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
     return finish(result);
 }
 
-// Step 5 with the gradient shape search: the minimal spline's certified transfer, then one
-// level per extra position control point, each warm-started from the best so far.
-// TransferShapeSearch::Both: each search alone, the shorter feasible result kept, the
-// work of both counted.
-TransferResult solve_with_both_searches(const TransferEnds& ends, const VehicleParams& vehicle,
-                                       const TransferOptions& options) {
-    TransferOptions gradient = options, subplex = options;
-    gradient.shape_search = TransferShapeSearch::Gradient;
-    subplex.shape_search = TransferShapeSearch::Subplex;
-    TransferResult a = solve_transfer(ends, vehicle, gradient);
-    TransferResult b = solve_transfer(ends, vehicle, subplex);
-    const int durations = a.duration_evaluations + b.duration_evaluations;
-    const int rotor_speeds = a.rotor_speed_evaluations + b.rotor_speed_evaluations;
-    TransferResult best = !b.feasible() || (a.feasible() && a.duration <= b.duration) ? std::move(a) : std::move(b);
-    best.duration_evaluations = durations;
-    best.rotor_speed_evaluations = rotor_speeds;
-    return best;
+// The work counters a stage continues from, and their hand-back to the result.
+Counters counters_of(const TransferResult& r) { return Counters{r.duration_evaluations, r.rotor_speed_evaluations}; }
+void store(const Counters& c, TransferResult& r) {
+    r.duration_evaluations = c.durations;
+    r.rotor_speed_evaluations = c.rotor_speeds;
 }
 
-TransferResult solve_richer_transfer(const TransferEnds& ends, const VehicleParams& vehicle,
-                                     const TransferOptions& options) {
-    TransferOptions minimal = options;
-    minimal.extra_position_control_points = minimal.extra_yaw_control_points = 0;
-    TransferResult result = solve_transfer(ends, vehicle, minimal);
-    if (!result.feasible()) return result;
-    Counters counters{result.duration_evaluations, result.rotor_speed_evaluations};
+// Subplex (step 5): the free points of all extra position and `extra_yaw` yaw points at once,
+// from zero offsets or from `from`'s shape; the certified result replaces `result` only when
+// shorter.
+void subplex_stage(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options,
+                   int extra_yaw, int evaluations, TransferResult& result, const TransferResult* from = nullptr) {
+    Counters counters = counters_of(result);
+    const double T = result.duration;
+    auto [extra_shape, extra_T] =
+        from ? optimize_shape(ends, from->duration, vehicle, options, counters, extra_yaw, evaluations, &from->shape)
+             : optimize_shape(ends, T, vehicle, options, counters, extra_yaw, evaluations);
+    TransferResult richer;
+    if (extra_T < T && certify(ends, extra_shape, extra_T, vehicle, options, counters, richer) && richer.duration < T)
+        result = std::move(richer);
+    store(counters, result);
+}
+
+// One gradient solve per start; a certified trajectory replaces `result` only when strictly
+// shorter.
+void gradient_starts(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options,
+                     std::initializer_list<std::pair<const TransferShape*, double>> starts, Counters& counters,
+                     TransferResult& result) {
+    for (const auto& [start, duration] : starts) {
+        std::optional<detail::ShapedTransfer> richer =
+            detail::gradient_shape_search(ends, *start, duration, vehicle, options, counters);
+        if (richer && richer->trajectory.duration() < result.duration)
+            accept(std::move(richer->trajectory), richer->report, richer->shape, result);
+    }
+}
+
+// The gradient search's position levels (step 5), yaw minimal: from the certified minimal
+// spline in `result`, m_r = 9, 10, ..., 8 + extra in turn, each warm-started from the best so far.
+void gradient_position_levels(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options,
+                              TransferResult& result) {
+    Counters counters = counters_of(result);
     const double minimal_duration = result.duration;
-    const int levels = std::max(options.extra_position_control_points, 1);
-    for (int level = 1; level <= levels; ++level) {
+    for (int level = 1; level <= options.extra_position_control_points; ++level) {
         TransferShape counts;
-        counts.position_control_points = kMinPositionControlPoints + std::min(level, options.extra_position_control_points);
-        counts.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
+        counts.position_control_points = kMinPositionControlPoints + level;
         // Two starts: the best trajectory so far (the warm start that makes more points never
         // longer), and from the second level on the level's reference points (zero offsets:
         // the minimal spline as this knot vector fits it), whose basin the warm start often
         // does not reach (at the first level the two nearly coincide).
         const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
         TransferShape plain = counts;
-        plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.position_control_points - kMinPositionControlPoints);
-        plain.yaw_offsets = Eigen::VectorXd::Zero(counts.yaw_control_points - kMinYawControlPoints);
-        const std::pair<const TransferShape*, double> starts[] = {{&warm, result.duration}, {&plain, minimal_duration}};
-        for (const auto& [start, duration] : starts) {
-            if (start == &plain && level == 1) continue;
-            std::optional<detail::ShapedTransfer> richer =
-                detail::gradient_shape_search(ends, *start, duration, vehicle, options, counters);
-            if (richer && richer->trajectory.duration() < result.duration)
-                accept(std::move(richer->trajectory), richer->report, richer->shape, result);
-        }
+        plain.position_offsets = Eigen::Matrix3Xd::Zero(3, level);
+        if (level == 1)
+            gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
+        else
+            gradient_starts(ends, vehicle, options, {{&warm, result.duration}, {&plain, minimal_duration}}, counters,
+                            result);
     }
-    result.duration_evaluations = counters.durations;
-    result.rotor_speed_evaluations = counters.rotor_speeds;
+    store(counters, result);
+}
+
+// The yaw level (step 5, last): the extra yaw points added to the best trajectory so far,
+// warm-started from it (its position points unchanged; with 2 extra yaw points the knots of
+// the minimal yaw spline are among the new ones, so the start is the trajectory itself) and
+// optimized by the gradient search with the position points. Only a strictly shorter
+// certified trajectory replaces `result`: the extra yaw points never lengthen a transfer.
+void gradient_yaw_level(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options,
+                        TransferResult& result) {
+    if (options.extra_yaw_control_points <= 0) return;
+    Counters counters = counters_of(result);
+    TransferShape counts;
+    counts.position_control_points = result.shape.position_control_points;
+    counts.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
+    const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
+    gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
+    store(counters, result);
+}
+
+// Steps 2-5 of plan_transfer (transfer.hpp), for any TransferEnds.
+TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
+    TransferResult result = solve_minimal(ends, vehicle, options);
+    const bool richer = options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0;
+    if (!result.feasible() || !richer) return result;
+    switch (options.shape_search) {
+        case TransferShapeSearch::Subplex:
+            subplex_stage(ends, vehicle, options, options.extra_yaw_control_points, options.max_shape_evaluations,
+                          result);
+            return result;
+        case TransferShapeSearch::Gradient:
+            gradient_position_levels(ends, vehicle, options, result);
+            gradient_yaw_level(ends, vehicle, options, result);
+            return result;
+        case TransferShapeSearch::Both:
+            break;
+    }
+    // Both: the gradient levels, then Subplex over the same free points, the shorter kept
+    // (the gradient's on a tie), the work of both counted; then the yaw level on the winner.
+    TransferResult gradient = result;
+    gradient_position_levels(ends, vehicle, options, gradient);
+    if (options.extra_position_control_points > 0) {
+        store(counters_of(gradient), result);  // Subplex's work is counted after the gradient's
+        // Subplex from the gradient's shape, a local search around it, when only the rotor
+        // speeds (and the ground or geofence) bind: it then shortens most transfers further, in
+        // half the evaluations (docs/transfers.md). With motion limits of the envelope, which
+        // the gradient's grid does not hold, its shape is a poor start: from zero offsets, the
+        // minimal spline, as Subplex alone.
+        const bool motion_limits = options.envelope && options.envelope->limits.limits_motion();
+        const bool full = gradient.shape.position_control_points ==
+                          kMinPositionControlPoints + options.extra_position_control_points;
+        if (full && !motion_limits)
+            subplex_stage(ends, vehicle, options, 0, std::max(1, options.max_shape_evaluations / 2), result,
+                          &gradient);
+        else
+            subplex_stage(ends, vehicle, options, 0, options.max_shape_evaluations, result);
+        if (!(result.duration < gradient.duration)) {
+            const Counters total = counters_of(result);
+            result = std::move(gradient);
+            store(total, result);
+        }
+    } else {
+        result = std::move(gradient);
+    }
+    gradient_yaw_level(ends, vehicle, options, result);
     return result;
 }
 

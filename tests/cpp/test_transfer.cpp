@@ -471,7 +471,7 @@ TEST_CASE("Gradient shape search: certified, continuous at every knot, never lon
     CHECK(checked >= 12);
 }
 
-TEST_CASE("Both shape searches: never longer than either alone, with or without an envelope",
+TEST_CASE("Both shape searches: never longer than the gradient, Subplex with an envelope, or without extra yaw points",
           "[transfer][algorithm2][shape]") {
     std::mt19937 rng(4711);
     const VehicleParams v = default_vehicle();
@@ -492,12 +492,32 @@ TEST_CASE("Both shape searches: never longer than either alone, with or without 
             const TransferResult s = plan_transfer(a, b, v, o);
             o.shape_search = TransferShapeSearch::Both;
             const TransferResult both = plan_transfer(a, b, v, o);
+            TransferOptions lean = o;
+            lean.extra_position_control_points = 0;
+            const TransferResult minimal = plan_transfer(a, b, v, lean);
             REQUIRE(both.feasible() == (g.feasible() || s.feasible()));
             if (!both.feasible()) continue;
             if (g.feasible()) CHECK(both.duration <= g.duration);
-            if (s.feasible()) CHECK(both.duration <= s.duration);
-            CHECK(both.duration_evaluations == g.duration_evaluations + s.duration_evaluations);
+            REQUIRE(minimal.feasible());
+            CHECK(both.duration <= minimal.duration);
+            if (limited) {
+                // With motion limits Subplex runs as it does alone (from the minimal spline,
+                // solved once for both searches); without, it starts from the gradient's shape.
+                if (s.feasible()) CHECK(both.duration <= s.duration);
+                CHECK(both.duration_evaluations ==
+                      g.duration_evaluations + s.duration_evaluations - minimal.duration_evaluations);
+            }
             CHECK(independent_violation_1khz(*both.trajectory, v) <= 0.005);
+            // Extra yaw points (the default polish's): never longer, still certified and continuous.
+            o.extra_yaw_control_points = 2;
+            const TransferResult yawed = plan_transfer(a, b, v, o);
+            REQUIRE(yawed.feasible());
+            CHECK(yawed.duration <= both.duration);
+            CHECK(independent_violation_1khz(*yawed.trajectory, v) <= 0.005);
+            check_boundary(a, yawed.trajectory->evaluate(0.0), 1e-6);
+            check_boundary(b, yawed.trajectory->evaluate(yawed.duration), 1e-6);
+            CHECK(worst_break_jump(yawed.trajectory->position_polynomial(), 3) < 1e-8);
+            CHECK(worst_break_jump(yawed.trajectory->yaw_polynomial(), 1) < 1e-8);
             ++compared;
         }
     }

@@ -6,7 +6,9 @@
 //   bench_plan_time [runs] [configurations]
 //       runs: plans per configuration and example (default 21); configurations: a comma
 //       list of s<N> (Subplex, N extra position control points), g<N> (gradient shape
-//       search, N points), b<N> (both, the shorter kept: the default search) and 0 (no polish), default "s2,g4,g6". For each: paper (a) and
+//       search, N points), b<N> (both, the shorter kept: the default search) and 0 (no polish),
+//       each optionally followed by y<M> (M extra yaw control points, e.g. b2y2; default 0),
+//       default "s2,g4,g6". For each: paper (a) and
 //       (b), median / quartiles of the plan's CPU time and its total time; then the two
 //       polished transfers of that plan solved alone (plan_transfer_to_drifting_goal for the
 //       transfer in, as the planner does; plan_transfer out), median CPU time over 5 x runs.
@@ -29,6 +31,7 @@ namespace {
 struct Configuration {
     std::string name;
     int extra = 0;
+    int yaw_extra = 0;  // "y<N>" suffix: N extra yaw control points
     TransferShapeSearch search = TransferShapeSearch::Subplex;
 };
 
@@ -43,12 +46,15 @@ Configuration parse(const std::string& text) {
     } else {
         c.extra = std::atoi(text.c_str());
     }
+    const std::size_t y = text.find('y');
+    if (y != std::string::npos) c.yaw_extra = std::atoi(text.c_str() + y + 1);
     return c;
 }
 
 PlannerOptions options_of(const Configuration& c) {
     PlannerOptions o;
     o.polish_extra_control_points = c.extra;
+    o.polish_extra_yaw_control_points = c.yaw_extra;
     o.transfer.shape_search = c.search;
     return o;
 }
@@ -79,6 +85,7 @@ void bench_configuration(const Configuration& c, int runs) {
         // The polished transfers alone, between the plan's own boundary states.
         TransferOptions t = o.transfer;
         t.extra_position_control_points = c.extra;
+        t.extra_yaw_control_points = c.yaw_extra;
         const FlatState in_goal = g.transfer_in().goal_state();
         const Eigen::Vector3d drift = p.target.velocity;  // the grasp point moves with the target
         FlatState in_goal_at_zero = in_goal;

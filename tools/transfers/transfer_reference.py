@@ -300,7 +300,8 @@ def guess_from_transfer(trajectory, vehicle: ag.VehicleParams, N: int) -> Tuple[
 def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.VehicleParams, extra: "int | str"):
     """The planner's certified transfer and its solve time (s, CPU). `extra`: the number of
     extra position control points, prefixed "g" for the gradient shape search, "s" for
-    Subplex or "b" for both, the shorter kept (e.g. "g4"; no prefix: the default search)."""
+    Subplex or "b" for both, the shorter kept (e.g. "g4"; no prefix: the default search), and
+    optionally followed by "y" and the number of extra yaw control points (e.g. "b2y2"; default 0)."""
     options = ag.PlannerOptions().transfer
     text = str(extra)
     searches = {"g": ag.TransferShapeSearch.gradient, "s": ag.TransferShapeSearch.subplex,
@@ -308,7 +309,10 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     if text[:1] in searches:
         options.shape_search = searches[text[0]]
         text = text[1:]
-    options.extra_position_control_points = int(text)
+    position, _, yaw = text.partition("y")
+    options.extra_position_control_points = int(position)
+    # A "y<N>" suffix: N extra yaw control points (e.g. "b2y2"); without it, the polish's.
+    options.extra_yaw_control_points = int(yaw) if yaw else 0
     began = time.process_time()
     result = ag.plan_transfer(start, goal, vehicle, options)
     return result, time.process_time() - began

@@ -133,6 +133,12 @@ struct PlannerOptions {
     /// 4.31 s with 3, 3.96 s with 8, against 4.63 s) that the simulated vehicle with a 20 ms
     /// motor lag tracks less well (docs/transfers.md).
     int polish_extra_control_points = 2;
+    /// Extra yaw control points of the same polish (TransferOptions::extra_yaw_control_points),
+    /// added last to the polished transfer and kept only when shorter; used only when
+    /// polish_extra_control_points > 0, so 0 there still means the paper's minimal splines.
+    /// In [0, 8]. 0 by default: 2 shortened the reference set's transfers by about 0.3 % for
+    /// a third more solve time (docs/transfers.md).
+    int polish_extra_yaw_control_points = 0;
     /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
     /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's
     /// problem) gives the fastest plan; a tracking controller facing model errors needs
