@@ -880,6 +880,7 @@ class FeasibilityReport:
 
 class TransferShape:
     def __init__(self) -> None: ...
+    position_breaks: FloatArray
     position_control_points: int
     position_offsets: FloatArray
     def validate(self) -> None: ...
@@ -915,6 +916,7 @@ class TransferOptions:
     extra_position_control_points: int
     extra_yaw_control_points: int
     feasibility: FeasibilityOptions
+    free_knots: bool
     grid_ratio: float
     max_refine_evaluations: int
     max_shape_evaluations: int

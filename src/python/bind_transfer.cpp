@@ -147,6 +147,8 @@ void bind_trajectory(py::module_& m) {
                        "(3, m_r - 8) offsets (m) of the free position control points; empty = 0")
         .def_readwrite("yaw_offsets", &TransferShape::yaw_offsets,
                        "(m_psi - 4,) offsets (rad) of the free yaw control points; empty = 0")
+        .def_readwrite("position_breaks", &TransferShape::position_breaks,
+                       "(m_r - 5,) interior knots of the position spline, fractions of T; empty = uniform")
         .def("validate", &TransferShape::validate);
 
     py::class_<TransferTrajectory>(m, "TransferTrajectory",
@@ -192,6 +194,8 @@ void bind_planning(py::module_& m) {
         .def_readwrite("max_refine_evaluations", &TransferOptions::max_refine_evaluations)
         .def_readwrite("max_shape_evaluations", &TransferOptions::max_shape_evaluations)
         .def_readwrite("shape_search", &TransferOptions::shape_search, "TransferShapeSearch of the extra points")
+        .def_readwrite("free_knots", &TransferOptions::free_knots,
+                       "also place the position spline's interior knots (one more gradient solve; never longer)")
         .def_readwrite("search_samples_per_piece", &TransferOptions::search_samples_per_piece)
         .def_readwrite("feasibility", &TransferOptions::feasibility, "FeasibilityOptions of the certification")
         .def("validate", &TransferOptions::validate);

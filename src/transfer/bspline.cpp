@@ -34,6 +34,9 @@ double factorial(int k) {
 }  // namespace
 
 BSplineBasis::BSplineBasis(int degree, int num_control_points, double duration)
+    : BSplineBasis(degree, num_control_points, duration, Eigen::VectorXd()) {}
+
+BSplineBasis::BSplineBasis(int degree, int num_control_points, double duration, const Eigen::VectorXd& interior_breaks)
     : degree_(degree), num_control_points_(num_control_points), duration_(duration) {
     if (degree < 0) throw InvalidParameter("degree", "must be >= 0");
     if (num_control_points < degree + 1)
@@ -42,11 +45,27 @@ BSplineBasis::BSplineBasis(int degree, int num_control_points, double duration)
     if (!std::isfinite(duration) || !(duration > 0.0))
         throw InvalidParameter("duration", "must be finite and > 0 s");
     knots_ = clamped_uniform_knots(degree, num_control_points, duration);
+    if (interior_breaks.size() == 0) return;
+    uniform_ = false;
+    const int interior = num_control_points - degree - 1;
+    if (interior_breaks.size() != interior)
+        throw InvalidParameter("breaks", "need n - p - 1 = " + std::to_string(interior) + " interior knots");
+    for (int i = 0; i < interior; ++i) {
+        const double b = interior_breaks(i), before = i == 0 ? 0.0 : interior_breaks(i - 1);
+        if (!std::isfinite(b) || !(b > before) || !(b < 1.0))
+            throw InvalidParameter("breaks", "interior knots must increase strictly within (0, 1)");
+        knots_(degree + 1 + i) = b * duration;
+    }
 }
 
 int BSplineBasis::span(double t) const {
-    // Uniform interior knots: the span follows from a division, no search needed.
     const int spans = num_spans();
+    if (!uniform_) {  // the first interior knot above t, right-continuous at the knots
+        const double* first = knots_.data() + degree_ + 1;
+        const double* found = std::upper_bound(first, first + (spans - 1), t);
+        return degree_ + static_cast<int>(found - first);
+    }
+    // Uniform interior knots: the span follows from a division, no search needed.
     int j = std::clamp(static_cast<int>(std::floor(t / duration_ * spans)), 0, spans - 1);
     // The division can round across a knot; settle on the stored knots (right-continuous).
     if (j + 1 < spans && t >= knots_(degree_ + j + 1)) ++j;
@@ -130,7 +149,10 @@ Eigen::MatrixXd BSplineBasis::span_monomial_matrix(int s) const {
 }
 
 BSpline::BSpline(int degree, double duration, Eigen::MatrixXd control_points)
-    : basis_(degree, static_cast<int>(control_points.cols()), duration),
+    : BSpline(degree, duration, std::move(control_points), Eigen::VectorXd()) {}
+
+BSpline::BSpline(int degree, double duration, Eigen::MatrixXd control_points, const Eigen::VectorXd& interior_breaks)
+    : basis_(degree, static_cast<int>(control_points.cols()), duration, interior_breaks),
       control_points_(std::move(control_points)) {
     if (control_points_.rows() < 1) throw InvalidParameter("control_points", "need dimension >= 1");
     if (!control_points_.allFinite()) throw InvalidParameter("control_points", "must be finite");

@@ -2,6 +2,7 @@
 #include "transfer/shape_search.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -37,24 +38,29 @@ struct Piece {
 struct GridPoint {
     int piece;
     double s;
+    double fraction;  // of the piece, from its start: free knots move the piece, not this
 };
 
 class ShapeProblem {
 public:
     ShapeProblem(const TransferEnds& ends, const TransferShape& shape, double T0, const VehicleParams& v,
-                 int samples_per_piece, Counters& counters)
-        : ev_(ends, shape), v_(v), counters_(counters), T0_(T0),
+                 int samples_per_piece, bool free_knots, Counters& counters)
+        : ends_(ends), shape_(shape), v_(v), counters_(counters), T0_(T0),
           num_offsets_(3 * (shape.position_control_points - kMinPositionControlPoints) +
                        (shape.yaw_control_points - kMinYawControlPoints)),
-          position_values_(3 * (shape.position_control_points - kMinPositionControlPoints)) {
-        ev_.set_duration(1.0);
+          position_values_(3 * (shape.position_control_points - kMinPositionControlPoints)),
+          num_knots_(free_knots ? shape.position_control_points - kTransferPositionDegree - 1 : 0) {
+        if (num_knots_ > 0 && shape_.position_breaks.size() == 0) shape_.position_breaks = uniform_breaks();
+        ev_.emplace(ends_, shape_);
+        ev_->set_duration(1.0);
         collect_pieces();
         for (size_t p = 0; p < pieces_.size(); ++p)
-            for (int k = 0; k <= samples_per_piece; ++k)
-                grid_.push_back({static_cast<int>(p), k == samples_per_piece
-                                                          ? pieces_[p].b
-                                                          : pieces_[p].a + k * (pieces_[p].b - pieces_[p].a) /
-                                                                               samples_per_piece});
+            for (int k = 0; k <= samples_per_piece; ++k) {
+                const double f = static_cast<double>(k) / samples_per_piece;
+                grid_.push_back({static_cast<int>(p),
+                                 k == samples_per_piece ? pieces_[p].b : pieces_[p].a + f * (pieces_[p].b - pieces_[p].a),
+                                 f});
+            }
         active_.assign(grid_.size(), true);
         // Offsets in units of a tenth of how far the vehicle goes (m), or of how far it turns.
         const FlatState& s = ends.start;
@@ -64,14 +70,26 @@ public:
         const double turn = std::abs(g.yaw - s.yaw) + (std::abs(s.yaw_rate) + std::abs(g.yaw_rate)) * T0;
         scale_.resize(num_variables());
         for (int i = 0; i < num_offsets_; ++i) scale_[i] = i < position_values_ ? 0.1 * travel + 0.02 : 0.1 * turn + 0.02;
-        scale_[num_offsets_] = T0;  // T in units of the initial duration
+        for (int i = 0; i < num_knots_; ++i) scale_[num_offsets_ + i] = 1.0;  // piece durations / the first's
+        scale_[num_offsets_ + num_knots_] = T0;  // T in units of the initial duration
         offsets_.resize(num_offsets_);
     }
 
-    int num_variables() const { return num_offsets_ + 1; }
+    int num_variables() const { return num_offsets_ + num_knots_ + 1; }
+    int num_knots() const { return num_knots_; }
+    int first_knot() const { return num_offsets_; }
+    const TransferShape& shape() const { return shape_; }
+
+    // The knot variables of `breaks` (interior knots, fractions of T): each piece's duration
+    // over the first piece's.
+    static std::vector<double> knot_variables(const Eigen::VectorXd& breaks) {
+        std::vector<double> u;
+        for (int i = 1; i <= breaks.size(); ++i)
+            u.push_back(((i == breaks.size() ? 1.0 : breaks(i)) - breaks(i - 1)) / breaks(0));
+        return u;
+    }
     int num_constraints() const { return static_cast<int>(grid_.size()) * 4; }  // one per rotor
     double scale(int i) const { return scale_[i]; }
-    TransferEvaluator& evaluator() { return ev_; }
 
     // Constraint values at z (scaled variables) on the grid; `grad` (m x n, row-major) by
     // forward differences when not null. Each value is a smooth function of z (the grid
@@ -84,24 +102,59 @@ public:
         if (grad) gradient(z, c, grad);
     }
 
-    void set_offsets_only(const double* z) {
+    // The shape of z (offsets and, with free knots, the knots) into the evaluator.
+    void set_shape_only(const double* z) {
         for (int i = 0; i < num_offsets_; ++i) offsets_[i] = z[i] * scale_[i];
-        ev_.set_offsets(offsets_.data());
+        if (num_knots_ > 0) {
+            const Eigen::VectorXd breaks = breaks_of(z + num_offsets_);
+            if (breaks != shape_.position_breaks) {  // a new knot vector: a new spline family
+                shape_.position_breaks = breaks;
+                ev_.emplace(ends_, shape_);
+            }
+        }
+        ev_->set_offsets(offsets_.data());
     }
+
+    TransferEvaluator& evaluator() { return *ev_; }
 
 private:
     void set(const double* z) {
-        set_offsets_only(z);
-        T_ = z[num_offsets_] * scale_[num_offsets_];
-        ev_.set_duration(T_);
+        set_shape_only(z);
+        T_ = z[num_offsets_ + num_knots_] * scale_[num_offsets_ + num_knots_];
+        ev_->set_duration(T_);
+    }
+
+    Eigen::VectorXd uniform_breaks() const {
+        const int spans = shape_.position_control_points - kTransferPositionDegree;
+        Eigen::VectorXd b(spans - 1);
+        for (int i = 0; i < spans - 1; ++i) b(i) = static_cast<double>(i + 1) / spans;
+        return b;
+    }
+
+    // Interior knots from the knot variables: piece durations 1, u_1, ..., normalized.
+    Eigen::VectorXd breaks_of(const double* u) const {
+        Eigen::VectorXd b(num_knots_);
+        double sum = 1.0;
+        for (int i = 0; i < num_knots_; ++i) sum += u[i];
+        double at = 1.0;
+        for (int i = 0; i < num_knots_; ++i) {
+            b(i) = at / sum;
+            at += u[i];
+        }
+        return b;
     }
 
     void collect_pieces() {
-        const Eigen::VectorXd rb = ev_.position().breaks(), yb = ev_.yaw().breaks();
+        if (num_knots_ > 0) {  // the position's pieces; the yaw piece of each point is looked up
+            for (int i = 0; i < ev_->position().num_pieces(); ++i)
+                pieces_.push_back({i, 0, ev_->position().breaks()(i), ev_->position().breaks()(i + 1)});
+            return;
+        }
+        const Eigen::VectorXd rb = ev_->position().breaks(), yb = ev_->yaw().breaks();
         constexpr double kSliver = 1e-12;
         int i = 0, j = 0;
         double a = 0.0;
-        while (i < ev_.position().num_pieces() && j < ev_.yaw().num_pieces()) {
+        while (i < ev_->position().num_pieces() && j < ev_->yaw().num_pieces()) {
             const double b = std::min(rb(i + 1), yb(j + 1));
             if (b - a > kSliver) pieces_.push_back({i, j, a, std::min(b, 1.0)});
             if (rb(i + 1) <= b + kSliver) ++i;
@@ -126,8 +179,16 @@ private:
             if (!all && !active_[q]) continue;
             const Piece& piece = pieces_[static_cast<size_t>(grid_[q].piece)];
             ++counters_.rotor_speeds;
-            const Eigen::Vector4d w = rotor_speeds_on_pieces(ev_.position(), piece.kr, ev_.yaw(), piece.ky,
-                                                             grid_[q].s * T_, v_);
+            int ky = piece.ky;
+            double t = grid_[q].s * T_;
+            if (num_knots_ > 0) {  // the piece moves with the knots; its end points stay on it
+                const Eigen::VectorXd& breaks = ev_->position().breaks();
+                const double a = breaks(piece.kr), b = breaks(piece.kr + 1), f = grid_[q].fraction;
+                t = f >= 1.0 ? b : a + f * (b - a);
+                const double side_of_break = (f >= 1.0 ? -1e-12 : 1e-12) * T_;
+                ky = ev_->yaw().piece_index(std::clamp(t + side_of_break, 0.0, T_));
+            }
+            const Eigen::Vector4d w = rotor_speeds_on_pieces(ev_->position(), piece.kr, ev_->yaw(), ky, t, v_);
             double largest = -std::numeric_limits<double>::infinity();
             for (int rotor = 0; rotor < 4; ++rotor) {
                 const double x = std::max(side(w(rotor), true), side(w(rotor), false));
@@ -141,12 +202,13 @@ private:
     // Whether variable j moves the curves on grid point q's piece: a control point of a
     // degree-p spline only moves the p + 1 spans it supports (T moves all of them).
     bool supports(int j, size_t q) const {
-        if (j == num_offsets_) return true;
+        if (j >= num_offsets_) return true;  // the knots and T move every piece
         const Piece& piece = pieces_[static_cast<size_t>(grid_[q].piece)];
         if (j < position_values_) {
             const int point = j / 3 + 4;  // the free points follow the 4 fixed at the start
             return piece.kr >= point - kTransferPositionDegree && piece.kr <= point;
         }
+        if (num_knots_ > 0) return true;  // the yaw piece of a point is not fixed
         const int point = j - position_values_ + 2;
         return piece.ky >= point - kTransferYawDegree && piece.ky <= point;
     }
@@ -169,11 +231,13 @@ private:
         set(z);
     }
 
-    TransferEvaluator ev_;
+    TransferEnds ends_;
+    TransferShape shape_;  // counts and, with free knots, the current knots
+    std::optional<TransferEvaluator> ev_;
     const VehicleParams& v_;
     Counters& counters_;
     double T0_, T_ = 1.0;
-    int num_offsets_, position_values_;
+    int num_offsets_, position_values_, num_knots_;
     std::vector<Piece> pieces_;
     std::vector<GridPoint> grid_;
     std::vector<bool> active_;
@@ -240,10 +304,11 @@ TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& f
     TransferEvaluator reference(ends, shape);  // zero offsets: the reference points
     reference.set_duration(T);
     const auto [position, yaw] = reference.splines();
-    const auto fit = [&](const BSpline& spline, int degree, int c, int free, auto&& value) -> Eigen::MatrixXd {
+    const auto fit = [&](const BSpline& spline, int degree, int c, int free, const Eigen::VectorXd& breaks,
+                         auto&& value) -> Eigen::MatrixXd {
         if (free == 0) return Eigen::MatrixXd(spline.dimension(), 0);
         const int n = spline.num_control_points(), samples = 20 * n + 1;
-        const BSplineBasis basis(degree, n, 1.0);
+        const BSplineBasis basis(degree, n, 1.0, breaks);
         Eigen::MatrixXd a(samples, free), rhs(samples, spline.dimension());
         for (int k = 0; k < samples; ++k) {
             const double s = static_cast<double>(k) / (samples - 1);
@@ -257,10 +322,11 @@ TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& f
         const Eigen::MatrixXd points = a.colPivHouseholderQr().solve(rhs);  // free x dim
         return (points - spline.control_points().middleCols(c, free).transpose()).transpose();
     };
-    shape.position_offsets = fit(position, kTransferPositionDegree, 4, free_r, [&](double t) -> Eigen::VectorXd {
+    shape.position_offsets = fit(position, kTransferPositionDegree, 4, free_r, shape.position_breaks,
+                                 [&](double t) -> Eigen::VectorXd {
         return from.position_polynomial().evaluate(std::min(t, from.duration()));
     });
-    shape.yaw_offsets = fit(yaw, kTransferYawDegree, 2, free_y, [&](double t) -> Eigen::VectorXd {
+    shape.yaw_offsets = fit(yaw, kTransferYawDegree, 2, free_y, Eigen::VectorXd(), [&](double t) -> Eigen::VectorXd {
         return from.yaw_polynomial().evaluate(std::min(t, from.duration()));
     }).transpose();
     return shape;
@@ -268,15 +334,22 @@ TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& f
 
 std::optional<ShapedTransfer> gradient_shape_search(const TransferEnds& ends, const TransferShape& initial,
                                                     double initial_duration, const VehicleParams& v,
-                                                    const TransferOptions& o, Counters& counters) {
-    ShapeProblem problem(ends, initial, initial_duration, v, o.search_samples_per_piece, counters);
+                                                    const TransferOptions& o, Counters& counters, bool free_knots) {
+    ShapeProblem problem(ends, initial, initial_duration, v, o.search_samples_per_piece, free_knots, counters);
     const int n = problem.num_variables();
     std::vector<double> z(n, 0.0), lower(n), upper(n);
     int k = 0;
     for (int j = 0; j < initial.position_offsets.cols(); ++j)
         for (int d = 0; d < 3; ++d, ++k) z[k] = initial.position_offsets(d, j) / problem.scale(k);
     for (int j = 0; j < initial.yaw_offsets.size(); ++j, ++k) z[k] = initial.yaw_offsets(j) / problem.scale(k);
-    for (int i = 0; i < n - 1; ++i) lower[i] = z[i] - 50.0, upper[i] = z[i] + 50.0;
+    for (int i = 0; i < problem.first_knot(); ++i) lower[i] = z[i] - 50.0, upper[i] = z[i] + 50.0;
+    const std::vector<double> u = ShapeProblem::knot_variables(problem.shape().position_breaks);
+    for (int i = 0; i < problem.num_knots(); ++i, ++k) {
+        // A piece between a tenth and ten times the first's: no piece vanishes.
+        z[k] = u[static_cast<size_t>(i)];
+        lower[k] = 0.1;
+        upper[k] = 10.0;
+    }
     z[n - 1] = 1.0;
     lower[n - 1] = std::max(o.duration_min / initial_duration, 0.2);
     upper[n - 1] = std::min(o.duration_max / initial_duration, 2.0);
@@ -308,8 +381,9 @@ std::optional<ShapedTransfer> gradient_shape_search(const TransferEnds& ends, co
     // The best sampled-feasible point, else where SLSQP stopped (the duration search then
     // steps up to a feasible T of that shape).
     const std::vector<double>& best = solve.best_z.empty() ? z : solve.best_z;
-    problem.set_offsets_only(best.data());
+    problem.set_shape_only(best.data());
     TransferShape shape = initial;
+    shape.position_breaks = problem.shape().position_breaks;
     k = 0;
     for (int j = 0; j < shape.position_offsets.cols(); ++j)
         for (int d = 0; d < 3; ++d, ++k) shape.position_offsets(d, j) = best[k] * problem.scale(k);

@@ -38,11 +38,14 @@ struct ShapedTransfer {
 /// from's duration: the warm start of a richer shape from a leaner solution.
 TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& from, TransferShape shape);
 
-/// SLSQP over the free control points and T from `initial` (its counts and offsets) and
-/// `initial_duration` (s), then the certified minimum duration of the best shape found.
+/// SLSQP over the free control points and T from `initial` (its counts, offsets and knots)
+/// and `initial_duration` (s), then the certified minimum duration of the best shape found.
+/// `free_knots`: the position spline's interior knots are variables too (each piece's
+/// duration over the first's, in [0.1, 10]), so that short pieces can carry fast changes.
 /// Empty when no duration of that shape is feasible and certified.
 std::optional<ShapedTransfer> gradient_shape_search(const TransferEnds& ends, const TransferShape& initial,
                                                     double initial_duration, const VehicleParams& v,
-                                                    const TransferOptions& o, Counters& counters);
+                                                    const TransferOptions& o, Counters& counters,
+                                                    bool free_knots = false);
 
 }  // namespace aerograsp::detail

@@ -88,6 +88,8 @@ std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double
     shape.yaw_control_points = kMinYawControlPoints + extra_yaw;
     shape.position_offsets = Eigen::Matrix3Xd::Zero(3, o.extra_position_control_points);
     shape.yaw_offsets = Eigen::VectorXd::Zero(extra_yaw);
+    if (initial && initial->position_offsets.cols() == o.extra_position_control_points)
+        shape.position_breaks = initial->position_breaks;  // Subplex keeps those knots
     TransferEvaluator ev(ends, shape);
 
     const FlatState& start = ends.start;
@@ -177,6 +179,14 @@ void TransferShape::validate() const {
         throw InvalidParameter("shape.yaw_offsets", "need one entry per free control point (m_psi - 4)");
     if (!position_offsets.allFinite() || !yaw_offsets.allFinite())
         throw InvalidParameter("shape", "offsets must be finite");
+    if (position_breaks.size() != 0) {
+        if (position_breaks.size() != position_control_points - kTransferPositionDegree - 1)
+            throw InvalidParameter("shape.position_breaks", "need m_r - 5 interior knots (or none: uniform)");
+        for (int i = 0; i < position_breaks.size(); ++i)
+            if (!std::isfinite(position_breaks(i)) || !(position_breaks(i) > (i == 0 ? 0.0 : position_breaks(i - 1))) ||
+                !(position_breaks(i) < 1.0))
+                throw InvalidParameter("shape.position_breaks", "must increase strictly within (0, 1)");
+    }
 }
 
 namespace {
@@ -388,6 +398,25 @@ void gradient_position_levels(const TransferEnds& ends, const VehicleParams& veh
     store(counters, result);
 }
 
+// The knot level (step 5, TransferOptions::free_knots): the best trajectory so far with its
+// position spline's interior knots freed, warm-started from it on its own knots (so the start is
+// the trajectory itself). Only a strictly shorter certified trajectory replaces `result`.
+void gradient_knot_level(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options,
+                         TransferResult& result) {
+    if (!options.free_knots || options.extra_position_control_points <= 0) return;
+    Counters counters = counters_of(result);
+    TransferShape counts;
+    counts.position_control_points = result.shape.position_control_points;
+    counts.yaw_control_points = result.shape.yaw_control_points;
+    counts.position_breaks = result.shape.position_breaks;
+    const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
+    std::optional<detail::ShapedTransfer> richer =
+        detail::gradient_shape_search(ends, warm, result.duration, vehicle, options, counters, true);
+    if (richer && richer->trajectory.duration() < result.duration)
+        accept(std::move(richer->trajectory), richer->report, richer->shape, result);
+    store(counters, result);
+}
+
 // The yaw level (step 5, last): the extra yaw points added to the best trajectory so far,
 // warm-started from it (its position points unchanged; with 2 extra yaw points the knots of
 // the minimal yaw spline are among the new ones, so the start is the trajectory itself) and
@@ -399,6 +428,7 @@ void gradient_yaw_level(const TransferEnds& ends, const VehicleParams& vehicle, 
     Counters counters = counters_of(result);
     TransferShape counts;
     counts.position_control_points = result.shape.position_control_points;
+    counts.position_breaks = result.shape.position_breaks;
     counts.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
     const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
     gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
@@ -417,6 +447,7 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
             return result;
         case TransferShapeSearch::Gradient:
             gradient_position_levels(ends, vehicle, options, result);
+            gradient_knot_level(ends, vehicle, options, result);
             gradient_yaw_level(ends, vehicle, options, result);
             return result;
         case TransferShapeSearch::Both:
@@ -426,6 +457,7 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
     // (the gradient's on a tie), the work of both counted; then the yaw level on the winner.
     TransferResult gradient = result;
     gradient_position_levels(ends, vehicle, options, gradient);
+    gradient_knot_level(ends, vehicle, options, gradient);
     if (options.extra_position_control_points > 0) {
         store(counters_of(gradient), result);  // Subplex's work is counted after the gradient's
         // Subplex from the gradient's shape, a local search around it, when only the rotor

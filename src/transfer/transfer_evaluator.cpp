@@ -19,7 +19,7 @@ Eigen::MatrixXd end_system(const BSplineBasis& basis, double s, int first, int c
 // with the same boundary jets, so that zero offsets mean "the minimal trajectory, as well
 // as this knot vector can represent it".
 Eigen::MatrixXd fitted_free_reference(const BSplineBasis& basis, const Eigen::MatrixXd& start_inverse,
-                                      const Eigen::MatrixXd& end_inverse, int c) {
+                                      const Eigen::MatrixXd& end_inverse, int c, int samples_per_point) {
     const int degree = basis.degree(), n = basis.num_control_points(), free = n - 2 * c;
     const BSplineBasis minimal(degree, 2 * c, 1.0);
     Eigen::MatrixXd minimal_system(2 * c, 2 * c);
@@ -28,7 +28,7 @@ Eigen::MatrixXd fitted_free_reference(const BSplineBasis& basis, const Eigen::Ma
     minimal_system.bottomRightCorner(c, c) = end_system(minimal, 1.0, c, c);
     const Eigen::MatrixXd minimal_inverse = minimal_system.inverse();  // points = inv * jets
 
-    const int samples = 40 * n + 1;
+    const int samples = samples_per_point * n + 1;
     Eigen::MatrixXd a_free(samples, free), a_fixed(samples, 2 * c), target(samples, 2 * c);
     Eigen::MatrixXd fixed_map = Eigen::MatrixXd::Zero(2 * c, 2 * c);  // jets -> fixed points
     fixed_map.topLeftCorner(c, c) = start_inverse;
@@ -55,13 +55,18 @@ const SplineFamily& spline_family(int degree, int n, int c) {
 
 }  // namespace
 
-SplineFamily::SplineFamily(int degree_, int n_, int c_) : degree(degree_), n(n_), c(c_) {
-    const BSplineBasis basis(degree, n, 1.0);
+SplineFamily::SplineFamily(int degree_, int n_, int c_, const Eigen::VectorXd& interior_breaks)
+    : degree(degree_), n(n_), c(c_) {
+    const BSplineBasis basis(degree, n, 1.0, interior_breaks);
     // Triangular (derivative k involves k+1 points) with non-zero diagonal: invertible.
     start_inverse = end_system(basis, 0.0, 0, c).inverse();
     end_inverse = end_system(basis, 1.0, n - c, c).inverse();
     breaks = basis.knots().segment(degree, n - degree + 1);
-    free_reference = num_free() > 0 ? fitted_free_reference(basis, start_inverse, end_inverse, c)
+    // Uniform families are built once per thread and count; free knots build one per knot
+    // vector the search tries, where a sparser fit (still 8 samples per control point, a
+    // well-posed least-squares problem) keeps the rebuild cheap.
+    const int samples_per_point = interior_breaks.size() > 0 ? 8 : 40;
+    free_reference = num_free() > 0 ? fitted_free_reference(basis, start_inverse, end_inverse, c, samples_per_point)
                                     : Eigen::MatrixXd(0, 2 * c);
 
     Eigen::MatrixXd points_from_jets = Eigen::MatrixXd::Zero(n, 2 * c);

@@ -7,6 +7,7 @@
 // small products (ScaledCurve).
 #pragma once
 
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -34,7 +35,8 @@ struct SplineFamily {
     Eigen::MatrixXd coefficients_from_jets;     // 2c x spans (p+1)
     Eigen::MatrixXd coefficients_from_offsets;  // (n - 2c) x spans (p+1)
 
-    SplineFamily(int degree_, int n_, int c_);
+    /// `interior_breaks`: the interior knots as fractions of T (BSplineBasis; empty: uniform).
+    SplineFamily(int degree_, int n_, int c_, const Eigen::VectorXd& interior_breaks = {});
     int num_free() const { return n - 2 * c; }
     int num_spans() const { return n - degree; }
 };
@@ -143,8 +145,12 @@ struct TransferEnds {
 class TransferEvaluator {
 public:
     TransferEvaluator(const TransferEnds& ends, const TransferShape& shape)
-        : pos_(position_family(shape.position_control_points), position_jet(ends.start), position_jet(ends.goal),
-               shape.position_offsets, ends.goal_drift.transpose()),
+        : breaks_(shape.position_breaks),
+          family_(breaks_.size() > 0 ? std::make_shared<const SplineFamily>(kTransferPositionDegree,
+                                                                            shape.position_control_points, 4, breaks_)
+                                     : nullptr),
+          pos_(family_ ? *family_ : position_family(shape.position_control_points), position_jet(ends.start),
+               position_jet(ends.goal), shape.position_offsets, ends.goal_drift.transpose()),
           yaw_(yaw_family(shape.yaw_control_points), yaw_jet(ends.start), yaw_jet(ends.goal),
                shape.yaw_offsets.transpose()),
           pos_pp_(pos_.polynomial()), yaw_pp_(yaw_.polynomial()), ends_(ends) {}
@@ -168,11 +174,13 @@ public:
     const PiecewisePolynomial& yaw() const { return yaw_pp_; }
     // The splines of the last set_duration: only a returned trajectory needs them.
     std::pair<BSpline, BSpline> splines() const {
-        return {BSpline(kTransferPositionDegree, T_, pos_.control_points(T_).transpose()),
+        return {BSpline(kTransferPositionDegree, T_, pos_.control_points(T_).transpose(), breaks_),
                 BSpline(kTransferYawDegree, T_, yaw_.control_points(T_).transpose())};
     }
 
 private:
+    Eigen::VectorXd breaks_;  // interior position knots (fractions of T), empty: uniform
+    std::shared_ptr<const SplineFamily> family_;  // the position family of non-uniform knots
     ScaledCurve pos_, yaw_;
     PiecewisePolynomial pos_pp_, yaw_pp_;
     TransferEnds ends_;

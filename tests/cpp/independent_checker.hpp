@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -166,18 +167,36 @@ struct TransferSplines {
     std::vector<double> breaks;  ///< interior knots of either spline, s (snap / yaw_acc jump)
 
     explicit TransferSplines(const TransferTrajectory& tr)
-        : position(kTransferPositionDegree,
-                   clamped_uniform_knots(kTransferPositionDegree, tr.position_spline().num_control_points(),
-                                         tr.duration()),
-                   tr.position_spline().control_points(), 4),
+        : position(kTransferPositionDegree, position_knots(tr), tr.position_spline().control_points(), 4),
           yaw(kTransferYawDegree,
               clamped_uniform_knots(kTransferYawDegree, tr.yaw_spline().num_control_points(), tr.duration()),
               tr.yaw_spline().control_points(), 2) {
         const double T = tr.duration();
+        const std::vector<double> U = position_knots(tr);
         const int np = tr.position_spline().num_control_points() - kTransferPositionDegree;
         const int ny = tr.yaw_spline().num_control_points() - kTransferYawDegree;
-        for (int j = 1; j < np; ++j) breaks.push_back(uniform_knot(T, j, np));
+        for (int j = 1; j < np; ++j) breaks.push_back(U[static_cast<size_t>(kTransferPositionDegree + j)]);
         for (int j = 1; j < ny; ++j) breaks.push_back(uniform_knot(T, j, ny));
+    }
+
+    /// The position spline's knots: rebuilt here when uniform; free knots (a non-uniform
+    /// vector) are data of the trajectory like its control points, taken as they are once
+    /// checked to be a clamped knot vector on [0, T].
+    static std::vector<double> position_knots(const TransferTrajectory& tr) {
+        const int p = kTransferPositionDegree, n = tr.position_spline().num_control_points();
+        const double T = tr.duration();
+        std::vector<double> U = clamped_uniform_knots(p, n, T);
+        const Eigen::VectorXd& given = tr.position_spline().knots();
+        bool uniform = true;
+        for (int i = 0; i < static_cast<int>(U.size()); ++i) uniform = uniform && std::abs(given(i) - U[i]) <= 1e-12 * T;
+        if (uniform) return U;
+        for (int i = 0; i < static_cast<int>(U.size()); ++i) U[static_cast<size_t>(i)] = given(i);
+        for (int i = 0; i <= p; ++i)
+            if (U[static_cast<size_t>(i)] != 0.0 || U[U.size() - 1 - static_cast<size_t>(i)] != T)
+                throw std::logic_error("position knots are not clamped on [0, T]");
+        for (size_t i = 1; i < U.size(); ++i)
+            if (!(U[i] >= U[i - 1])) throw std::logic_error("position knots decrease");
+        return U;
     }
     FlatState state(double t, bool left = false) const { return flat_state(position, yaw, t, left); }
 };

@@ -89,6 +89,38 @@ TEST_CASE("B-spline values match the Cox-de Boor recursion", "[bspline]") {
     }
 }
 
+TEST_CASE("B-splines on non-uniform knots match the Cox-de Boor recursion, also in piecewise form", "[bspline]") {
+    std::mt19937 rng(12);
+    for (int trial = 0; trial < 30; ++trial) {
+        const int p = 1 + trial % 4;
+        const int n = p + 2 + static_cast<int>(uniform(rng, 0, 5.99));
+        const double T = uniform(rng, 0.2, 5.0);
+        // Interior knots: sorted random fractions, kept apart.
+        std::vector<double> fractions;
+        for (int i = 0; i < n - p - 1; ++i) fractions.push_back(uniform(rng, 0.02, 0.98));
+        std::sort(fractions.begin(), fractions.end());
+        for (size_t i = 1; i < fractions.size(); ++i) fractions[i] = std::max(fractions[i], fractions[i - 1] + 0.01);
+        if (!fractions.empty() && fractions.back() >= 0.995) continue;
+        const Eigen::VectorXd breaks = Eigen::Map<const Eigen::VectorXd>(fractions.data(), fractions.size());
+        const Eigen::MatrixXd P = random_matrix(rng, 2, n, 3.0);
+        const BSpline c(p, T, P, breaks);
+        std::vector<double> U(p + 1, 0.0);
+        for (double f : fractions) U.push_back(f * T);
+        U.insert(U.end(), p + 1, T);
+        const PiecewisePolynomial pp = c.to_piecewise();
+        for (int k = 0; k < 12; ++k) {
+            const double t = uniform(rng, 0.0, T);
+            const Eigen::VectorXd ref = reference_value(U, p, P, t);
+            INFO("p=" << p << " n=" << n << " t=" << t);
+            CHECK((c.evaluate(t) - ref).norm() < 1e-11 * (1.0 + ref.norm()));
+            CHECK((pp.evaluate(t) - ref).norm() < 1e-10 * (1.0 + ref.norm()));
+        }
+    }
+    CHECK_THROWS_AS(BSpline(4, 1.0, Eigen::MatrixXd::Zero(1, 7), Eigen::Vector2d(0.6, 0.4)), InvalidParameter);
+    CHECK_THROWS_AS(BSpline(4, 1.0, Eigen::MatrixXd::Zero(1, 7), Eigen::Vector3d(0.2, 0.4, 0.6)), InvalidParameter);
+    CHECK_THROWS_AS(BSpline(4, 1.0, Eigen::MatrixXd::Zero(1, 7), Eigen::Vector2d(0.0, 0.4)), InvalidParameter);
+}
+
 TEST_CASE("B-spline derivatives up to order 4 match the derivative formula and finite differences", "[bspline]") {
     std::mt19937 rng(12);
     for (int trial = 0; trial < 40; ++trial) {

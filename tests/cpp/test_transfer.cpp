@@ -34,10 +34,13 @@ Eigen::Vector4d independent_rotor_speeds(const FlatState& s, const VehicleParams
 // Largest normalized violation at 1 kHz, T and both limits of every break, on splines
 // rebuilt from the control points by Cox-de Boor (independent_checker.hpp). The library's
 // evaluate(t) must agree with those splines at every sample.
-double independent_violation_1khz(const TransferTrajectory& tr, const VehicleParams& v) {
+// `mismatch`: the relative agreement asked of evaluate(t). Free knots can make pieces of a few
+// milliseconds whose snap is 1e5 m/s^4, where both evaluations' round-off grows as the
+// inverse fourth power of the piece: 1e-6 there.
+double independent_violation_1khz(const TransferTrajectory& tr, const VehicleParams& v, double mismatch = 1e-8) {
     const independent::TransferCheck c = check_transfer(tr, v);
     INFO("evaluate(t) differs from the Cox-de Boor state by " << c.state_mismatch << " at t = " << c.mismatch_time);
-    CHECK(c.state_mismatch < 1e-8);
+    CHECK(c.state_mismatch < mismatch);
     return c.worst_violation;
 }
 
@@ -522,6 +525,63 @@ TEST_CASE("Both shape searches: never longer than the gradient, Subplex with an 
         }
     }
     CHECK(compared >= 6);
+}
+
+TEST_CASE("Free knot placement: certified, continuous at every knot, never longer than uniform knots",
+          "[transfer][algorithm2][shape]") {
+    std::mt19937 rng(2024);
+    const VehicleParams v = default_vehicle();
+    int checked = 0, moved = 0;
+    for (int trial = 0; trial < 3; ++trial) {
+        const FlatState a = random_state(rng, 1.5, 2.0, 2.0), b = random_state(rng, 1.5, 2.0, 2.0);
+        TransferOptions o;
+        o.extra_position_control_points = 2;
+        o.shape_search = TransferShapeSearch::Gradient;
+        const TransferResult uniform_knots = plan_transfer(a, b, v, o);
+        o.free_knots = true;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        REQUIRE(uniform_knots.feasible());
+        REQUIRE(r.feasible());
+        CHECK(r.duration <= uniform_knots.duration);  // more freedom: never longer
+        CHECK(independent_violation_1khz(*r.trajectory, v, 1e-6) <= 0.005);
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+        if (r.shape.position_breaks.size() > 0) {
+            ++moved;
+            // The plan's reconstruction from the shape (build_plan) gives the same trajectory.
+            const TransferTrajectory again(a, b, r.duration, r.shape);
+            for (int k = 0; k <= 20; ++k) {
+                const double t = r.duration * k / 20.0;
+                CHECK((again.evaluate(t).position - r.trajectory->evaluate(t).position).norm() < 1e-9);
+                CHECK((again.evaluate(t).jerk - r.trajectory->evaluate(t).jerk).norm() < 1e-6);
+            }
+        }
+        ++checked;
+    }
+    CHECK(checked == 3);
+    CHECK(moved >= 1);  // at least one transfer took non-uniform knots
+}
+
+TEST_CASE("Free knot placement shortens the vertical rest-to-rest move", "[transfer][algorithm2][shape]") {
+    // Thrust only: the optimum is bang-bang, which short pieces around the switch approach.
+    const VehicleParams v = default_vehicle();
+    const FlatState a = hover(0, 0, 0, 0.0), b = hover(0, 0, 1, 0.0);
+    TransferOptions o;
+    o.extra_position_control_points = 4;
+    o.shape_search = TransferShapeSearch::Gradient;
+    const TransferResult uniform_knots = plan_transfer(a, b, v, o);
+    o.free_knots = true;
+    const TransferResult r = plan_transfer(a, b, v, o);
+    REQUIRE(r.feasible());
+    CHECK(r.duration < uniform_knots.duration);
+    CHECK(independent_violation_1khz(*r.trajectory, v, 1e-6) <= 0.005);
+    // Never below the closed-form minimum time (full thrust, then minimum thrust).
+    const double up = 4 * v.k_f * v.rotor_speed_max * v.rotor_speed_max / v.mass - v.gravity;
+    const double down = v.gravity - 4 * v.k_f * v.rotor_speed_min * v.rotor_speed_min / v.mass;
+    const double t1 = std::sqrt(2.0 * down / (up * (up + down)));
+    CHECK(r.duration > t1 * (1.0 + up / down));
 }
 
 TEST_CASE("Gradient shape search shortens the paper's hover-to-hover transfer", "[transfer][algorithm2][shape]") {

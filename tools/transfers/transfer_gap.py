@@ -72,15 +72,20 @@ def transfer_usage(trajectory, vehicle: ag.VehicleParams, model: tr.Model) -> Di
 
 
 def planner(start, goal, vehicle, config: str):
-    """plan_transfer in a configuration "g8", "2", "g8e1000" (see the module docstring)."""
+    """plan_transfer in a configuration "g8", "2", "g8e1000", "b2", "g4k" (see the module docstring)."""
     options = ag.PlannerOptions().transfer
     text = config
     if "e" in text:
         text, evaluations = text.split("e")
         options.max_shape_evaluations = int(evaluations)
-    if text[:1] in ("g", "s"):
-        options.shape_search = ag.TransferShapeSearch.gradient if text[0] == "g" else ag.TransferShapeSearch.subplex
+    searches = {"g": ag.TransferShapeSearch.gradient, "s": ag.TransferShapeSearch.subplex,
+                "b": ag.TransferShapeSearch.both}
+    if text[:1] in searches:
+        options.shape_search = searches[text[0]]
         text = text[1:]
+    if text.endswith("k"):  # free knot placement
+        options.free_knots = True
+        text = text[:-1]
     options.extra_position_control_points = int(text)
     began = time.process_time()
     result = ag.plan_transfer(start, goal, vehicle, options)

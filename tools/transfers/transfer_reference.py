@@ -301,7 +301,8 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     """The planner's certified transfer and its solve time (s, CPU). `extra`: the number of
     extra position control points, prefixed "g" for the gradient shape search, "s" for
     Subplex or "b" for both, the shorter kept (e.g. "g4"; no prefix: the default search), and
-    optionally followed by "y" and the number of extra yaw control points (e.g. "b2y2"; default 0)."""
+    optionally followed by "y" and the number of extra yaw control points (e.g. "b2y2"; default 0)
+    and by "k" for free knot placement (e.g. "b2k", "b2y2k")."""
     options = ag.PlannerOptions().transfer
     text = str(extra)
     searches = {"g": ag.TransferShapeSearch.gradient, "s": ag.TransferShapeSearch.subplex,
@@ -309,6 +310,9 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     if text[:1] in searches:
         options.shape_search = searches[text[0]]
         text = text[1:]
+    if text.endswith("k"):  # free knot placement (TransferOptions.free_knots)
+        options.free_knots = True
+        text = text[:-1]
     position, _, yaw = text.partition("y")
     options.extra_position_control_points = int(position)
     # A "y<N>" suffix: N extra yaw control points (e.g. "b2y2"); without it, the polish's.

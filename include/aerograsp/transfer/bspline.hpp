@@ -14,13 +14,17 @@
 
 namespace aerograsp {
 
-/// Basis functions B_j^p(t), j = 0..n-1, of a clamped B-spline with uniform interior
-/// knots on [0, duration]: knots 0 (p+1 times), T/(n-p), 2T/(n-p), ..., T (p+1 times).
+/// Basis functions B_j^p(t), j = 0..n-1, of a clamped B-spline on [0, duration]: knots 0
+/// (p+1 times), the interior ones (uniform by default: T/(n-p), 2T/(n-p), ...), T (p+1 times).
 class BSplineBasis {
 public:
     /// Throws InvalidParameter unless degree >= 0, num_control_points >= degree + 1 and
     /// duration > 0 is finite.
     BSplineBasis(int degree, int num_control_points, double duration);
+    /// Clamped with the given interior knots, as fractions of the duration: n - p - 1
+    /// strictly increasing values in (0, 1) (empty for n = p + 1); an empty vector for
+    /// n > p + 1 means uniform. Throws InvalidParameter "breaks" otherwise (and as above).
+    BSplineBasis(int degree, int num_control_points, double duration, const Eigen::VectorXd& interior_breaks);
 
     int degree() const { return degree_; }
     int num_control_points() const { return num_control_points_; }
@@ -51,6 +55,7 @@ private:
     int num_control_points_;
     double duration_;
     Eigen::VectorXd knots_;
+    bool uniform_ = true;
 };
 
 /// A vector-valued clamped B-spline: c(t) = sum_j P_j B_j^p(t), t in [0, T].
@@ -59,6 +64,8 @@ public:
     /// `control_points`: dim x n, one column per control point (units of the curve).
     /// Throws InvalidParameter on a non-finite point or an invalid basis (see BSplineBasis).
     BSpline(int degree, double duration, Eigen::MatrixXd control_points);
+    /// With interior knots at the given fractions of the duration (BSplineBasis).
+    BSpline(int degree, double duration, Eigen::MatrixXd control_points, const Eigen::VectorXd& interior_breaks);
 
     int degree() const { return basis_.degree(); }
     int dimension() const { return static_cast<int>(control_points_.rows()); }

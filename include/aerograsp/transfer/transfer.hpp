@@ -50,6 +50,11 @@ struct TransferShape {
     Eigen::Matrix3Xd position_offsets;
     /// Offsets (rad) of the m_psi - 4 free yaw control points, likewise; empty = zero.
     Eigen::VectorXd yaw_offsets;
+    /// Interior knots of the position spline as fractions of T: m_r - 5 strictly increasing
+    /// values in (0, 1); empty = uniform (the paper's). Free knots (TransferOptions::free_knots)
+    /// give short pieces where the thrust changes fast. The reference points of the offsets
+    /// are fitted on these knots.
+    Eigen::VectorXd position_breaks;
     /// Throws InvalidParameter ("shape.<name>") on bad counts or offset sizes.
     void validate() const;
 };
@@ -139,6 +144,11 @@ struct TransferOptions {
     int max_shape_evaluations = 200;    ///< NLopt evaluations of the extra-point stage (per level)
     /// The extra-point stage's method (ignored without extra control points).
     TransferShapeSearch shape_search = TransferShapeSearch::Both;
+    /// Free knot placement (Gradient and Both, with extra position control points): after the
+    /// position levels, one more gradient solve with the position spline's interior knots as
+    /// variables too (each piece's duration, MINCO-style time allocation), warm-started from
+    /// the best trajectory so far on its own knots; kept only when shorter, so never longer.
+    bool free_knots = false;
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
     /// Samples per piece of the many checks inside the search (the extrema are refined
