@@ -409,11 +409,22 @@ void gradient_knot_level(const TransferEnds& ends, const VehicleParams& vehicle,
     counts.position_control_points = result.shape.position_control_points;
     counts.yaw_control_points = result.shape.yaw_control_points;
     counts.position_breaks = result.shape.position_breaks;
+    // Two starts, as the position levels: the best trajectory so far on its own knots (so the
+    // start is the trajectory itself), and the level's reference points (zero offsets: the
+    // minimal spline as uniform knots fit it) at the best duration so far. The second finds
+    // the far shorter shapes: from a converged uniform-knot shape SLSQP rarely moves the knots
+    // (reference set, b2k: median 1.539 with the first start alone, 1.395 with both).
     const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
-    std::optional<detail::ShapedTransfer> richer =
-        detail::gradient_shape_search(ends, warm, result.duration, vehicle, options, counters, true);
-    if (richer && richer->trajectory.duration() < result.duration)
-        accept(std::move(richer->trajectory), richer->report, richer->shape, result);
+    TransferShape plain = counts;
+    plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.position_control_points - kMinPositionControlPoints);
+    plain.yaw_offsets = Eigen::VectorXd::Zero(counts.yaw_control_points - kMinYawControlPoints);
+    const double duration = result.duration;
+    for (const TransferShape* start : {&warm, static_cast<const TransferShape*>(&plain)}) {
+        std::optional<detail::ShapedTransfer> richer =
+            detail::gradient_shape_search(ends, *start, duration, vehicle, options, counters, true);
+        if (richer && richer->trajectory.duration() < result.duration)
+            accept(std::move(richer->trajectory), richer->report, richer->shape, result);
+    }
     store(counters, result);
 }
 

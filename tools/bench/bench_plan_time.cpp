@@ -7,7 +7,8 @@
 //       runs: plans per configuration and example (default 21); configurations: a comma
 //       list of s<N> (Subplex, N extra position control points), g<N> (gradient shape
 //       search, N points), b<N> (both, the shorter kept: the default search) and 0 (no polish),
-//       each optionally followed by y<M> (M extra yaw control points, e.g. b2y2; default 0),
+//       each optionally followed by y<M> (M extra yaw control points, e.g. b2y2; default 0)
+//       and by k (free knot placement, e.g. b2k),
 //       default "s2,g4,g6". For each: paper (a) and
 //       (b), median / quartiles of the plan's CPU time and its total time; then the two
 //       polished transfers of that plan solved alone (plan_transfer_to_drifting_goal for the
@@ -32,6 +33,7 @@ struct Configuration {
     std::string name;
     int extra = 0;
     int yaw_extra = 0;  // "y<N>" suffix: N extra yaw control points
+    bool free_knots = false;  // "k" suffix: TransferOptions::free_knots
     TransferShapeSearch search = TransferShapeSearch::Subplex;
 };
 
@@ -48,6 +50,7 @@ Configuration parse(const std::string& text) {
     }
     const std::size_t y = text.find('y');
     if (y != std::string::npos) c.yaw_extra = std::atoi(text.c_str() + y + 1);
+    c.free_knots = text.back() == 'k';
     return c;
 }
 
@@ -55,6 +58,7 @@ PlannerOptions options_of(const Configuration& c) {
     PlannerOptions o;
     o.polish_extra_control_points = c.extra;
     o.polish_extra_yaw_control_points = c.yaw_extra;
+    o.transfer.free_knots = c.free_knots;
     o.transfer.shape_search = c.search;
     return o;
 }
