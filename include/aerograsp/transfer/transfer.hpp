@@ -112,10 +112,11 @@ enum class TransferShapeSearch {
     /// NLopt Subplex over the free points, each objective a duration search (the default
     /// before issue 12).
     Subplex,
-    /// Both, the shorter certified transfer kept: the default. The gradient search is the
-    /// shorter one without envelope limits, Subplex mostly with them (their constraints are
-    /// not in the gradient search's grid); both together never lose to either
-    /// (docs/transfers.md compares them).
+    /// Both, the shorter certified transfer kept: the default. Subplex starts from the
+    /// gradient's shape (a local search around it) unless the envelope limits motion, whose
+    /// constraints are not in the gradient search's grid: then from the minimal spline, as
+    /// Subplex alone. Never longer than the gradient, and with motion limits never longer
+    /// than Subplex alone (docs/transfers.md compares them).
     Both,
 };
 
@@ -217,16 +218,20 @@ struct TransferResult {
 ///    certification's density, and T is increased by multiples of the tolerance until the
 ///    check passes.
 /// 5. With extra control points and shape_search Gradient, from the certified
-///    minimal spline, for m_r = 9, 10, ... 8 + extra_position_control_points in turn (the
-///    extra yaw points at every level): the free points start at the least-squares fit of
-///    the best trajectory so far, SLSQP minimizes T over the points and T subject to the
-///    rotor speeds on a grid of every piece (shape_search.hpp), and the shape it ends at gets
-///    its minimum T by steps 2-4, certified. A level's trajectory replaces the best so far
-///    only when strictly shorter, so more position control points never give a longer
-///    transfer. With Subplex, NLopt Subplex minimizes the minimum T over the free points'
-///    offsets (each objective value a search of steps 3-4 from the best minimum so far, not
-///    certified); the result replaces the minimal spline's only when strictly shorter and
-///    certified.
+///    minimal spline, for m_r = 9, 10, ... 8 + extra_position_control_points in turn: the
+///    free points start at the least-squares fit of the best trajectory so far, SLSQP
+///    minimizes T over the points and T subject to the rotor speeds on a grid of every piece
+///    (shape_search.hpp), and the shape it ends at gets its minimum T by steps 2-4,
+///    certified. Then, with free_knots, one level with the interior knots free too, and with
+///    extra yaw points one level that adds them; each is warm-started from the best so far.
+///    A level's trajectory replaces the best so far only when strictly shorter, so more
+///    control points or free knots never give a longer transfer. With Subplex, NLopt
+///    Subplex minimizes the minimum T over the free points' offsets (each objective value a
+///    search of steps 3-4 from the best minimum so far, not certified); the result replaces
+///    the minimal spline's only when strictly shorter and certified. With Both: the
+///    Gradient position (and knot) levels, then Subplex over the position points from the
+///    gradient's shape with half the evaluations (from the minimal spline with all of them
+///    when the envelope limits motion), the shorter kept, then the yaw level.
 /// Never returns a trajectory violating the bounds as feasible. Throws InvalidParameter
 /// on invalid vehicle, options or non-finite states.
 TransferResult plan_transfer(const FlatState& start, const FlatState& goal, const VehicleParams& vehicle,
