@@ -143,6 +143,7 @@ def test_infeasible_requests_exit_3_with_a_reason(changes, reason, tmp_path):
     ({"target__window": [0, 1]}, "target.window"),   # window needs fixed timing
     ({"planner__global_strategy": "annealing"}, "planner.global_strategy"),
     ({"planner__polish_extra_control_points": 9}, "planner.polish_extra_control_points"),
+    ({"planner__polish_extra_yaw_control_points": -1}, "planner.polish_extra_yaw_control_points"),
     ({"planner__transfer_shape_search": "newton"}, "planner.transfer_shape_search"),
     ("gripper: [1, 2\n", "scenario"),                 # not YAML at all
 ])
