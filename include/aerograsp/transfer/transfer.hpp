@@ -146,9 +146,12 @@ struct TransferOptions {
     /// The extra-point stage's method (ignored without extra control points).
     TransferShapeSearch shape_search = TransferShapeSearch::Both;
     /// Free knot placement (Gradient and Both, with extra position control points): after the
-    /// position levels, one more gradient solve with the position spline's interior knots as
-    /// variables too (each piece's duration, MINCO-style time allocation), warm-started from
-    /// the best trajectory so far on its own knots; kept only when shorter, so never longer.
+    /// position levels, one more gradient level with the position spline's interior knots as
+    /// variables too (each piece's duration, MINCO-style time allocation), from the best
+    /// trajectory so far on its own knots and from the reference points on uniform knots;
+    /// kept only when shorter, so never longer. Off by default: 3-5 times the CPU time, and
+    /// pieces of a few milliseconds whose thrust ramps a 20 ms motor does not follow
+    /// (docs/transfers.md).
     bool free_knots = false;
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
