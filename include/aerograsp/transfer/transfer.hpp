@@ -50,6 +50,11 @@ struct TransferShape {
     Eigen::Matrix3Xd position_offsets;
     /// Offsets (rad) of the m_psi - 4 free yaw control points, likewise; empty = zero.
     Eigen::VectorXd yaw_offsets;
+    /// Interior knots of the position spline as fractions of T: m_r - 5 strictly increasing
+    /// values in (0, 1); empty = uniform (the paper's). Free knots (TransferOptions::free_knots)
+    /// give short pieces where the thrust changes fast. The reference points of the offsets
+    /// are fitted on these knots.
+    Eigen::VectorXd position_breaks;
     /// Throws InvalidParameter ("shape.<name>") on bad counts or offset sizes.
     void validate() const;
 };
@@ -107,10 +112,11 @@ enum class TransferShapeSearch {
     /// NLopt Subplex over the free points, each objective a duration search (the default
     /// before issue 12).
     Subplex,
-    /// Both, the shorter certified transfer kept: the default. The gradient search is the
-    /// shorter one without envelope limits, Subplex mostly with them (their constraints are
-    /// not in the gradient search's grid); both together never lose to either
-    /// (docs/transfers.md compares them).
+    /// Both, the shorter certified transfer kept: the default. Subplex starts from the
+    /// gradient's shape (a local search around it) unless the envelope limits motion, whose
+    /// constraints are not in the gradient search's grid: then from the minimal spline, as
+    /// Subplex alone. Never longer than the gradient, and with motion limits never longer
+    /// than Subplex alone (docs/transfers.md compares them).
     Both,
 };
 
@@ -139,6 +145,14 @@ struct TransferOptions {
     int max_shape_evaluations = 200;    ///< NLopt evaluations of the extra-point stage (per level)
     /// The extra-point stage's method (ignored without extra control points).
     TransferShapeSearch shape_search = TransferShapeSearch::Both;
+    /// Free knot placement (Gradient and Both, with extra position control points): after the
+    /// position levels, one more gradient level with the position spline's interior knots as
+    /// variables too (each piece's duration, MINCO-style time allocation), from the best
+    /// trajectory so far on its own knots and from the reference points on uniform knots;
+    /// kept only when shorter, so never longer. Off by default: 3-5 times the CPU time, and
+    /// pieces of a few milliseconds whose thrust ramps a 20 ms motor does not follow
+    /// (docs/transfers.md).
+    bool free_knots = false;
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
     /// Samples per piece of the many checks inside the search (the extrema are refined
@@ -207,16 +221,20 @@ struct TransferResult {
 ///    certification's density, and T is increased by multiples of the tolerance until the
 ///    check passes.
 /// 5. With extra control points and shape_search Gradient, from the certified
-///    minimal spline, for m_r = 9, 10, ... 8 + extra_position_control_points in turn (the
-///    extra yaw points at every level): the free points start at the least-squares fit of
-///    the best trajectory so far, SLSQP minimizes T over the points and T subject to the
-///    rotor speeds on a grid of every piece (shape_search.hpp), and the shape it ends at gets
-///    its minimum T by steps 2-4, certified. A level's trajectory replaces the best so far
-///    only when strictly shorter, so more position control points never give a longer
-///    transfer. With Subplex, NLopt Subplex minimizes the minimum T over the free points'
-///    offsets (each objective value a search of steps 3-4 from the best minimum so far, not
-///    certified); the result replaces the minimal spline's only when strictly shorter and
-///    certified.
+///    minimal spline, for m_r = 9, 10, ... 8 + extra_position_control_points in turn: the
+///    free points start at the least-squares fit of the best trajectory so far, SLSQP
+///    minimizes T over the points and T subject to the rotor speeds on a grid of every piece
+///    (shape_search.hpp), and the shape it ends at gets its minimum T by steps 2-4,
+///    certified. Then, with free_knots, one level with the interior knots free too, and with
+///    extra yaw points one level that adds them; each is warm-started from the best so far.
+///    A level's trajectory replaces the best so far only when strictly shorter, so more
+///    control points or free knots never give a longer transfer. With Subplex, NLopt
+///    Subplex minimizes the minimum T over the free points' offsets (each objective value a
+///    search of steps 3-4 from the best minimum so far, not certified); the result replaces
+///    the minimal spline's only when strictly shorter and certified. With Both: the
+///    Gradient position (and knot) levels, then Subplex over the position points from the
+///    gradient's shape with half the evaluations (from the minimal spline with all of them
+///    when the envelope limits motion), the shorter kept, then the yaw level.
 /// Never returns a trajectory violating the bounds as feasible. Throws InvalidParameter
 /// on invalid vehicle, options or non-finite states.
 TransferResult plan_transfer(const FlatState& start, const FlatState& goal, const VehicleParams& vehicle,
