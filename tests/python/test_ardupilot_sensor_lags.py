@@ -1,15 +1,17 @@
-"""The EKF's sensor lags on an ArduPilot SITL (``fly --configure-autopilot``'s sensor table).
+"""The EKF's sensor lags and noise on an ArduPilot SITL (``fly --configure-autopilot``'s sensor table).
 
 The expected values are written out from the SITL's own parameters (SIM_GPS1_LAG_MS 100 ms,
-SIM_BARO_DELAY 0 ms on ../shared/sitl/ardupilot) plus the 15 ms a fix takes on top of that
-to reach the EKF (measured, docs/flying-ardupilot.md), not recomputed with the table's code.
+SIM_BARO_DELAY 0 ms, SIM_GPS1_VERR_X/Y 0, SIM_GPS1_ACC 0.3 m, SIM_BARO_RND 0 on
+../shared/sitl/ardupilot) plus the 15 ms a fix takes on top of that to reach the EKF
+(measured, docs/flying-ardupilot.md) and EKF3's noise floors (0.05 m/s, 0.1 m: it constrains
+EK3_VELNE_M_NSE and EK3_ALT_M_NSE to them), not recomputed with the table's code.
 """
 from __future__ import annotations
 
 import pytest
 
 from aerograsp.mavlink.autopilot.ardupilot import ardupilot_sensor_needs
-from aerograsp.mavlink.autopilot.parameters import EQUALS, ParameterNeed, unmet
+from aerograsp.mavlink.autopilot.parameters import AT_MOST, EQUALS, ParameterNeed, unmet
 from aerograsp.mavlink.autopilot.profiles import ARDUPILOT, PX4
 
 
@@ -32,10 +34,34 @@ def test_a_sitl_gets_its_simulated_gps_and_barometer_lags():
     assert "SIM_GPS1_LAG_MS 100" in needs[0].why
 
 
+#: ../shared/sitl/ardupilot's simulated sensors (what its parameters report).
+SITL = {"SIM_GPS1_LAG_MS": 100.0, "SIM_BARO_DELAY": 0.0, "SIM_GPS1_VERR_X": 0.0, "SIM_GPS1_VERR_Y": 0.0,
+        "SIM_GPS1_ACC": 0.3, "SIM_BARO_RND": 0.0}
+
+
+def test_a_sitl_is_told_its_noise_free_sensors_down_to_ekf3s_floors():
+    needs = ardupilot_sensor_needs(reader(SITL))
+    assert [(n.name, n.relation, n.value) for n in needs] == [
+        ("GPS1_DELAY_MS", EQUALS, 115.0), ("EK3_HGT_DELAY", EQUALS, 0.0), ("EK3_VELNE_M_NSE", AT_MOST, 0.05),
+        ("EK3_POSNE_M_NSE", AT_MOST, 0.3), ("EK3_ALT_M_NSE", AT_MOST, 0.1)]
+    assert all(n.advisory for n in needs)
+    assert "SIM_GPS1_VERR 0" in needs[2].why and "floor 0.05" in needs[2].why
+    assert "SIM_GPS1_ACC 0.3" in needs[3].why and "floor" not in needs[3].why
+
+
+def test_a_noisier_simulated_gps_is_told_as_simulated():
+    needs = ardupilot_sensor_needs(reader({**SITL, "SIM_GPS1_VERR_X": 0.3, "SIM_GPS1_VERR_Y": 0.4,
+                                           "SIM_BARO_RND": 0.5}))
+    told = {n.name: n.value for n in needs}
+    assert told["EK3_VELNE_M_NSE"] == pytest.approx(0.5) and told["EK3_ALT_M_NSE"] == 0.5
+    assert ParameterNeed("EK3_VELNE_M_NSE", AT_MOST, 0.05, "").met_by(0.05)
+    assert not ParameterNeed("EK3_VELNE_M_NSE", AT_MOST, 0.05, "").met_by(0.3)
+
+
 def test_older_sitl_builds_name_the_gps_lag_without_the_instance_number():
-    needs = ardupilot_sensor_needs(reader({"SIM_GPS_LAG_MS": 200.0, "SIM_BARO_DELAY": 30.0}))
+    needs = ardupilot_sensor_needs(reader({"SIM_GPS_LAG_MS": 200.0, "SIM_BARO_DELAY": 30.0, "SIM_GPS_ACC": 0.5}))
     assert [(n.name, n.value) for n in needs] == [("GPS_DELAY_MS", 215.0),
-                                                 ("EK3_HGT_DELAY", 30.0)]
+                                                 ("EK3_HGT_DELAY", 30.0), ("EK3_POSNE_M_NSE", 0.5)]
 
 
 def test_a_real_vehicle_is_asked_nothing_after_the_gps_lag_probes():

@@ -168,9 +168,13 @@ def test_configured_parameters_are_restored_after_the_flight(plan_dir, sitl, tmp
     assert read_parameters(sitl.port, list(DEFAULTS)) == DEFAULTS
 
 
-#: The EKF lags of a vehicle with ArduPilot SITL's parameters (the test vehicle's --sitl-sensor-lags):
-#: ArduPilot's defaults; fly tells the EKF SIM_GPS1_LAG_MS 100 + 15 ms and SIM_BARO_DELAY 0.
-SENSOR_DEFAULTS = {"GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0}
+#: The EKF lags and noise of a vehicle with ArduPilot SITL's parameters (the test vehicle's
+#: --sitl-sensor-lags): ArduPilot's defaults; fly tells the EKF SIM_GPS1_LAG_MS 100 + 15 ms,
+#: SIM_BARO_DELAY 0, and the noise-free sensors' noise at EKF3's floors (SIM_GPS1_ACC for the position).
+SENSOR_DEFAULTS = {"GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0, "EK3_VELNE_M_NSE": 0.3, "EK3_POSNE_M_NSE": 0.5,
+                   "EK3_ALT_M_NSE": 2.0}
+SENSOR_TOLD = {"GPS1_DELAY_MS": 115.0, "EK3_HGT_DELAY": 0.0, "EK3_VELNE_M_NSE": 0.05, "EK3_POSNE_M_NSE": 0.3,
+               "EK3_ALT_M_NSE": 0.1}
 
 
 def test_a_sitl_sensor_lag_mismatch_is_reported_not_refused(plan_dir, tmp_path):
@@ -187,7 +191,8 @@ def test_a_sitl_sensor_lag_mismatch_is_reported_not_refused(plan_dir, tmp_path):
     assert "GPS1_DELAY_MS" not in refusal[0] and "EK3_HGT_DELAY" not in refusal[0]
     assert "note: GPS1_DELAY_MS is 0, GPS1_DELAY_MS == 115" in done.stderr
     assert "note: EK3_HGT_DELAY is 60, EK3_HGT_DELAY == 0" in done.stderr
-    assert after == SENSOR_DEFAULTS  # nothing written
+    assert "note: EK3_VELNE_M_NSE is 0.3, EK3_VELNE_M_NSE <= 0.05" in done.stderr
+    assert after == pytest.approx(SENSOR_DEFAULTS)  # nothing written
 
 
 def test_a_sitl_is_told_its_sensor_lags_for_the_flight_and_they_are_restored(plan_dir, tmp_path):
@@ -201,8 +206,8 @@ def test_a_sitl_is_told_its_sensor_lags_for_the_flight_and_they_are_restored(pla
     assert done.returncode == 0, done.stderr
     assert "set GPS1_DELAY_MS 0 -> 115" in done.stderr and "set EK3_HGT_DELAY 60 -> 0" in done.stderr
     summary = json.loads((tmp_path / "out" / "flight.json").read_text())["autopilot_parameters"]
-    assert {k: summary["set"][k] for k in SENSOR_DEFAULTS} == {"GPS1_DELAY_MS": 115.0, "EK3_HGT_DELAY": 0.0}
-    assert summary["restored"] is True and after == SENSOR_DEFAULTS
+    assert {k: summary["set"][k] for k in SENSOR_DEFAULTS} == pytest.approx(SENSOR_TOLD)
+    assert summary["restored"] is True and after == pytest.approx(SENSOR_DEFAULTS)
 
 
 def test_a_refused_parameter_write_aborts_and_restores_the_others(plan_dir, tmp_path):

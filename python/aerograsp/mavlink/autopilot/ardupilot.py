@@ -29,6 +29,16 @@ in the plan's fast sweeps, half that with :data:`SITL_GPS_TRANSPORT_MS` added). 
 SIM_GPS1_LAG_MS (older builds SIM_GPS_LAG_MS) and its barometer's with SIM_BARO_DELAY; a
 vehicle that has these parameters is a SITL, and its EKF is told the lags they describe. On a
 real vehicle these are the receiver's and the barometer's data-sheet lags, for the user to set.
+
+The EKF's sensor noise (same function): EKF3 weighs each GPS fix and barometer reading by the
+noise it is told (EK3_VELNE_M_NSE 0.3 m/s, EK3_POSNE_M_NSE 0.5 m, EK3_ALT_M_NSE 2 m by
+default, sized for real receivers and barometers). The SITL's are noise-free (SIM_GPS1_VERR
+0, SIM_BARO_RND 0; its receiver reports 0.3 m accuracy, SIM_GPS1_ACC, which EKF3 also takes
+as the floor of the position noise). Told the defaults, EKF3 leans on its own prediction, and
+after the plan's 3.5 m/s sweeps its velocity stays 3.5-4 cm/s off the truth for seconds, its
+position 5 cm along the motion in paper (a)'s grasp window (docs/flying-ardupilot.md). So a
+SITL's EKF is told the noise the SITL simulates, floored at EKF3's own lower limits
+(:data:`EKF3_NOISE_FLOORS`).
 """
 from __future__ import annotations
 
@@ -62,17 +72,22 @@ _FLOORS = {"WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150
 #: SIM_GPS1_LAG_MS + 10..25 ms, EKF3's error against the simulator's truth over paper (a)'s plan
 #: halves (RMS 7.2 -> 3.1-3.8 cm, docs/flying-ardupilot.md); 15 ms is inside that range.
 SITL_GPS_TRANSPORT_MS = 15.0
-#: The SITL's GPS lag parameter and the autopilot's that tells the EKF, newest builds first.
-SITL_GPS_LAGS = (("SIM_GPS1_LAG_MS", "GPS1_DELAY_MS"), ("SIM_GPS_LAG_MS", "GPS_DELAY_MS"))
+#: The prefix of the SITL's GPS parameters (its lag is <prefix>LAG_MS) and the autopilot's
+#: parameter that tells the EKF the lag, newest builds first.
+SITL_GPS_LAGS = (("SIM_GPS1_", "GPS1_DELAY_MS"), ("SIM_GPS_", "GPS_DELAY_MS"))
 #: The SITL's barometer lag and the EKF's (ms).
 SITL_BARO_LAG = ("SIM_BARO_DELAY", "EK3_HGT_DELAY")
+#: The lowest noise EKF3 uses for each (it constrains the parameter to this or more): GPS
+#: horizontal velocity (m/s), horizontal position (m), barometric height (m).
+EKF3_NOISE_FLOORS = {"EK3_VELNE_M_NSE": 0.05, "EK3_POSNE_M_NSE": 0.1, "EK3_ALT_M_NSE": 0.1}
 
 
 def ardupilot_sensor_needs(read: Callable[[str], Optional[float]]) -> List[ParameterNeed]:
     """On an ArduPilot SITL (it has SIM_GPS1_LAG_MS or SIM_GPS_LAG_MS), the EKF's GPS and
-    barometer lags set to the simulated ones; nothing on a real vehicle. ``read`` returns a
+    barometer lags and noise set to the simulated ones; nothing on a real vehicle. ``read`` returns a
     parameter's value, or None when the vehicle has no such parameter."""
-    for simulated, told in SITL_GPS_LAGS:
+    for gps, told in SITL_GPS_LAGS:
+        simulated = gps + "LAG_MS"
         lag = read(simulated)
         if lag is not None:
             break
@@ -86,7 +101,30 @@ def ardupilot_sensor_needs(read: Callable[[str], Optional[float]]) -> List[Param
         needs.append(ParameterNeed(SITL_BARO_LAG[1], EQUALS, float(round(baro_lag)),
                                    f"the EKF's barometer lag: the SITL's {SITL_BARO_LAG[0]} {baro_lag:g} ms",
                                    advisory=True))
+    return needs + _sitl_noise_needs(read, gps)
+
+
+def _sitl_noise_needs(read: Callable[[str], Optional[float]], gps: str) -> List[ParameterNeed]:
+    """The EKF told the SITL's GPS and barometer noise (``gps``: ``SIM_GPS1_`` or ``SIM_GPS_``),
+    each floored at EKF3's lower limit; a simulated noise the SITL does not report is left alone."""
+    needs = []
+    vx, vy = read(gps + "VERR_X"), read(gps + "VERR_Y")
+    if vx is not None and vy is not None:
+        needs.append(_noise_need("EK3_VELNE_M_NSE", math.hypot(vx, vy), f"the SITL's GPS velocity error {gps}VERR"))
+    accuracy = read(gps + "ACC")
+    if accuracy is not None:
+        needs.append(_noise_need("EK3_POSNE_M_NSE", accuracy, f"the accuracy the SITL's GPS reports, {gps}ACC"))
+    baro = read("SIM_BARO_RND")
+    if baro is not None:
+        needs.append(_noise_need("EK3_ALT_M_NSE", baro, "the SITL's barometer noise SIM_BARO_RND"))
     return needs
+
+
+def _noise_need(name: str, simulated: float, what: str) -> ParameterNeed:
+    floor = EKF3_NOISE_FLOORS[name]
+    value = max(floor, float(simulated))
+    why = f"the EKF's sensor noise: {what} {simulated:g}" + (f", EKF3's floor {floor:g}" if value == floor else "")
+    return ParameterNeed(name, AT_MOST, value, why, advisory=True)
 
 
 def _at_least(name: str, value: float, why: str, step: float, limit: "float | None" = None) -> ParameterNeed:
@@ -130,4 +168,4 @@ def ardupilot_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
     return needs
 
 
-__all__ = ["ardupilot_needs", "ardupilot_sensor_needs", "SITL_GPS_TRANSPORT_MS", "HEADROOM", "TILT_MARGIN", "INPUT_TC", "GUID_THRUST_IS_THRUST"]
+__all__ = ["ardupilot_needs", "ardupilot_sensor_needs", "SITL_GPS_TRANSPORT_MS", "EKF3_NOISE_FLOORS", "HEADROOM", "TILT_MARGIN", "INPUT_TC", "GUID_THRUST_IS_THRUST"]

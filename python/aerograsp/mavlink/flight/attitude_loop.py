@@ -11,6 +11,16 @@ as feed-forward (Mellinger & Kumar 2011):
 
 The autopilot's attitude controller lags the attitude it is given; ``lead`` evaluates the
 feed-forward (acceleration, jerk, yaw) that much ahead, the feedback stays at the present.
+
+The gripper hangs ``r_G`` off the centre (0.35 m on the paper's examples), and the plan puts it
+on the target with the plan's own attitude, which has no drag in it. Fed forward, drag tilts the
+thrust (1.4-1.5 deg in the closure of the ArduCopter SITL's paper (a)/(b) plans, at 1 m/s),
+and the tilt swings the gripper by ``(R_drag - R_plan) r_G`` (about 0.8 cm, half of what was
+measured in the window). With ``gripper_offset`` given, the centre's reference is moved by
+minus that, so that the gripper flies the plan's gripper path at the attitude the drag
+feed-forward asks for: a model-only correction from the plan and the drag model (no
+measurement enters it), ``p_ref' = p_ref - (R_drag - R_plan) r_G`` and its time derivative
+on ``v_ref``.
 Body rates come from the jerk: ``h = (m / |f|) (j - (z_B . j) z_B)``, ``p = -h . y_B``,
 ``q = h . x_B``, ``r = yaw_rate z_B . e3``. Thrust is sent as a fraction of the full
 thrust, ``m g / hover_throttle`` (ArduPilot's MOT_THST_HOVER, learned in flight); the
@@ -22,14 +32,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
 from ... import _core
 from ..setpoints.trajectory import PlanTrajectory
 from ..transport.attitude import r_to_quaternion_ned
-from .drag import DragModel
+from .drag import DragModel, attitude_of_acceleration, drag_acceleration
 
 E3 = np.array([0.0, 0.0, 1.0])
 
@@ -78,6 +88,7 @@ class AttitudeLoop:
     max_tilt: float                # rad
     drag: DragModel = field(default_factory=DragModel)
     gains: LoopGains = field(default_factory=LoopGains)
+    gripper_offset: Optional[np.ndarray] = None  # r_G in B: move the centre so the gripper keeps its path
     _integral: np.ndarray = field(default_factory=lambda: np.zeros(3))
     _last_t: float = math.nan
 
@@ -88,7 +99,8 @@ class AttitudeLoop:
         now = self.plan.world(np.array([t_plan]))
         ff = self.plan.world(np.array([t_ff]))
         jerk = self.plan.jerk(np.array([t_ff]))[0]
-        e_p, e_v = now.position[0] - p, now.velocity[0] - v
+        shift, shift_rate = self.gripper_shift(t_plan)
+        e_p, e_v = now.position[0] - shift - p, now.velocity[0] - shift_rate - v
         dt = 0.0 if math.isnan(self._last_t) else min(max(t_plan - self._last_t, 0.0), 0.1)
         self._last_t = t_plan
         self._integral = np.clip(self._integral + np.asarray(g.ki) * e_p * dt, -g.integral_limit, g.integral_limit)
@@ -103,6 +115,27 @@ class AttitudeLoop:
         h = (self.mass / thrust) * (jerk - float(z_b @ jerk) * z_b)
         rates = np.array([-float(h @ r_des[:, 1]), float(h @ r_des[:, 0]), float(ff.yaw_rate[0]) * float(z_b[2])])
         return AttitudeCommand(r_des, rates, float(np.clip(thrust / self.full_thrust, 0.0, 1.0)))
+
+    def gripper_shift(self, t_plan: float, dt: float = 0.01) -> "tuple[np.ndarray, np.ndarray]":
+        """``(R_drag - R_plan) r_G`` at plan time ``t_plan`` (W, m) and its rate (central
+        difference over ``dt``): how far the drag feed-forward's tilt moves the gripper off
+        the plan's. Zero without a gripper offset or an active drag model."""
+        if self.gripper_offset is None or not self.drag.active:
+            return np.zeros(3), np.zeros(3)
+        lo, hi = max(t_plan - dt, self.plan.start_time), min(t_plan + dt, self.plan.end_time)
+        at = self._drag_swing(np.array([lo, t_plan, hi]))
+        rate = (at[2] - at[0]) / (hi - lo) if hi > lo else np.zeros(3)
+        return at[1], rate
+
+    def _drag_swing(self, times: np.ndarray) -> np.ndarray:
+        w = self.plan.world(times)
+        out = np.zeros((len(times), 3))
+        for i in range(len(times)):
+            a, v, yaw = w.acceleration[i], w.velocity[i], float(w.yaw[i])
+            r_plan = attitude_of_acceleration(a, yaw, self.gravity)
+            a_drag = a + drag_acceleration(self.drag, v, a, yaw, self.mass, self.gravity)
+            out[i] = (attitude_of_acceleration(a_drag, yaw, self.gravity) - r_plan) @ self.gripper_offset
+        return out
 
     def _clamp_tilt(self, f: np.ndarray) -> np.ndarray:
         """Keep the thrust within ``max_tilt`` of the vertical (its vertical part kept)."""

@@ -252,7 +252,8 @@ class Flight:
         self.progress.milestone(f"attitude loop: full thrust {self.mass * self.gravity / hover:.1f} N "
                                 f"({name} {hover:.3f}), lead {self.cfg.gains.lead:g} s")
         return AttitudeLoop(self.plan, self.mass, self.gravity, self.mass * self.gravity / hover, tilt,
-                            self.cfg.drag, self.cfg.gains)
+                            self.cfg.drag, self.cfg.gains,
+                            gripper_offset=None if self.grasp is None else self.grasp.offset_body)
 
     def _segment_at(self, t: float) -> Segment:
         return next((s for s in reversed(self.segments) if s.t0 <= t), self.segments[0])

@@ -20,9 +20,11 @@ ARDUCOPTER_DEFAULTS: Dict[str, float] = {
 }
 
 #: What ArduPilot's SITL adds (``--sitl-sensor-lags``): the simulated receiver's and barometer's
-#: lags (SIM_*) and the EKF's own, at their defaults (../shared/sitl/ardupilot reports these).
+#: lags and noise (SIM_*) and the EKF's own, at their defaults (../shared/sitl/ardupilot reports these).
 ARDUPILOT_SITL_SENSOR_LAGS: Dict[str, float] = {
     "SIM_GPS1_LAG_MS": 100.0, "SIM_BARO_DELAY": 0.0, "GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0,
+    "SIM_GPS1_VERR_X": 0.0, "SIM_GPS1_VERR_Y": 0.0, "SIM_GPS1_ACC": 0.3, "SIM_BARO_RND": 0.0,
+    "EK3_VELNE_M_NSE": 0.3, "EK3_POSNE_M_NSE": 0.5, "EK3_ALT_M_NSE": 2.0,
 }
 
 #: PX4 1.17 defaults (the values the PX4 SIH SITL of ../shared/sitl/px4 reports), for the px4 flavour.

@@ -136,8 +136,10 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="comma-separated parameters whose PARAM_SET the vehicle does not take (it answers with "
                         "the old value), to exercise fly's handling of a refused write")
     p.add_argument("--sitl-sensor-lags", action="store_true",
-                   help="ardupilot flavour: also have the sensor-lag parameters of ArduPilot's SITL "
-                        "(SIM_GPS1_LAG_MS 100, SIM_BARO_DELAY 0, GPS1_DELAY_MS 0, EK3_HGT_DELAY 60; they change nothing here)")
+                   help="ardupilot flavour: also have the sensor lag and noise parameters of ArduPilot's SITL "
+                        "(SIM_GPS1_LAG_MS 100, SIM_BARO_DELAY 0, GPS1_DELAY_MS 0, EK3_HGT_DELAY 60, SIM_GPS1_VERR_X/Y 0, "
+                        "SIM_GPS1_ACC 0.3, SIM_BARO_RND 0, EK3_VELNE_M_NSE 0.3, EK3_POSNE_M_NSE 0.5, EK3_ALT_M_NSE 2; "
+                        "they change nothing here)")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S s of simulation time")
     p.add_argument("-q", "--quiet", action="store_true", help="no log lines on stderr")
     p.set_defaults(handler=run)

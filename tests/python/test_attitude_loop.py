@@ -1,0 +1,99 @@
+"""fly's attitude loop moves the centre's reference so that the gripper keeps the plan's path
+at the attitude the drag feed-forward asks for (``AttitudeLoop.gripper_shift``).
+
+The expected gripper point is computed here independently: the drag force from the SITL's
+model written out (rotor drag -k_l sqrt(T / T_hover) v_b, bluff body -k_q v_b |v_b|), the
+attitude from the thrust direction and the heading by CONVENTIONS.md's cross products, and the plan's own
+gripper column (trajectory.csv ``gripper_*``) as the point the gripper must be at.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aerograsp import cli
+from aerograsp.io.plan_files import load_plan_dir
+from aerograsp.mavlink.flight.attitude_loop import AttitudeLoop
+from aerograsp.mavlink.flight.drag import DragModel
+from aerograsp.mavlink.flight.grasp import grasp_reference
+from aerograsp.mavlink.setpoints.trajectory import PlanTrajectory
+
+ROOT = Path(__file__).resolve().parents[2]
+DRAG = DragModel(linear=0.728, quadratic=0.102)
+
+
+@pytest.fixture(scope="module")
+def plan(tmp_path_factory):
+    out = tmp_path_factory.mktemp("loop") / "paper_a"
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a_robust.yaml"), "-o", str(out), "-q"]) == 0
+    return load_plan_dir(out)
+
+
+def attitude(thrust_w: np.ndarray, yaw: float) -> np.ndarray:
+    """R = [x_B y_B z_B] with z_B along the thrust, Z-Y-X yaw (CONVENTIONS.md: x_B = y_C x z_B)."""
+    z = thrust_w / np.linalg.norm(thrust_w)
+    x = np.cross([-np.sin(yaw), np.cos(yaw), 0.0], z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def drag_force(v_w: np.ndarray, r: np.ndarray, ratio: float) -> np.ndarray:
+    v_b = r.T @ v_w
+    return r @ (-DRAG.linear * np.sqrt(ratio) * v_b - DRAG.quadratic * v_b * np.abs(v_b))
+
+
+def loop_for(plan, mass: float, offset) -> AttitudeLoop:
+    g = float(plan.vehicle["gravity"])
+    return AttitudeLoop(PlanTrajectory(plan), mass, g, 2.5 * mass * g, 0.7, DRAG, gripper_offset=offset)
+
+
+def test_the_shifted_centre_puts_the_gripper_on_the_plans_gripper_path_at_the_drag_attitude(plan):
+    mass = float(plan.vehicle["mass"])
+    window = PlanTrajectory(plan).grasp_window()
+    offset = grasp_reference(plan, window).offset_body
+    loop = loop_for(plan, mass, offset)
+    cols, times = plan.columns, plan.times
+    g = np.array([0.0, 0.0, float(plan.vehicle["gravity"])])
+    checked = 0
+    for i in range(0, len(times), 25):
+        t = float(times[i])
+        if not plan.summary["t_start"] <= t <= plan.summary["t_end"]:
+            continue
+        p = np.array([cols[k][i] for k in ("x", "y", "z")])
+        v = np.array([cols[k][i] for k in ("vx", "vy", "vz")])
+        a = np.array([cols[k][i] for k in ("ax", "ay", "az")])
+        yaw = float(cols["yaw"][i])
+        gripper = np.array([cols[k][i] for k in ("gripper_x", "gripper_y", "gripper_z")])
+        r_plan = attitude(a + g, yaw)
+        assert np.allclose(p + r_plan @ offset, gripper, atol=1e-6)  # the plan's gripper is p + R r_G
+        ratio = np.linalg.norm(a + g) / g[2]
+        r_drag = attitude(a + g - drag_force(v, r_plan, ratio) / mass, yaw)
+        shift, _ = loop.gripper_shift(t)
+        assert np.allclose(p - shift + r_drag @ offset, gripper, atol=1e-6), t
+        checked += 1
+    assert checked >= 20
+
+
+def test_the_shift_is_the_swing_the_drag_tilt_gives_and_its_rate_the_derivative(plan):
+    mass = float(plan.vehicle["mass"])
+    offset = grasp_reference(plan, PlanTrajectory(plan).grasp_window()).offset_body
+    loop = loop_for(plan, mass, offset)
+    t_mid = 0.5 * (plan.summary["t_start"] + plan.summary["t_end"])
+    fast = [loop.gripper_shift(t)[0] for t in (t_mid - 0.05, t_mid + 0.05)]
+    _, rate = loop.gripper_shift(t_mid)
+    assert np.allclose(rate, (fast[1] - fast[0]) / 0.1, atol=2e-3)
+    assert max(np.linalg.norm(loop.gripper_shift(t)[0]) for t in np.linspace(t_mid - 1, t_mid + 1, 9)) > 1e-3
+
+
+@pytest.mark.parametrize("what", ["no gripper", "no drag"])
+def test_without_a_gripper_or_drag_nothing_moves(plan, what):
+    mass = float(plan.vehicle["mass"])
+    offset = grasp_reference(plan, PlanTrajectory(plan).grasp_window()).offset_body
+    loop = loop_for(plan, mass, None if what == "no gripper" else offset)
+    if what == "no drag":
+        loop.drag = DragModel()
+    t_mid = 0.5 * (plan.summary["t_start"] + plan.summary["t_end"])
+    shift, rate = loop.gripper_shift(t_mid)
+    assert not shift.any() and not rate.any()
