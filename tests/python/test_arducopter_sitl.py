@@ -28,18 +28,19 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 HOST = "127.0.0.1"
-#: The bounds the flight holds over the closure window (m, m/s). NOT the issue's requirement
-#: (5 cm, 0.1 m/s), which paper (b) now meets but paper (a), flown here, only by the estimate:
-#: with the EKF told the SITL's sensor lags (GPS1_DELAY_MS 115, EK3_HGT_DELAY 0) and the loop's
-#: gains (horizontal 6, 6, 1, vertical 20, 9, 6), paper (a) measured 0.033-0.034 m / 0.067-0.075 m
-#: (estimate / truth) and 0.09 / 0.13 m/s, this test 0.032 m / 0.072 m and 0.08 / 0.13 m/s, at
-#: loads 2-3.5 with two or three flights at once (docs/flying-ardupilot.md); the bounds leave
-#: room for a loaded machine (+-30 % measured under load, more on the velocity, which a late
-#: target shows first) and catch a regression to the 0.08-0.10 m truth error of an EKF told the
-#: wrong barometer lag (0.084-0.101 m measured), to GUIDED's own position path and to
-#: unconfigured limits (0.2-1.4 m).
-GRIPPER_BOUND = 0.12
-GRIPPER_VELOCITY_BOUND = 0.25
+#: The bounds the flight holds over the closure window (m, m/s). The issue's requirement is 5 cm
+#: and 0.1 m/s, which paper (a), flown here, now meets by the estimate and the truth: with the
+#: EKF told the SITL's sensor lags and noise (GPS1_DELAY_MS 115, EK3_HGT_DELAY 0,
+#: EK3_VELNE_M_NSE 0.05, EK3_POSNE_M_NSE 0.3, EK3_ALT_M_NSE 0.1) and the drag tilt's gripper
+#: swing taken out of the centre's reference, paper (a) measured 0.034 m / 0.037 m (estimate /
+#: truth) and 0.07 / 0.06 m/s at loads 1.9-2.5 with two flights at once (docs/flying-ardupilot.md).
+#: The bounds leave room for a loaded machine (+-30 % measured under load on the position, more
+#: on the velocity, which a late target shows first) and catch a regression to the 0.052-0.057 m
+#: of a flight without the noise told or without the gripper shift, to the 0.07-0.10 m of an EKF
+#: told the wrong barometer or GPS lag, to GUIDED's own position path and to unconfigured
+#: limits (0.2-1.4 m).
+GRIPPER_BOUND = 0.05
+GRIPPER_VELOCITY_BOUND = 0.12
 
 
 def sitl_dir() -> "Path | None":
@@ -115,10 +116,14 @@ def arducopter(tmp_path):
 
 #: ArduCopter's defaults of the parameters fly sets (the SITL starts from them).
 DEFAULTS = {"ANGLE_MAX": 3000.0, "ATC_INPUT_TC": 0.15, "GUID_OPTIONS": 0.0, "ATC_ANGLE_BOOST": 1.0,
-            "GUID_TIMEOUT": 3.0, "GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0}
+            "GUID_TIMEOUT": 3.0, "GPS1_DELAY_MS": 0.0, "EK3_HGT_DELAY": 60.0, "EK3_VELNE_M_NSE": 0.3,
+            "EK3_POSNE_M_NSE": 0.5, "EK3_ALT_M_NSE": 2.0}
 #: What the EKF is told for the flight: the SITL's own SIM_GPS1_LAG_MS (+ 15 ms to the EKF) and
-#: SIM_BARO_DELAY (start.sh's copter.parm leaves them at ArduPilot's SITL defaults, 100 ms and 0 ms).
-SENSOR_LAGS = {"GPS1_DELAY_MS": 115.0, "EK3_HGT_DELAY": 0.0}
+#: SIM_BARO_DELAY (start.sh's copter.parm leaves them at ArduPilot's SITL defaults, 100 ms and 0 ms),
+#: and its noise-free GPS velocity and barometer at EKF3's floors (0.05 m/s, 0.1 m), the GPS
+#: position at the accuracy the simulated receiver reports (SIM_GPS1_ACC 0.3 m).
+SENSOR_LAGS = {"GPS1_DELAY_MS": 115.0, "EK3_HGT_DELAY": 0.0, "EK3_VELNE_M_NSE": 0.05, "EK3_POSNE_M_NSE": 0.3,
+               "EK3_ALT_M_NSE": 0.1}
 
 
 def test_a_grasp_on_the_arducopter_sitl_keeps_the_gripper_at_the_target(arducopter, tmp_path):
