@@ -12,6 +12,13 @@ as feed-forward (Mellinger & Kumar 2011):
 The autopilot's attitude controller lags the attitude it is given; ``lead`` evaluates the
 feed-forward (acceleration, jerk, yaw) that much ahead, the feedback stays at the present.
 
+Body rates come from the jerk: ``h = (m / |f|) (j - (z_B . j) z_B)``, ``p = -h . y_B``,
+``q = h . x_B``, ``r = yaw_rate z_B . e3``. Thrust is sent as a fraction of the full
+thrust, ``m g / hover_throttle`` (ArduPilot's MOT_THST_HOVER, learned in flight); the
+integrator absorbs what that misses. ArduPilot reads that fraction as thrust only with
+GUID_OPTIONS bit 3 and applies no angle boost with ATC_ANGLE_BOOST 0 (the parameter table
+asks for both).
+
 The gripper hangs ``r_G`` off the centre (0.35 m on the paper's examples), and the plan puts it
 on the target with the plan's own attitude, which has no drag in it. Fed forward, drag tilts the
 thrust (1.4-1.5 deg in the closure of the ArduCopter SITL's paper (a)/(b) plans, at 1 m/s),
@@ -21,12 +28,6 @@ minus that, so that the gripper flies the plan's gripper path at the attitude th
 feed-forward asks for: a model-only correction from the plan and the drag model (no
 measurement enters it), ``p_ref' = p_ref - (R_drag - R_plan) r_G`` and its time derivative
 on ``v_ref``.
-Body rates come from the jerk: ``h = (m / |f|) (j - (z_B . j) z_B)``, ``p = -h . y_B``,
-``q = h . x_B``, ``r = yaw_rate z_B . e3``. Thrust is sent as a fraction of the full
-thrust, ``m g / hover_throttle`` (ArduPilot's MOT_THST_HOVER, learned in flight); the
-integrator absorbs what that misses. ArduPilot reads that fraction as thrust only with
-GUID_OPTIONS bit 3 and applies no angle boost with ATC_ANGLE_BOOST 0 (the parameter table
-asks for both).
 """
 from __future__ import annotations
 
