@@ -70,7 +70,11 @@ _FLOORS = {"WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150
 
 #: What the SITL's GPS fix takes on top of SIM_GPS1_LAG_MS before EKF3 fuses it, ms: told
 #: SIM_GPS1_LAG_MS + 10..25 ms, EKF3's error against the simulator's truth over paper (a)'s plan
-#: halves (RMS 7.2 -> 3.1-3.8 cm, docs/flying-ardupilot.md); 15 ms is inside that range.
+#: halves (RMS 7.2 -> 3.1-3.8 cm, docs/flying-ardupilot.md); 15 ms is inside that range. With
+#: the SITL's noise told too (below) the range is narrower: + 8 and + 15 ms fly alike, + 0 and
+#: + 25 ms put the estimate 6 and 4 cm off in paper (a)'s grasp window. (The fix's content is the
+#: truth 82.5 ms before the driver's stamp, the mean of two samples 200 ms apart; EKF3 is best
+#: told a lag that places it 38.5 ms earlier, measured, not explained.)
 SITL_GPS_TRANSPORT_MS = 15.0
 #: The prefix of the SITL's GPS parameters (its lag is <prefix>LAG_MS) and the autopilot's
 #: parameter that tells the EKF the lag, newest builds first.

@@ -62,11 +62,15 @@ class LoopGains:
     SIM_GPS1_LAG_MS + 15 ms the estimate's velocity is closer to the truth's, and a stiffer
     horizontal damping (kd 6 instead of 4) took paper (b) (its 7.564 s plan) to 0.033-0.034 m / 0.035-0.040 m
     (estimate / truth) and 0.06-0.08 m/s; paper (a) stays at 0.033-0.034 m by the estimate but
-    0.067-0.075 m by the truth."""
+    0.067-0.075 m by the truth. With the EKF also told the SITL's sensor noise and the drag
+    tilt's gripper swing taken out, the centre still sat 1.5 cm above the plan in paper (a)'s
+    window (by the estimate); vertical 30, 11, 10 (from 20, 9, 6) took paper (a)'s truth from
+    0.036-0.038 m to 0.030-0.035 m (three flights, one at load 13) and left paper (b) within its
+    spread (0.030-0.032 m against 0.029-0.037 m)."""
 
-    kp: Tuple[float, float, float] = (6.0, 6.0, 20.0)
-    kd: Tuple[float, float, float] = (6.0, 6.0, 9.0)
-    ki: Tuple[float, float, float] = (1.0, 1.0, 6.0)
+    kp: Tuple[float, float, float] = (6.0, 6.0, 30.0)
+    kd: Tuple[float, float, float] = (6.0, 6.0, 11.0)
+    ki: Tuple[float, float, float] = (1.0, 1.0, 10.0)
     lead: float = 0.04
     integral_limit: float = 2.0
 

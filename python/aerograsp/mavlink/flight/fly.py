@@ -231,7 +231,7 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                         "autopilot's attitude lag)")
     p.add_argument("--loop-gains", metavar="KP,KD,KI",
                    help="--control attitude: position, velocity and integral gains of the loop, every axis, "
-                        "1/s^2, 1/s, 1/s^3 (default 6,6,1 horizontal and 20,9,6 vertical)")
+                        "1/s^2, 1/s, 1/s^3 (default 6,6,1 horizontal and 30,11,10 vertical)")
     p.add_argument("--external-position", choices=("sitl-truth",), default=None, metavar="SOURCE",
                    help="feed the estimator an external position source instead of GNSS, as motion capture "
                         "is in a lab (PX4: ODOMETRY to EKF2 as external vision; needs --configure-autopilot, "
