@@ -11,25 +11,36 @@ as feed-forward (Mellinger & Kumar 2011):
 
 The autopilot's attitude controller lags the attitude it is given; ``lead`` evaluates the
 feed-forward (acceleration, jerk, yaw) that much ahead, the feedback stays at the present.
+
 Body rates come from the jerk: ``h = (m / |f|) (j - (z_B . j) z_B)``, ``p = -h . y_B``,
 ``q = h . x_B``, ``r = yaw_rate z_B . e3``. Thrust is sent as a fraction of the full
 thrust, ``m g / hover_throttle`` (ArduPilot's MOT_THST_HOVER, learned in flight); the
 integrator absorbs what that misses. ArduPilot reads that fraction as thrust only with
 GUID_OPTIONS bit 3 and applies no angle boost with ATC_ANGLE_BOOST 0 (the parameter table
 asks for both).
+
+The gripper hangs ``r_G`` off the centre (0.35 m on the paper's examples), and the plan puts it
+on the target with the plan's own attitude, which has no drag in it. Fed forward, drag tilts the
+thrust (1.4-1.5 deg in the closure of the ArduCopter SITL's paper (a)/(b) plans, at 1 m/s),
+and the tilt swings the gripper by ``(R_drag - R_plan) r_G`` (about 0.8 cm, half of what was
+measured in the window). With ``gripper_offset`` given, the centre's reference is moved by
+minus that, so that the gripper flies the plan's gripper path at the attitude the drag
+feed-forward asks for: a model-only correction from the plan and the drag model (no
+measurement enters it), ``p_ref' = p_ref - (R_drag - R_plan) r_G`` and its time derivative
+on ``v_ref``.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
 from ... import _core
 from ..setpoints.trajectory import PlanTrajectory
 from ..transport.attitude import r_to_quaternion_ned
-from .drag import DragModel
+from .drag import DragModel, attitude_of_acceleration, drag_acceleration
 
 E3 = np.array([0.0, 0.0, 1.0])
 
@@ -51,11 +62,15 @@ class LoopGains:
     SIM_GPS1_LAG_MS + 15 ms the estimate's velocity is closer to the truth's, and a stiffer
     horizontal damping (kd 6 instead of 4) took paper (b) (its 7.564 s plan) to 0.033-0.034 m / 0.035-0.040 m
     (estimate / truth) and 0.06-0.08 m/s; paper (a) stays at 0.033-0.034 m by the estimate but
-    0.067-0.075 m by the truth."""
+    0.067-0.075 m by the truth. With the EKF also told the SITL's sensor noise and the drag
+    tilt's gripper swing taken out, the centre still sat 1.5 cm above the plan in paper (a)'s
+    window (by the estimate); vertical 30, 11, 10 (from 20, 9, 6) took paper (a)'s truth from
+    0.036-0.038 m to 0.030-0.035 m (three flights, one at load 13) and left paper (b) within its
+    spread (0.030-0.032 m against 0.029-0.037 m)."""
 
-    kp: Tuple[float, float, float] = (6.0, 6.0, 20.0)
-    kd: Tuple[float, float, float] = (6.0, 6.0, 9.0)
-    ki: Tuple[float, float, float] = (1.0, 1.0, 6.0)
+    kp: Tuple[float, float, float] = (6.0, 6.0, 30.0)
+    kd: Tuple[float, float, float] = (6.0, 6.0, 11.0)
+    ki: Tuple[float, float, float] = (1.0, 1.0, 10.0)
     lead: float = 0.04
     integral_limit: float = 2.0
 
@@ -78,6 +93,7 @@ class AttitudeLoop:
     max_tilt: float                # rad
     drag: DragModel = field(default_factory=DragModel)
     gains: LoopGains = field(default_factory=LoopGains)
+    gripper_offset: Optional[np.ndarray] = None  # r_G in B: move the centre so the gripper keeps its path
     _integral: np.ndarray = field(default_factory=lambda: np.zeros(3))
     _last_t: float = math.nan
 
@@ -88,7 +104,8 @@ class AttitudeLoop:
         now = self.plan.world(np.array([t_plan]))
         ff = self.plan.world(np.array([t_ff]))
         jerk = self.plan.jerk(np.array([t_ff]))[0]
-        e_p, e_v = now.position[0] - p, now.velocity[0] - v
+        shift, shift_rate = self.gripper_shift(t_plan)
+        e_p, e_v = now.position[0] - shift - p, now.velocity[0] - shift_rate - v
         dt = 0.0 if math.isnan(self._last_t) else min(max(t_plan - self._last_t, 0.0), 0.1)
         self._last_t = t_plan
         self._integral = np.clip(self._integral + np.asarray(g.ki) * e_p * dt, -g.integral_limit, g.integral_limit)
@@ -103,6 +120,27 @@ class AttitudeLoop:
         h = (self.mass / thrust) * (jerk - float(z_b @ jerk) * z_b)
         rates = np.array([-float(h @ r_des[:, 1]), float(h @ r_des[:, 0]), float(ff.yaw_rate[0]) * float(z_b[2])])
         return AttitudeCommand(r_des, rates, float(np.clip(thrust / self.full_thrust, 0.0, 1.0)))
+
+    def gripper_shift(self, t_plan: float, dt: float = 0.01) -> "tuple[np.ndarray, np.ndarray]":
+        """``(R_drag - R_plan) r_G`` at plan time ``t_plan`` (W, m) and its rate (central
+        difference over ``dt``): how far the drag feed-forward's tilt moves the gripper off
+        the plan's. Zero without a gripper offset or an active drag model."""
+        if self.gripper_offset is None or not self.drag.active:
+            return np.zeros(3), np.zeros(3)
+        lo, hi = max(t_plan - dt, self.plan.start_time), min(t_plan + dt, self.plan.end_time)
+        at = self._drag_swing(np.array([lo, t_plan, hi]))
+        rate = (at[2] - at[0]) / (hi - lo) if hi > lo else np.zeros(3)
+        return at[1], rate
+
+    def _drag_swing(self, times: np.ndarray) -> np.ndarray:
+        w = self.plan.world(times)
+        out = np.zeros((len(times), 3))
+        for i in range(len(times)):
+            a, v, yaw = w.acceleration[i], w.velocity[i], float(w.yaw[i])
+            r_plan = attitude_of_acceleration(a, yaw, self.gravity)
+            a_drag = a + drag_acceleration(self.drag, v, a, yaw, self.mass, self.gravity)
+            out[i] = (attitude_of_acceleration(a_drag, yaw, self.gravity) - r_plan) @ self.gripper_offset
+        return out
 
     def _clamp_tilt(self, f: np.ndarray) -> np.ndarray:
         """Keep the thrust within ``max_tilt`` of the vertical (its vertical part kept)."""
