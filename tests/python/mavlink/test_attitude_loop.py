@@ -20,7 +20,7 @@ from aerograsp.mavlink.flight.drag import DragModel
 from aerograsp.mavlink.flight.grasp import grasp_reference
 from aerograsp.mavlink.setpoints.trajectory import PlanTrajectory
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 DRAG = DragModel(linear=0.728, quadratic=0.102)
 
 
