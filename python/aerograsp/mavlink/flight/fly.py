@@ -66,6 +66,8 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
         raise _core.InvalidParameterError(f"--accel-lead: must be in [0, 0.5] s, got {accel_lead!r}",
                                           "--accel-lead")
     values["accel_lead"] = float(accel_lead)
+    tilt = getattr(args, "drag_tilt", "auto")
+    values["drag_tilt"] = tilt == "on" or (tilt == "auto" and profile is not None and profile.name == "px4")
     values["start_correction"] = (choice == "on" or (choice == "auto" and profile is not None
                                                      and profile.start_correction))
     if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
@@ -273,6 +275,10 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="--control position: take the acceleration fed forward S s further ahead than the "
                         "position and velocity setpoints (the autopilot's attitude and thrust lag: tilting "
                         "takes time); default PX4 0.1, ArduPilot 0")
+    p.add_argument("--drag-tilt", choices=("auto", "on", "off"), default="auto",
+                   help="--control position: shift the setpoints so that the gripper, not the centre, stays on "
+                        "the plan's path while the vehicle tilts further to carry the drag fed forward "
+                        "(drag_tilt.py); auto (default): on for PX4, off for ArduPilot")
     p.add_argument("--hold-time", type=float, default=2.0, metavar="S",
                    help="how long the final setpoint is held, s (default 2)")
     p.add_argument("--hold-mode", metavar="MODE",

@@ -37,6 +37,7 @@ from .approach import ApproachPath, approach_waypoints, yaw_or
 from .clock import VehicleClock
 from .attitude_loop import AttitudeLoop, LoopGains, attitude_target_message
 from .drag import DragModel, drag_acceleration
+from .drag_tilt import drag_tilt_offset
 from .grasp import GraspReference
 from .progress import FlightProgress
 from .track import TRUTH, FlightRecorder, TrackRow
@@ -73,6 +74,7 @@ class FlyConfig:
     lead: float = 0.0                  # s the position setpoints run ahead of the plan (--lead)
     accel_lead: float = 0.0            # s the acceleration fed forward runs further ahead (--accel-lead)
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
+    drag_tilt: bool = False            # shift the setpoints so the gripper stays on the plan's path (drag_tilt.py)
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
     external_position: Optional[str] = None  # --external-position SOURCE (external_position.py)
@@ -326,20 +328,27 @@ class Flight:
             # recorded reference the plan now: where the vehicle should be
             t_cmd = min(tp + self.cfg.lead, self.plan.end_time)
             w = self.plan.world(np.array([t_cmd]))
-            dp, dv, da = self.correction.at(t_cmd) if self.correction is not None else (0.0, 0.0, 0.0)
+            dp, dv, da = self._shift(t_cmd)
             p, v, a = w.position[0] + dp, w.velocity[0] + dv, w.acceleration[0] + da
             if self.cfg.accel_lead > 0.0:  # the acceleration from further ahead (--accel-lead)
                 t_acc = min(t_cmd + self.cfg.accel_lead, self.plan.end_time)
-                ahead = self.plan.world(np.array([t_acc]))
-                a = ahead.acceleration[0] + (self.correction.at(t_acc)[2] if self.correction is not None else 0.0)
+                a = self.plan.world(np.array([t_acc])).acceleration[0] + self._shift(t_acc)[2]
             a_ff = a + drag_acceleration(self.cfg.drag, v, a, float(w.yaw[0]), self.mass, self.gravity)
             sp = ned_setpoint(p, v, a_ff, float(w.yaw[0]), float(w.yaw_rate[0]), self.cfg.origin)
             ref = p
             if self.cfg.lead > 0.0:
-                now = self.plan.world(np.array([tp]))
-                ref = now.position[0] + (self.correction.at(tp)[0] if self.correction is not None else 0.0)
+                ref = self.plan.world(np.array([tp])).position[0] + self._shift(tp)[0]
             return sp, ref, str(self.plan.phase_at(np.array([tp]))[0])
         return point
+
+    def _shift(self, t: float):
+        """What is added to the plan at plan time ``t``: the start correction and the
+        drag-tilt shift (``--drag-tilt``), each (dp, dv, da) in W."""
+        dp, dv, da = self.correction.at(t) if self.correction is not None else (0.0, 0.0, 0.0)
+        if self.cfg.drag_tilt and self.cfg.drag.active and self.grasp is not None:
+            tp, tv, ta = drag_tilt_offset(self.plan, t, self.cfg.drag, self.grasp.offset_body, self.mass, self.gravity)
+            dp, dv, da = dp + tp, dv + tv, da + ta
+        return dp, dv, da
 
     # --- the sequence -----------------------------------------------------------------
 
