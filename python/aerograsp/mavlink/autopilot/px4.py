@@ -21,7 +21,7 @@ fixed setpoint only within 0.3-0.4 m on average (LOCAL_POSITION_NED against the 
 tuning.
 
 The attitude control path (SET_ATTITUDE_TARGET) bypasses the position controller, so only
-the tilt limit is asked for there.
+the tilt limit and the attitude gains are asked for there.
 """
 from __future__ import annotations
 
@@ -60,6 +60,10 @@ TRACKING_GAINS: Dict[str, float] = {
     "MPC_XY_VEL_D_ACC": 0.3,  # (0.2)
     "MPC_Z_VEL_P_ACC": 8.0,   # (4.0)
     "MPC_Z_VEL_I_ACC": 3.0,   # (2.0)
+}
+#: The attitude loop's gains, asked for on both control paths (SET_ATTITUDE_TARGET goes
+#: through the same attitude controller).
+ATTITUDE_GAINS: Dict[str, float] = {
     # PX4's attitude P gain 4 gives the thrust direction a 0.25 s time constant: the SIH
     # vehicle's acceleration lagged its setpoint by 0.2-0.3 s in the transfers (PX4's log);
     # with 10 (and body-rate limits that let it act) the tracking maxima halved.
@@ -91,6 +95,8 @@ def px4_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
     ``position`` or ``attitude``)."""
     tilt_deg = math.degrees(demands.tilt + TILT_MARGIN)
     needs = [_at_least("MPC_TILTMAX_AIR", tilt_deg, f"plan tilt {math.degrees(demands.tilt):.1f} deg + 10 deg", 1.0)]
+    needs += [ParameterNeed(name, AT_LEAST, value, "attitude gain (docs/flying-px4.md)")
+              for name, value in ATTITUDE_GAINS.items()]
     if control == "attitude":
         return needs
     h = HEADROOM
