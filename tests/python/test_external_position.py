@@ -93,6 +93,10 @@ def test_the_px4_table_makes_ekf2_fuse_the_source_instead_of_gnss():
     targets = {name: needs[name].target(value) for name, value in defaults.items()}
     assert targets == {"EKF2_EV_CTRL": 3, "EKF2_HGT_REF": 3, "EKF2_GPS_CTRL": 0, "EKF2_EVP_NOISE": 0.01}
     assert not unmet(needs.values(), targets)  # what is written meets every need
+    # vision fusion is switched on last (GNSS off and the height reference moved first), so
+    # EKF2 never starts it as a relative position beside GNSS; restored in the reverse order
+    order = [n.name for n in external_position_needs(noise=0.005, delay=0.015)]
+    assert order[-1] == "EKF2_EV_CTRL" and order.index("EKF2_GPS_CTRL") < order.index("EKF2_HGT_REF")
     # read at boot only: checked, never written; PX4's default horizon (200 ms) is flagged
     boot = external_position_boot_needs(0.015)
     flagged = {n.name for n, _ in unmet(boot, {"EKF2_DELAY_MAX": 200.0, "EKF2_EV_DELAY": 0.0})}

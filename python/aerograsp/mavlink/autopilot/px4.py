@@ -137,11 +137,16 @@ def external_position_needs(noise: float, delay: float) -> List[ParameterNeed]:
     of the covariance each fix carries). The latency ``delay`` (s) is EKF2_EV_DELAY, read at
     boot only: :func:`external_position_boot_needs`."""
     why = "external position (--external-position)"
+    # Written in this order (and restored in the reverse one): GNSS off and vision the height
+    # reference before vision fusion starts. Written the other way round, EKF2 sometimes
+    # started fusing vision while GNSS was still on, i.e. as a relative position, and kept a
+    # 0.2 m height offset from the fixes once GNSS was off (2 of ~45 flights; fly then aborts
+    # before arming, "the estimator following the external position": docs/flying-px4.md).
     return [
-        ParameterNeed("EKF2_EV_CTRL", BITS_SET, EV_POSITION_BITS, why + ": fuse its horizontal and vertical position"),
-        ParameterNeed("EKF2_HGT_REF", EQUALS, HEIGHT_REF_VISION, why + ": it is the height reference"),
         ParameterNeed("EKF2_GPS_CTRL", AT_MOST, 0, why + ": GNSS not fused"),
+        ParameterNeed("EKF2_HGT_REF", EQUALS, HEIGHT_REF_VISION, why + ": it is the height reference"),
         ParameterNeed("EKF2_EVP_NOISE", EQUALS, max(noise, EVP_NOISE_MIN), why + ": its noise floor, m"),
+        ParameterNeed("EKF2_EV_CTRL", BITS_SET, EV_POSITION_BITS, why + ": fuse its horizontal and vertical position"),
     ]
 
 
