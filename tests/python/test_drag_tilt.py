@@ -89,3 +89,19 @@ def test_velocity_and_acceleration_are_the_shifts_derivatives(plan_dir):
         at = [drag_tilt_offset(trajectory, s, PX4_SIH_DRAG, grasp.offset_body, mass, gravity) for s in (t - h, t, t + h)]
         np.testing.assert_allclose(at[1][1], (at[2][0] - at[0][0]) / (2 * h), atol=2e-3)
         np.testing.assert_allclose(at[1][2], (at[2][1] - at[0][1]) / (2 * h), atol=5e-2)
+
+
+def test_the_tilt_limit_asked_for_covers_the_thrust_that_carries_the_drag(plan_dir):
+    from aerograsp.mavlink.flight.drag_tilt import peak_drag_tilt
+    trajectory, _, mass, gravity = setup(plan_dir)
+    table = rows(plan_dir)
+    v = np.array([vec(r, "vx", "vy", "vz") for r in table])
+    a = np.array([vec(r, "ax", "ay", "az") for r in table])
+
+    def peak(thrust: np.ndarray) -> float:
+        return float(np.max(np.arctan2(np.hypot(thrust[:, 0], thrust[:, 1]), thrust[:, 2])))
+    g = np.array([0.0, 0.0, gravity])
+    without, with_drag = peak(a + g), peak(a + g + v / mass)  # SIH: -1 N/(m/s) v, carried by the thrust
+    assert with_drag > without + np.radians(5.0)  # the drag tilts this plan's thrust markedly further
+    assert abs(peak_drag_tilt(trajectory, PX4_SIH_DRAG, mass, gravity) - with_drag) < np.radians(0.5)
+    assert abs(peak_drag_tilt(trajectory, DragModel(), mass, gravity) - without) < np.radians(0.5)

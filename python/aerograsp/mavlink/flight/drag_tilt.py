@@ -50,4 +50,20 @@ def drag_tilt_offset(plan: PlanTrajectory, t: float, drag: DragModel, offset_bod
     return d[1], dv, da
 
 
-__all__ = ["drag_tilt_offset", "STEP"]
+
+
+
+def peak_drag_tilt(plan: PlanTrajectory, drag: DragModel, mass: float, gravity: float, step: float = 0.02) -> float:
+    """The largest tilt (rad) of the thrust that carries the plan's acceleration *and* the
+    drag fed forward, ``a + g e3 - D(v) / m``, sampled every ``step`` s: what the autopilot's
+    tilt limit must let through (the plan's own tilt has no drag in it)."""
+    times = np.arange(plan.start_time, plan.end_time + step, step)
+    w = plan.world(np.clip(times, plan.start_time, plan.end_time))
+    peak = 0.0
+    for i in range(len(times)):
+        a = w.acceleration[i] + drag_acceleration(drag, w.velocity[i], w.acceleration[i], float(w.yaw[i]), mass,
+                                                  gravity)
+        peak = max(peak, float(np.arctan2(np.hypot(a[0], a[1]), a[2] + gravity)))
+    return peak
+
+__all__ = ["drag_tilt_offset", "peak_drag_tilt", "STEP"]

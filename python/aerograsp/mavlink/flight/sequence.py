@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, List, Optional, Tuple
 
 import numpy as np
@@ -37,7 +37,7 @@ from .approach import ApproachPath, approach_waypoints, yaw_or
 from .clock import VehicleClock
 from .attitude_loop import AttitudeLoop, LoopGains, attitude_target_message
 from .drag import DragModel, drag_acceleration
-from .drag_tilt import drag_tilt_offset
+from .drag_tilt import drag_tilt_offset, peak_drag_tilt
 from .grasp import GraspReference
 from .progress import FlightProgress
 from .track import TRUTH, FlightRecorder, TrackRow
@@ -573,7 +573,12 @@ class Flight:
         table = self.profile.parameter_table
         if table is None or self.demands is None:
             return
-        needs = table(self.demands, self.cfg.control)
+        demands = self.demands
+        if self.cfg.drag.active and self.cfg.control == "position":
+            # the thrust also carries the drag fed forward: the tilt limit must let that through
+            demands = replace(demands, tilt=max(demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass,
+                                                                             self.gravity)))
+        needs = table(demands, self.cfg.control)
         if self.profile.sensor_table is not None:
             needs += self.profile.sensor_table(self.params.read_optional)
         if self.external is not None:
