@@ -131,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
     from ..setpoints.trajectory import PlanTrajectory
     from ..transport.link import VehicleLink
     from .grasp import grasp_reference
+    from .learned_correction import LearnedCorrection
     from .progress import FlightProgress
     from .report import dry_run, write_outputs
     from .sequence import Flight
@@ -169,6 +170,10 @@ def run(args: argparse.Namespace) -> int:
     if warning:  # shown with -q too: it is about the vehicle, not about progress
         print(f"warning: {warning}", file=sys.stderr)
     trajectory = PlanTrajectory(plan)
+    if getattr(args, "learn_from", None):
+        if config.control != "position":
+            raise _core.InvalidParameterError("--learn-from: only with --control position", "--learn-from")
+        config.learned = LearnedCorrection.from_flights(args.learn_from, trajectory.start_time, trajectory.end_time)
     if args.dry_run:
         dry_run(trajectory, profile, config, encoder)
         return 0
@@ -279,6 +284,11 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="--control position: shift the setpoints so that the gripper, not the centre, stays on "
                         "the plan's path while the vehicle tilts further to carry the drag fed forward "
                         "(drag_tilt.py); auto (default): on for PX4, off for ArduPilot")
+    p.add_argument("--learn-from", nargs="+", metavar="FLIGHT_DIR",
+                   help="--control position: earlier completed flights (-o OUTDIR) of the same plan; their mean "
+                        "tracking error, smoothed (a Gaussian of 0.1 s), is subtracted from the setpoints with its derivatives "
+                        "(iterative learning: the repeatable part of the autopilot's miss taken out). flight.csv's "
+                        "reference stays the plan")
     p.add_argument("--hold-time", type=float, default=2.0, metavar="S",
                    help="how long the final setpoint is held, s (default 2)")
     p.add_argument("--hold-mode", metavar="MODE",

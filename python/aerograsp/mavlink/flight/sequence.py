@@ -38,6 +38,7 @@ from .clock import VehicleClock
 from .attitude_loop import AttitudeLoop, LoopGains, attitude_target_message
 from .drag import DragModel, drag_acceleration
 from .drag_tilt import drag_tilt_offset, peak_drag_tilt
+from .learned_correction import LearnedCorrection
 from .grasp import GraspReference
 from .progress import FlightProgress
 from .track import TRUTH, FlightRecorder, TrackRow
@@ -75,6 +76,7 @@ class FlyConfig:
     accel_lead: float = 0.0            # s the acceleration fed forward runs further ahead (--accel-lead)
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
     drag_tilt: bool = False            # shift the setpoints so the gripper stays on the plan's path (drag_tilt.py)
+    learned: Optional[LearnedCorrection] = None  # --learn-from: earlier flights' error taken out (learned_correction.py)
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
     external_position: Optional[str] = None  # --external-position SOURCE (external_position.py)
@@ -334,10 +336,13 @@ class Flight:
                 t_acc = min(t_cmd + self.cfg.accel_lead, self.plan.end_time)
                 a = self.plan.world(np.array([t_acc])).acceleration[0] + self._shift(t_acc)[2]
             a_ff = a + drag_acceleration(self.cfg.drag, v, a, float(w.yaw[0]), self.mass, self.gravity)
-            sp = ned_setpoint(p, v, a_ff, float(w.yaw[0]), float(w.yaw_rate[0]), self.cfg.origin)
             ref = p
             if self.cfg.lead > 0.0:
                 ref = self.plan.world(np.array([tp])).position[0] + self._shift(tp)[0]
+            if self.cfg.learned is not None:  # sent, not recorded: the error stays against the plan
+                lp, lv, la = self.cfg.learned.at(t_cmd)
+                p, v, a_ff = p + lp, v + lv, a_ff + la
+            sp = ned_setpoint(p, v, a_ff, float(w.yaw[0]), float(w.yaw_rate[0]), self.cfg.origin)
             return sp, ref, str(self.plan.phase_at(np.array([tp]))[0])
         return point
 
