@@ -79,3 +79,15 @@ def test_the_fed_forward_acceleration_is_not_the_noise(tmp_path):
                              + error_profile(np.array([t - 1e-3])))[0] / 1e-6) for t in np.linspace(0.5, 3.5, 31)]
     got = [np.linalg.norm(learned.at(t)[2]) for t in np.linspace(0.5, 3.5, 31)]
     assert max(got) < max(true) + 0.3
+
+
+def test_a_learned_flight_teaches_its_correction_minus_its_error(tmp_path):
+    first = write_flight(tmp_path / "first", noise=0.0, seed=0)
+    second = write_flight(tmp_path / "second", noise=0.0, seed=0)  # the same error again ...
+    summary = json.loads((second / "flight.json").read_text())
+    summary["learned_correction"] = {"flights": [str(first)]}  # ... although it flew corrected by -e
+    (second / "flight.json").write_text(json.dumps(summary))
+    once = LearnedCorrection.from_flights([first], START, END)
+    twice = LearnedCorrection.from_flights([second], START, END)
+    for t in np.linspace(0.5, 3.5, 7):  # u2 = u1 - e = -2 e
+        np.testing.assert_allclose(twice.at(t)[0], 2.0 * once.at(t)[0], atol=1e-9)

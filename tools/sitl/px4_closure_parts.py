@@ -73,11 +73,9 @@ def analyse(plan_dir: Path, flight: Path, run_dir: Path) -> str:
     t_att, t_lp = att["timestamp_sample"] / 1e6, lp["timestamp_sample"] / 1e6
     p_w = (W_TO_NED @ np.vstack([lp["x"], lp["y"], lp["z"]])).T
     offset = log_offset(flight, t_lp, p_w)
-    with open(flight / "flight.csv") as f:
-        first = next(float(r["t"]) for r in csv.DictReader(f) if r["stage"] == "plan")
     parts = []
     for tp in np.arange(window[0], window[1] + 1e-9, 0.02):
-        tl = tp - plan["t"][0] + first + offset  # flight.csv's plan stage starts at the plan's start
+        tl = tp + offset  # flight.csv's t is plan time
         i = min(np.searchsorted(t_att, tl), len(t_att) - 1)
         r = W_TO_NED @ quaternion_to_r([att[f"q[{k}]"][i] for k in range(4)]) @ FLU_TO_FRD
         p = np.array([np.interp(tl, t_lp, p_w[:, k]) for k in range(3)])

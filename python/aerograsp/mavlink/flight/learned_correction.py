@@ -10,7 +10,9 @@ sigma 0.1 s, which also removes the flights' own noise),
 and subtracted from the setpoints, with its derivatives: ``p -= e``, ``v -= e'``,
 ``a -= e''`` (central differences of the smoothed error). The reference fly records stays
 the plan (the error is measured against it, not against the shifted setpoints), so the
-next flight's error is again the vehicle's own, and may be learnt from again.
+next flight's error is again the vehicle's own, and may be learnt from again: a flight that
+itself flew with a learned correction (flight.json names the flights it learned from) teaches
+its correction minus its own error, i.e. the next iteration ``u_(k+1) = u_k - e_k``.
 
 Only a flight of the same plan teaches anything: the plan's duration (plan.json's
 ``total_time``) must match within 1 ms, and each flight must have completed.
@@ -31,6 +33,8 @@ from ... import _core
 #: the autopilot's response is slower than that, and the error's second derivative is fed forward).
 SMOOTHING = 0.2
 PASSES = 3
+#: How many generations of flights that learned from flights that learned ... are followed.
+MAX_GENERATIONS = 5
 #: Grid of the learned error, s.
 GRID = 0.01
 
@@ -79,18 +83,28 @@ class LearnedCorrection:
     flights: List[str]
 
     @classmethod
-    def from_flights(cls, flights: Sequence["str | Path"], start: float, end: float) -> "LearnedCorrection":
+    def from_flights(cls, flights: Sequence["str | Path"], start: float, end: float,
+                     depth: int = 0) -> "LearnedCorrection":
+        """Each flight's own correction (rebuilt from the flights *it* learned from, as its
+        flight.json names them) minus its smoothed error, averaged over ``flights``: one
+        iteration of learning on top of the last."""
+        if depth > MAX_GENERATIONS:
+            raise _core.InvalidParameterError(f"--learn-from: more than {MAX_GENERATIONS} generations of "
+                                              "learned flights", "--learn-from")
         grid = np.arange(start, end + GRID / 2, GRID)
-        errors = []
+        width = max(1, int(round(SMOOTHING / GRID)))
+        offsets = []
         for flight in flights:
-            t, e = _flight_error(Path(flight), start, end)
-            errors.append(np.column_stack([np.interp(grid, t, e[:, k]) for k in range(3)]))
-        mean = np.mean(errors, axis=0)
-        smooth = _smoothed(mean, max(1, int(round(SMOOTHING / GRID))))
-        offset = -smooth
+            path = Path(flight).resolve()
+            t, e = _flight_error(path, start, end)
+            error = _smoothed(np.column_stack([np.interp(grid, t, e[:, k]) for k in range(3)]), width)
+            earlier = (json.loads((path / "flight.json").read_text()).get("learned_correction") or {}).get("flights")
+            applied = cls.from_flights(earlier, start, end, depth + 1).offset if earlier else 0.0
+            offsets.append(applied - error)
+        offset = np.mean(offsets, axis=0)
         velocity = np.gradient(offset, GRID, axis=0)
         acceleration = np.gradient(velocity, GRID, axis=0)
-        return cls(grid, offset, velocity, acceleration, [str(f) for f in flights])
+        return cls(grid, offset, velocity, acceleration, [str(Path(f).resolve()) for f in flights])
 
     def at(self, t: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(dp, dv, da) at plan time ``t`` (held at the ends)."""
