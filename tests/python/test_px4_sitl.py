@@ -39,15 +39,19 @@ BOOT_PARAMETERS = {"EKF2_DELAY_MAX": 30.0, "EKF2_EV_DELAY": 15.0}
 #: Gripper-to-target bounds over the closure asserted here, m (estimate, truth), on SIH's GPS.
 #: Not the grasp's 10 cm, which this SITL's estimator does not allow (docs/flying-px4.md: the
 #: paper's plans 0.07-0.26 m by the estimate, 0.15-0.57 m by the truth; this test's plan
-#: 0.20-0.22 / 0.39-0.47 m in 3 runs): bounds that every measured flight met and that a
-#: flight gone wrong (a frame or sign error, a limit left unconfigured, a stale clock) exceeds
-#: by metres. (Before the estimator tuning and attitude gains: 0.8 / 1.5 m.)
-GRIPPER_BOUND = {"estimate": 0.5, "truth": 0.9}
+#: 0.20-0.22 / 0.39-0.47 m in 3 runs, 0.18-0.22 / 0.38-0.40 m in 2 more with the drag tilt and
+#: the drag-aware tilt limit): bounds that every measured flight met with about 0.2 / 0.25 m to
+#: spare, and that a flight gone wrong (a frame or sign error, a limit left unconfigured, a
+#: stale clock) exceeds by metres. (Before the estimator tuning and attitude gains: 0.8 / 1.5 m;
+#: then 0.5 / 0.9 m.)
+GRIPPER_BOUND = {"estimate": 0.4, "truth": 0.7}
 #: The same with the motion-capture stand-in (--external-position sitl-truth): estimate and
 #: truth agree to a few cm and what is left is PX4's tracking (paper plans 0.09-0.52 m by the
 #: estimate, 0.06-0.32 m by the truth, the worst a flight whose estimate lost the fixes for a
-#: moment; this test's plan 0.11-0.12 / 0.11-0.18 m in 3 runs).
-EXTERNAL_BOUND = {"estimate": 0.6, "truth": 0.5}
+#: moment; this test's plan 0.11-0.12 / 0.11-0.18 m in 3 runs, 0.058-0.065 / 0.10-0.13 m in 2
+#: more with the drag tilt and the drag-aware tilt limit): twice the worst measured, and more
+#: than 0.1 m to spare (was 0.6 / 0.5 m).
+EXTERNAL_BOUND = {"estimate": 0.3, "truth": 0.3}
 
 SCENARIO = """\
 name: px4-sitl-test
