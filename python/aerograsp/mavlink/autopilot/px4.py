@@ -21,7 +21,7 @@ fixed setpoint only within 0.3-0.4 m on average (LOCAL_POSITION_NED against the 
 tuning.
 
 The attitude control path (SET_ATTITUDE_TARGET) bypasses the position controller, so only
-the tilt limit is asked for there.
+the tilt limit and the attitude gains are asked for there.
 """
 from __future__ import annotations
 
@@ -60,6 +60,10 @@ TRACKING_GAINS: Dict[str, float] = {
     "MPC_XY_VEL_D_ACC": 0.3,  # (0.2)
     "MPC_Z_VEL_P_ACC": 8.0,   # (4.0)
     "MPC_Z_VEL_I_ACC": 3.0,   # (2.0)
+}
+#: The attitude loop's gains, asked for on both control paths (SET_ATTITUDE_TARGET goes
+#: through the same attitude controller).
+ATTITUDE_GAINS: Dict[str, float] = {
     # PX4's attitude P gain 4 gives the thrust direction a 0.25 s time constant: the SIH
     # vehicle's acceleration lagged its setpoint by 0.2-0.3 s in the transfers (PX4's log);
     # with 10 (and body-rate limits that let it act) the tracking maxima halved.
@@ -91,6 +95,8 @@ def px4_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
     ``position`` or ``attitude``)."""
     tilt_deg = math.degrees(demands.tilt + TILT_MARGIN)
     needs = [_at_least("MPC_TILTMAX_AIR", tilt_deg, f"plan tilt {math.degrees(demands.tilt):.1f} deg + 10 deg", 1.0)]
+    needs += [ParameterNeed(name, AT_LEAST, value, "attitude gain (docs/flying-px4.md)")
+              for name, value in ATTITUDE_GAINS.items()]
     if control == "attitude":
         return needs
     h = HEADROOM
@@ -131,11 +137,16 @@ def external_position_needs(noise: float, delay: float) -> List[ParameterNeed]:
     of the covariance each fix carries). The latency ``delay`` (s) is EKF2_EV_DELAY, read at
     boot only: :func:`external_position_boot_needs`."""
     why = "external position (--external-position)"
+    # Written in this order (and restored in the reverse one): GNSS off and vision the height
+    # reference before vision fusion starts. Written the other way round, EKF2 sometimes
+    # started fusing vision while GNSS was still on, i.e. as a relative position, and kept a
+    # 0.2 m height offset from the fixes once GNSS was off (2 of ~45 flights; fly then aborts
+    # before arming, "the estimator following the external position": docs/flying-px4.md).
     return [
-        ParameterNeed("EKF2_EV_CTRL", BITS_SET, EV_POSITION_BITS, why + ": fuse its horizontal and vertical position"),
-        ParameterNeed("EKF2_HGT_REF", EQUALS, HEIGHT_REF_VISION, why + ": it is the height reference"),
         ParameterNeed("EKF2_GPS_CTRL", AT_MOST, 0, why + ": GNSS not fused"),
+        ParameterNeed("EKF2_HGT_REF", EQUALS, HEIGHT_REF_VISION, why + ": it is the height reference"),
         ParameterNeed("EKF2_EVP_NOISE", EQUALS, max(noise, EVP_NOISE_MIN), why + ": its noise floor, m"),
+        ParameterNeed("EKF2_EV_CTRL", BITS_SET, EV_POSITION_BITS, why + ": fuse its horizontal and vertical position"),
     ]
 
 
