@@ -40,7 +40,8 @@ import numpy as np
 from ... import _core
 from ..setpoints.trajectory import PlanTrajectory
 from ..transport.attitude import r_to_quaternion_ned
-from .drag import DragModel, attitude_of_acceleration, drag_acceleration
+from .drag import DragModel
+from .drag_tilt import gripper_swing
 
 E3 = np.array([0.0, 0.0, 1.0])
 
@@ -128,19 +129,10 @@ class AttitudeLoop:
         if self.gripper_offset is None or not self.drag.active:
             return np.zeros(3), np.zeros(3)
         lo, hi = max(t_plan - dt, self.plan.start_time), min(t_plan + dt, self.plan.end_time)
-        at = self._drag_swing(np.array([lo, t_plan, hi]))
+        at = gripper_swing(self.plan, np.array([lo, t_plan, hi]), self.drag, self.gripper_offset, self.mass,
+                           self.gravity)
         rate = (at[2] - at[0]) / (hi - lo) if hi > lo else np.zeros(3)
         return at[1], rate
-
-    def _drag_swing(self, times: np.ndarray) -> np.ndarray:
-        w = self.plan.world(times)
-        out = np.zeros((len(times), 3))
-        for i in range(len(times)):
-            a, v, yaw = w.acceleration[i], w.velocity[i], float(w.yaw[i])
-            r_plan = attitude_of_acceleration(a, yaw, self.gravity)
-            a_drag = a + drag_acceleration(self.drag, v, a, yaw, self.mass, self.gravity)
-            out[i] = (attitude_of_acceleration(a_drag, yaw, self.gravity) - r_plan) @ self.gripper_offset
-        return out
 
     def _clamp_tilt(self, f: np.ndarray) -> np.ndarray:
         """Keep the thrust within ``max_tilt`` of the vertical (its vertical part kept)."""

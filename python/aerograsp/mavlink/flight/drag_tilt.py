@@ -27,16 +27,19 @@ from .drag import DragModel, attitude_of_acceleration, drag_acceleration
 STEP = 0.01
 
 
-def _offsets(plan: PlanTrajectory, times: np.ndarray, drag: DragModel, offset_body: np.ndarray, mass: float,
-             gravity: float) -> np.ndarray:
-    """``dp`` at each of ``times`` (clamped to the plan), rows (W, m)."""
+def gripper_swing(plan: PlanTrajectory, times: np.ndarray, drag: DragModel, offset_body: np.ndarray, mass: float,
+                  gravity: float) -> np.ndarray:
+    """``(R_drag - R_plan) r_G`` at each of ``times`` (clamped to the plan), rows (W, m): how far
+    the extra tilt that carries the drag fed forward moves the gripper off the plan's. The
+    position path shifts its setpoint by minus this (:func:`drag_tilt_offset`); the attitude
+    loop moves its reference by it (:mod:`.attitude_loop`)."""
     w = plan.world(np.clip(times, plan.start_time, plan.end_time))
     out = np.zeros((len(times), 3))
     for i in range(len(times)):
         v, a, yaw = w.velocity[i], w.acceleration[i], float(w.yaw[i])
         r_plan = attitude_of_acceleration(a, yaw, gravity)
         r_drag = attitude_of_acceleration(a + drag_acceleration(drag, v, a, yaw, mass, gravity), yaw, gravity)
-        out[i] = (r_plan - r_drag) @ offset_body
+        out[i] = (r_drag - r_plan) @ offset_body
     return out
 
 
@@ -44,13 +47,10 @@ def drag_tilt_offset(plan: PlanTrajectory, t: float, drag: DragModel, offset_bod
                      gravity: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(dp, dv, da)`` at plan time ``t``: the shift of the centre's setpoint that keeps
     the gripper (``offset_body`` = r_G in B) on the plan's path under ``drag``."""
-    d = _offsets(plan, np.array([t - STEP, t, t + STEP]), drag, offset_body, mass, gravity)
+    d = -gripper_swing(plan, np.array([t - STEP, t, t + STEP]), drag, offset_body, mass, gravity)
     dv = (d[2] - d[0]) / (2.0 * STEP)
     da = (d[2] - 2.0 * d[1] + d[0]) / (STEP * STEP)
     return d[1], dv, da
-
-
-
 
 
 def peak_drag_tilt(plan: PlanTrajectory, drag: DragModel, mass: float, gravity: float, step: float = 0.02) -> float:
@@ -66,4 +66,5 @@ def peak_drag_tilt(plan: PlanTrajectory, drag: DragModel, mass: float, gravity: 
         peak = max(peak, float(np.arctan2(np.hypot(a[0], a[1]), a[2] + gravity)))
     return peak
 
-__all__ = ["drag_tilt_offset", "peak_drag_tilt", "STEP"]
+
+__all__ = ["drag_tilt_offset", "gripper_swing", "peak_drag_tilt", "STEP"]

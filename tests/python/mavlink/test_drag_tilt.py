@@ -17,7 +17,7 @@ from aerograsp.mavlink.flight.drag_tilt import drag_tilt_offset
 from aerograsp.mavlink.flight.grasp import grasp_reference
 from aerograsp.mavlink.setpoints.trajectory import PlanTrajectory
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 @pytest.fixture(scope="module")
