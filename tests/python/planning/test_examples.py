@@ -52,3 +52,25 @@ def test_shipped_paper_scenarios_are_the_librarys(name):
             assert got[key] == want[key], key
         else:
             np.testing.assert_allclose(got[key], want[key], rtol=1e-12, atol=1e-12, err_msg=key)
+
+
+@pytest.mark.parametrize("name", ["a", "b"])
+@pytest.mark.parametrize("flight_stack, preset", [("arducopter", "arducopter_sitl"), ("px4", "px4_sih_quadx")])
+def test_flight_stack_examples_are_the_paper_scenarios_for_their_vehicle(name, flight_stack, preset):
+    # The requirement flights (docs/flying-ardupilot.md, docs/flying-px4.md) fly the paper's
+    # boundary states and target with the flight stack's vehicle: everything but the vehicle
+    # (and the planner's margin) must be paper_a/b's, and the vehicle the named preset's.
+    paper, _ = planning.problem_from_scenario(scenario.load_scenario(ROOT / "examples" / f"paper_{name}.yaml"))
+    stack_scenario = scenario.load_scenario(ROOT / "examples" / f"paper_{name}_{flight_stack}.yaml")
+    stack, _ = planning.problem_from_scenario(stack_scenario)
+    got, want = _fields(stack), _fields(paper)
+    for key in want:
+        if key.startswith("vehicle."):
+            continue
+        if isinstance(want[key], str):
+            assert got[key] == want[key], key
+        else:
+            np.testing.assert_allclose(got[key], want[key], rtol=1e-12, atol=1e-12, err_msg=key)
+    expected = aerograsp.vehicle_preset(preset).vehicle
+    assert stack.vehicle.mass == expected.mass and stack.vehicle.k_f == expected.k_f
+    assert stack.vehicle.rotor_speed_max == expected.rotor_speed_max
