@@ -8,19 +8,9 @@ import numpy as np
 import pytest
 
 import aerograsp as ag
+from independent_checker import attitude as attitudes
 
 G_E3 = np.array([0.0, 0.0, 1.0])
-
-
-def attitudes(acc, yaw, g):
-    """R = [x_B y_B z_B] for (N, 3) accelerations and (N,) yaws."""
-    z = acc + g * G_E3
-    z = z / np.linalg.norm(z, axis=1, keepdims=True)
-    y_c = np.stack([-np.sin(yaw), np.cos(yaw), np.zeros_like(yaw)], axis=1)
-    x = np.cross(y_c, z)
-    x = x / np.linalg.norm(x, axis=1, keepdims=True)
-    y = np.cross(z, x)
-    return np.stack([x, y, z], axis=2)
 
 
 def vee_skew(m):
