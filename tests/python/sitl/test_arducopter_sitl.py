@@ -2,9 +2,10 @@
 
 Paper example (a)'s boundary states and target with ``vehicle: {preset: arducopter_sitl}``,
 planned with defaults, flown by ``aerograsp fly --configure-autopilot`` (the default
-control path) at speed-up 1; the gripper must stay within the bound of the target over the
-closure window (GRIPPER_BOUND: what is reached with margin, not the issue's 5 cm) by the autopilot's
-estimate and by the simulator's truth (SIM_STATE), and
+control path) at speed-up 1; over the closure window the gripper must stay within the issue's
+5 cm and 0.1 m/s of the target by the autopilot's estimate (LOCAL_POSITION_NED + ATTITUDE,
+stamped by the autopilot), and within a looser bound by the simulator's truth (SIM_STATE, which
+has no stamp of its own: see TRUTH_BOUND), and
 every parameter set for the flight must be back afterwards (read by a second client on the
 SITL's SERIAL1 port, independently of fly).
 
@@ -28,21 +29,23 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[3]
 HOST = "127.0.0.1"
-#: The bounds the flight holds over the closure window (m, m/s), NOT the issue's requirement
-#: (5 cm, 0.1 m/s), which paper (a), flown here, meets by the estimate and the truth in the
-#: requirement's flights: with the EKF told the SITL's sensor lags and noise (GPS1_DELAY_MS 115,
+#: The issue's requirement over the closure window (m, m/s), asserted on the autopilot's own
+#: estimate. With the EKF told the SITL's sensor lags and noise (GPS1_DELAY_MS 115,
 #: EK3_HGT_DELAY 0, EK3_VELNE_M_NSE 0.05, EK3_POSNE_M_NSE 0.3, EK3_ALT_M_NSE 0.1), the drag
 #: tilt's gripper swing taken out of the centre's reference and vertical gains 30, 11, 10,
-#: paper (a) measured 0.031-0.033 m / 0.028-0.036 m (estimate / truth) and 0.07 / 0.06 m/s at
-#: loads 2-4.4 with two flights at once (docs/flying-ardupilot.md). This test beside two such
-#: flights once had its process starved for 60 ms in the window: a late attitude target shook
-#: the gripper (0.118 m/s by the estimate) and flight.csv's truth rows, stamped on arrival,
-#: read 0.069 m while the SITL log's own truth stayed within 2.1 cm of the estimate (0.032 m).
-#: The bounds leave room for that and catch a regression to the 0.10 m / 0.21 m/s of an EKF
-#: told the wrong GPS lag (100 ms), to GUIDED's own position path and to unconfigured limits
-#: (0.2-1.4 m); the noise rows themselves are checked below (SENSOR_LAGS).
-GRIPPER_BOUND = 0.09
-GRIPPER_VELOCITY_BOUND = 0.20
+#: paper (a) measured 0.030-0.033 m and 0.070-0.075 m/s by the estimate in every flight at loads
+#: up to 4.4 (docs/flying-ardupilot.md): margins of 1.5x and 1.3x. This test beside two other
+#: flights once had its process starved for 60 ms in the window, and the late attitude target
+#: shook the gripper to 0.118 m/s; the suite runs it alone.
+ESTIMATE_BOUND = (0.05, 0.10)
+#: The bound by the simulator's truth (m, m/s). The truth measured 0.028-0.036 m and
+#: 0.059-0.081 m/s in the same flights, within the requirement too, but SIM_STATE carries no
+#: timestamp: fly stamps it on arrival, and in the starved flight above its rows read 0.069 m
+#: while the SITL's own log had the truth within 2.1 cm of the estimate. The truth bound leaves
+#: room for that and still catches a regression to the 0.10 m / 0.21 m/s of an EKF told the
+#: wrong GPS lag (100 ms), to GUIDED's own position path and to unconfigured limits (0.2-1.4 m);
+#: the sensor rows themselves are checked below (SENSOR_LAGS).
+TRUTH_BOUND = (0.09, 0.20)
 
 
 def sitl_dir() -> "Path | None":
@@ -145,10 +148,10 @@ def test_a_grasp_on_the_arducopter_sitl_keeps_the_gripper_at_the_target(arducopt
     print(f"\nArduCopter SITL grasp ({summary['control']}): gripper to target max {gripper['estimate']['max']:.3f} m "
           f"(truth {gripper['truth']['max']:.3f} m), velocity error max {velocity['estimate']['max']:.3f} m/s "
           f"(truth {velocity['truth']['max']:.3f} m/s)")
-    for source in ("estimate", "truth"):
+    for source, (position_bound, velocity_bound) in (("estimate", ESTIMATE_BOUND), ("truth", TRUTH_BOUND)):
         assert gripper[source]["samples"] >= 10, summary
-        assert gripper[source]["max"] <= GRIPPER_BOUND, (source, gripper)
-        assert velocity[source]["max"] <= GRIPPER_VELOCITY_BOUND, (source, velocity)
+        assert gripper[source]["max"] <= position_bound, (source, gripper)
+        assert velocity[source]["max"] <= velocity_bound, (source, velocity)
     assert summary["autopilot_parameters"]["set"] == pytest.approx({**summary["autopilot_parameters"]["set"],
                                                                      **SENSOR_LAGS})
     assert summary["autopilot_parameters"]["restored"] is True
