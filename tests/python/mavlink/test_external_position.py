@@ -149,3 +149,24 @@ def test_bad_external_position_options_are_bad_input(plan_dir, extra, field):
     assert done.returncode == 2, done.stderr
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and field in lines[0], done.stderr
+
+
+@pytest.mark.parametrize("extra, named, not_named", [
+    (["--autopilot", "px4"], ["--accel-lead", "drag fed forward (1 N/(m/s) linear", "--drag-tilt"], []),
+    (["--autopilot", "px4", "--accel-lead", "0", "--drag", "0,0", "--drag-tilt", "off"], [],
+     ["--accel-lead", "drag fed forward", "--drag-tilt"]),
+    (["--autopilot", "px4", "--drag-tilt", "off"], ["drag fed forward"], ["--drag-tilt"]),
+])
+def test_the_dry_run_names_what_is_added_to_the_plan(plan_dir, extra, named, not_named):
+    # The dry run prints the plan's own setpoints; whatever fly adds to them in flight (for PX4
+    # by default: the acceleration lead, SIH's drag fed forward, the drag-tilt shift) must be
+    # named, and nothing that is switched off.
+    done = subprocess.run([sys.executable, "-m", "aerograsp.cli", "fly", str(plan_dir), "--dry-run", *extra],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    stream = next(line for line in done.stdout.splitlines() if " setpoints over " in line)
+    for text in named:
+        assert text in stream, (text, stream)
+    for text in not_named:
+        assert text not in stream, (text, stream)
+    assert "the plan's own setpoints" in done.stdout

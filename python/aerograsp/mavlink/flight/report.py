@@ -51,6 +51,7 @@ def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyCo
     print(f"dry run ({profile.name}): the plan passed the feasibility gate; nothing is sent", file=out)
     for i, step in enumerate(steps, 1):
         print(f"  {i}. {step}", file=out)
+    print("the plan's own setpoints (before the additions named in the streaming step):", file=out)
     print(f"SET_POSITION_TARGET_LOCAL_NED: MAV_FRAME_LOCAL_NED, type_mask {describe_type_mask(encoder.type_mask)}, "
           f"target {encoder.target_system}/{encoder.target_component}, speed-up {config.speedup:g}", file=out)
     shown = sorted({0, 1, 2, len(times) - 2, len(times) - 1} & set(range(len(times))))
@@ -60,13 +61,24 @@ def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyCo
 
 
 def _stream_note(trajectory: PlanTrajectory, config: FlyConfig) -> str:
-    """What is added to the plan as it is streamed (start correction, lead)."""
+    """What is added to the plan as it is streamed (start correction, leads, drag, learning):
+    the setpoints printed below are the plan's own, so each addition is named here."""
     notes = []
     window = trajectory.grasp_window()
     if config.start_correction and window is not None:
         notes.append(f"from the measured state, the offset faded out by t = {window[0]:.3f} s (start correction)")
     if config.lead > 0.0:
         notes.append(f"{config.lead:g} s ahead (--lead)")
+    if config.accel_lead > 0.0 and config.control == "position":
+        notes.append(f"acceleration {config.accel_lead:g} s further ahead (--accel-lead)")
+    if config.drag.active:
+        notes.append(f"drag fed forward ({config.drag.linear:g} N/(m/s) linear, "
+                     f"{config.drag.quadratic:g} N/(m/s)^2 quadratic)")
+        if config.drag_tilt and config.control == "position":
+            notes.append("the centre shifted so that the gripper keeps the plan's path under the drag's tilt "
+                         "(--drag-tilt)")
+    if config.learned is not None:
+        notes.append("the correction learned from earlier flights (--learn-from)")
     return "" if not notes else ", " + "; ".join(notes)
 
 
