@@ -360,14 +360,14 @@ void subplex_stage(const TransferEnds& ends, const VehicleParams& vehicle, const
     store(counters, result);
 }
 
-// One gradient solve per start; a certified trajectory replaces `result` only when strictly
-// shorter.
+// One gradient solve per start (with the interior knots free when `free_knots`); a certified
+// trajectory replaces `result` only when strictly shorter.
 void gradient_starts(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options,
                      std::initializer_list<std::pair<const TransferShape*, double>> starts, Counters& counters,
-                     TransferResult& result) {
+                     TransferResult& result, bool free_knots = false) {
     for (const auto& [start, duration] : starts) {
         std::optional<detail::ShapedTransfer> richer =
-            detail::gradient_shape_search(ends, *start, duration, vehicle, options, counters);
+            detail::gradient_shape_search(ends, *start, duration, vehicle, options, counters, free_knots);
         if (richer && richer->trajectory.duration() < result.duration)
             accept(std::move(richer->trajectory), richer->report, richer->shape, result);
     }
@@ -419,12 +419,7 @@ void gradient_knot_level(const TransferEnds& ends, const VehicleParams& vehicle,
     plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.position_control_points - kMinPositionControlPoints);
     plain.yaw_offsets = Eigen::VectorXd::Zero(counts.yaw_control_points - kMinYawControlPoints);
     const double duration = result.duration;
-    for (const TransferShape* start : {&warm, static_cast<const TransferShape*>(&plain)}) {
-        std::optional<detail::ShapedTransfer> richer =
-            detail::gradient_shape_search(ends, *start, duration, vehicle, options, counters, true);
-        if (richer && richer->trajectory.duration() < result.duration)
-            accept(std::move(richer->trajectory), richer->report, richer->shape, result);
-    }
+    gradient_starts(ends, vehicle, options, {{&warm, duration}, {&plain, duration}}, counters, result, true);
     store(counters, result);
 }
 
