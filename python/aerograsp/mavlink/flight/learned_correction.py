@@ -39,8 +39,8 @@ MAX_GENERATIONS = 5
 GRID = 0.01
 
 
-def _flight_error(flight: Path, start: float, end: float) -> Tuple[np.ndarray, np.ndarray]:
-    """(plan times, W error rows) of one flight's estimate over the plan stage."""
+def _flight_error(flight: Path, start: float, end: float) -> Tuple[np.ndarray, np.ndarray, dict]:
+    """(plan times, W error rows) of one flight's estimate over the plan stage, and its flight.json."""
     field = "--learn-from"
     summary_path, track_path = flight / "flight.json", flight / "flight.csv"
     if not summary_path.is_file() or not track_path.is_file():
@@ -58,7 +58,7 @@ def _flight_error(flight: Path, start: float, end: float) -> Tuple[np.ndarray, n
     e = np.array([[float(r[k]) - float(r[k + "_ref"]) for k in "xyz"] for r in rows])
     if len(t) < 10 or not np.all(np.isfinite(e)):
         raise _core.InvalidParameterError(f"{field}: {flight}'s track has no usable plan stage", field)
-    return t, e
+    return t, e, summary
 
 
 def _smoothed(values: np.ndarray, width: int) -> np.ndarray:
@@ -96,9 +96,9 @@ class LearnedCorrection:
         offsets = []
         for flight in flights:
             path = Path(flight).resolve()
-            t, e = _flight_error(path, start, end)
+            t, e, summary = _flight_error(path, start, end)
             error = _smoothed(np.column_stack([np.interp(grid, t, e[:, k]) for k in range(3)]), width)
-            earlier = (json.loads((path / "flight.json").read_text()).get("learned_correction") or {}).get("flights")
+            earlier = (summary.get("learned_correction") or {}).get("flights")
             applied = cls.from_flights(earlier, start, end, depth + 1).offset if earlier else 0.0
             offsets.append(applied - error)
         offset = np.mean(offsets, axis=0)

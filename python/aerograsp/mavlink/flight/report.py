@@ -101,8 +101,7 @@ def flight_summary(flight: Flight, status: str, message: str, args: argparse.Nam
     doc["lead_s"] = flight.cfg.lead
     doc["accel_lead_s"] = flight.cfg.accel_lead
     doc["learned_correction"] = None if flight.cfg.learned is None else flight.cfg.learned.describe()
-    doc["drag_tilt"] = bool(flight.cfg.drag_tilt and flight.cfg.drag.active and flight.grasp is not None
-                            and flight.cfg.control == "position")
+    doc["drag_tilt"] = flight.drag_tilt_active and flight.cfg.control == "position"
     doc["external_position"] = None if flight.external is None else flight.external.describe()
     doc.update(flight.recorder.summary(flight.plan.grasp_window()))
     return doc

@@ -347,11 +347,17 @@ class Flight:
             return sp, ref, str(self.plan.phase_at(np.array([tp]))[0])
         return point
 
+    @property
+    def drag_tilt_active(self) -> bool:
+        """Whether the plan's points carry the drag-tilt shift: ``--drag-tilt`` on, drag fed
+        forward, and a gripper to keep on its path."""
+        return self.cfg.drag_tilt and self.cfg.drag.active and self.grasp is not None
+
     def _shift(self, t: float):
         """What is added to the plan at plan time ``t``: the start correction and the
         drag-tilt shift (``--drag-tilt``), each (dp, dv, da) in W."""
         dp, dv, da = self.correction.at(t) if self.correction is not None else (0.0, 0.0, 0.0)
-        if self.cfg.drag_tilt and self.cfg.drag.active and self.grasp is not None:
+        if self.drag_tilt_active:
             tp, tv, ta = drag_tilt_offset(self.plan, t, self.cfg.drag, self.grasp.offset_body, self.mass, self.gravity)
             dp, dv, da = dp + tp, dv + tv, da + ta
         return dp, dv, da
