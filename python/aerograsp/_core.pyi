@@ -577,6 +577,9 @@ def evaluate_candidate(
     problem: GraspProblem, kind: ManeuverKind, parameters: ManeuverParameters, options: PlannerOptions = ...
 ) -> PlanResult: ...
 def plan_sample_times(plan: GraspPlan, rate: float) -> FloatArray: ...
+#: The highest sample rate of plan_sample_times / sample_plan, Hz.
+MAX_SAMPLE_RATE: float
+
 def sample_plan(plan: GraspPlan, vehicle: VehicleParams, gripper: GripperParams, rate: float) -> Dict[str, Any]:
     """Keys: time, phase, flat (N,15), yaw (N,3), quaternion (N,4), body_rates, thrust, torque,
     rotor_speeds, gripper, target, target_known, gripper_closure."""

@@ -6,9 +6,13 @@ Shared by the scenario loader (:mod:`aerograsp.scenario`) and its ``simulation``
 """
 from __future__ import annotations
 
+import json
 import math
+import re
 from pathlib import Path
 from typing import Any, List, Mapping, NoReturn, Sequence
+
+import yaml
 
 from . import _core
 
@@ -85,3 +89,39 @@ def data_file_format(path: Path, field: str) -> str:
         what = f"has the extension {suffix!r}" if suffix else "has no extension"
         fail(field, f"{path} {what}; expected a YAML (.yaml, .yml) or JSON (.json) file")
     return "JSON" if suffix == ".json" else "YAML"
+
+
+class _Yaml12NumbersLoader(yaml.SafeLoader):
+    """PyYAML's safe loader reading floats as YAML 1.2 (and JSON) do.
+
+    PyYAML implements YAML 1.1, whose floats need a dot and a signed exponent: ``1e-3``,
+    ``5E3`` and ``1.0e9`` are read as *strings* there, which would turn a tolerance written
+    the way every engineer writes it into "must be a number, got '1e-3'"."""
+
+
+_YAML12_FLOAT = re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""", re.X)
+# Integers keep their own resolver (registered first for digits, so it wins for "200"):
+# only text the integer resolver does not take reaches this one.
+_Yaml12NumbersLoader.add_implicit_resolver("tag:yaml.org,2002:float", _YAML12_FLOAT,
+                                          list("-+0123456789."))
+
+
+def read_data_file(path: Path, field: str) -> Any:
+    """The decoded content of a YAML (``.yaml``, ``.yml``) or JSON (``.json``) file; every
+    failure (extension, unreadable, not valid, empty) is an :class:`InvalidParameterError`
+    naming ``field``. YAML numbers are read as YAML 1.2 reads them (``1e-3`` is a number)."""
+    kind = data_file_format(path, field)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        fail(field, f"cannot read {path}: {exc.strerror}")
+    try:
+        data = json.loads(text) if kind == "JSON" else yaml.load(text, Loader=_Yaml12NumbersLoader)  # noqa: S506 - a SafeLoader
+    except (json.JSONDecodeError, yaml.YAMLError) as exc:
+        fail(field, f"{path} is not valid {kind}: {str(exc).splitlines()[0]}")
+    if data is None:
+        fail(field, f"{path} is empty")
+    return data

@@ -13,19 +13,17 @@ one after the other in place of the single ``target``.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
-import yaml
 
 from . import _core
 from ._fields import check_keys as _check_keys
-from ._fields import data_file_format as _data_file_format
 from ._fields import fail as _fail
 from ._fields import number as _number
+from ._fields import read_data_file as _read_data_file
 from ._fields import vector as _vector
 from .simulation_settings import SimulationSettings, parse_simulation
 
@@ -339,7 +337,7 @@ def _parse_planner(block: Mapping[str, Any]) -> PlannerSettings:
             _fail("planner.maneuvers", f"lists a maneuver twice: {names!r}")
         settings.maneuvers = list(names)
     if "sample_rate" in block:
-        settings.sample_rate = _number(block["sample_rate"], "planner.sample_rate", positive=True)
+        settings.sample_rate = checked_sample_rate(block["sample_rate"], "planner.sample_rate")
     if "initial_guess" in block:
         settings.initial_guess = _parse_guess(block["initial_guess"])
     if "max_evaluations" in block:
@@ -422,8 +420,19 @@ def _parse_targets(data: Mapping[str, Any], goal: FlatBoundary) -> Tuple[Optiona
     return target, [TaskSpec(action="grasp", target=target, goal=goal)]
 
 
+def checked_sample_rate(value: Any, field: str) -> float:
+    """A plan sample rate, Hz: a number in (0, MAX_SAMPLE_RATE], refused naming ``field`` otherwise
+    (checked before planning, so that a typo does not cost a whole solve first)."""
+    rate = _number(value, field, positive=True)
+    if rate > _core.MAX_SAMPLE_RATE:
+        _fail(field, f"must be <= {_core.MAX_SAMPLE_RATE:g} Hz, got {value!r}")
+    return rate
+
+
 def parse_scenario(data: Any) -> Scenario:
     """Validate an already-decoded scenario mapping and resolve its defaults."""
+    if not isinstance(data, Mapping):
+        _fail("scenario", f"must be a mapping of the scenario's blocks, got {type(data).__name__}")
     _check_keys(data, "", _TOP_KEYS, required=("gripper", "start", "goal"))
     name = data.get("name", "")
     if not isinstance(name, str):
@@ -450,17 +459,5 @@ def parse_scenario(data: Any) -> Scenario:
 
 def load_scenario(path: "str | Path") -> Scenario:
     """Read a scenario file (``.json`` as JSON, ``.yaml``/``.yml`` as YAML) and validate it."""
-    path = Path(path)
-    kind = _data_file_format(path, "scenario")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InvalidParameterError(f"scenario: cannot read {path}: {exc.strerror}", "scenario") from None
-    try:
-        data = json.loads(text) if kind == "JSON" else yaml.safe_load(text)
-    except (json.JSONDecodeError, yaml.YAMLError) as exc:
-        message = str(exc).splitlines()[0]
-        raise InvalidParameterError(f"scenario: {path} is not valid {kind}: {message}", "scenario") from None
-    if data is None:
-        _fail("scenario", f"{path} is empty")
+    data = _read_data_file(Path(path), "scenario")
     return parse_scenario(data)

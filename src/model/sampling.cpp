@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "aerograsp/errors.hpp"
@@ -12,6 +13,9 @@ namespace aerograsp {
 Eigen::VectorXd plan_sample_times(const GraspPlan& plan, double rate) {
     require_finite(rate, "planner.sample_rate");
     if (!(rate > 0.0)) throw InvalidParameter("planner.sample_rate", "must be > 0");
+    if (rate > kMaxSampleRate)
+        throw InvalidParameter("planner.sample_rate", "must be <= " + std::to_string(static_cast<int>(kMaxSampleRate)) +
+                                                          " Hz, got " + std::to_string(rate));
     const double t0 = plan.start_time(), t1 = plan.end_time();
     std::vector<double> times;
     const auto n = static_cast<long>(std::floor((t1 - t0) * rate));

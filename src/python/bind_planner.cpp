@@ -212,6 +212,7 @@ void bind_planner(py::module_& m) {
     bind_plan(m);
     bind_problem(m);
     bind_planner_api(m);
+    m.attr("MAX_SAMPLE_RATE") = kMaxSampleRate;
     m.def("plan_sample_times", &plan_sample_times, "plan"_a, "rate"_a,
           "Sample times (s): k / rate from the start, the phase boundaries and the end.");
     m.def(

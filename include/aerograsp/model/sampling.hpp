@@ -28,10 +28,15 @@ struct PlanSamples {
     Eigen::VectorXd gripper_closure; ///< N, 0 open ... 1 closed
 };
 
+/// The highest sample rate a plan is written at, Hz: 50 x the 200 Hz default, and 10 rows per
+/// millisecond of flight already; beyond it a long plan's rows would not fit in memory.
+inline constexpr double kMaxSampleRate = 10000.0;
+
 /// The sample times of a plan: k / rate from the start, the phase boundaries and the end.
+/// Throws InvalidParameter unless 0 < rate <= kMaxSampleRate.
 Eigen::VectorXd plan_sample_times(const GraspPlan& plan, double rate);
 
-/// Samples the plan at `rate` (Hz, > 0). Throws InvalidParameter on a bad rate.
+/// Samples the plan at `rate` (Hz, in (0, kMaxSampleRate]). Throws InvalidParameter on a bad rate.
 PlanSamples sample_plan(const GraspPlan& plan, const VehicleParams& vehicle, const GripperParams& gripper,
                         double rate);
 

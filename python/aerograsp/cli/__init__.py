@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import List, Optional
 
 from .. import _core, io, planning
-from ..scenario import load_scenario
+from ..scenario import checked_sample_rate, load_scenario
 
 EXIT_OK, EXIT_BUG, EXIT_BAD_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
 
@@ -44,9 +44,7 @@ class _Progress:
 def _cmd_plan(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     if args.sample_rate is not None:
-        if not args.sample_rate > 0:
-            raise _core.InvalidParameterError(f"--sample-rate: must be > 0, got {args.sample_rate}", "--sample-rate")
-        scenario.planner.sample_rate = args.sample_rate
+        scenario.planner.sample_rate = checked_sample_rate(args.sample_rate, "--sample-rate")
     outdir = Path(args.output)
     try:
         outdir.mkdir(parents=True, exist_ok=True)

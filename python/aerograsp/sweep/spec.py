@@ -20,10 +20,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
-import yaml
 
 from .. import _core
-from .._fields import boolean, check_keys, data_file_format, fail, integer, number
+from .._fields import boolean, check_keys, fail, integer, number, read_data_file
 from ..scenario import parse_scenario
 from .variant import apply_point, split_name
 
@@ -82,22 +81,6 @@ class SweepSpec:
         return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
-def read_mapping(path: Path, field: str) -> Any:
-    """The decoded content of a YAML (``.yaml``, ``.yml``) or JSON (``.json``) file; errors name ``field``."""
-    kind = data_file_format(path, field)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        fail(field, f"cannot read {path}: {exc.strerror}")
-    try:
-        data = json.loads(text) if kind == "JSON" else yaml.safe_load(text)
-    except (json.JSONDecodeError, yaml.YAMLError) as exc:
-        fail(field, f"{path} is not valid {kind}: {str(exc).splitlines()[0]}")
-    if data is None:
-        fail(field, f"{path} is empty")
-    return data
-
-
 def _renamed(exc: _core.InvalidParameterError, field: str) -> _core.InvalidParameterError:
     """The same problem reported under another key path."""
     message = str(exc).split(": ", 1)[-1]
@@ -125,7 +108,7 @@ def _load_base(value: Any, spec_dir: Path) -> Tuple[Dict[str, Any], str]:
     """The base scenario mapping (validated alone, errors under ``base.``) and its source."""
     if isinstance(value, str):
         path = (spec_dir / value).resolve()
-        data, source = read_mapping(path, "base"), str(path)
+        data, source = read_data_file(path, "base"), str(path)
     elif isinstance(value, Mapping):
         data, source = value, "inline"
     else:
@@ -259,7 +242,7 @@ def parse_spec(data: Any, spec_dir: Path, default_name: str = "sweep") -> SweepS
 def load_spec(path: "str | Path") -> SweepSpec:
     """Read and validate a SPEC file (``.json`` as JSON, ``.yaml``/``.yml`` as YAML)."""
     path = Path(path)
-    return parse_spec(read_mapping(path, "spec"), path.resolve().parent, default_name=path.stem)
+    return parse_spec(read_data_file(path, "spec"), path.resolve().parent, default_name=path.stem)
 
 
-__all__ = ["Axis", "SweepSpec", "load_spec", "parse_spec", "read_mapping", "MODES", "MAX_POINTS"]
+__all__ = ["Axis", "SweepSpec", "load_spec", "parse_spec", "MODES", "MAX_POINTS"]

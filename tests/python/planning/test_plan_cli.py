@@ -146,6 +146,9 @@ def test_infeasible_requests_exit_3_with_a_reason(changes, reason, tmp_path):
     ({"planner__polish_extra_yaw_control_points": -1}, "planner.polish_extra_yaw_control_points"),
     ({"planner__transfer_shape_search": "newton"}, "planner.transfer_shape_search"),
     ("gripper: [1, 2\n", "scenario"),                 # not YAML at all
+    ("- 1\n", "scenario"),                           # YAML, but a list, not the scenario's blocks
+    ({"planner__sample_rate": 2.0e4}, "planner.sample_rate"),  # rows beyond memory on a long plan
+    ({"gripper__rho": "0.35"}, "gripper.rho"),        # a quoted number is text
 ])
 def test_malformed_scenarios_exit_2_naming_the_key(text_or_changes, field, tmp_path):
     scenario = text_or_changes if isinstance(text_or_changes, str) else _example_with(**text_or_changes)
@@ -181,6 +184,31 @@ def test_search_settings_reach_the_planner(tmp_path):
         assert check_plan(csv, plan, scenario).failures == []
         times[name] = plan["total_time"]
     assert times["default"] <= times["paper"] + 1e-9
+
+
+def test_exponent_numbers_are_numbers(tmp_path):
+    # YAML 1.1 (PyYAML's own reading) takes 35e-2 and 2e2 for text; the scenario reader takes
+    # them as YAML 1.2 and JSON do. The plan written must be the one of the plain numbers.
+    plain = _example_with(planner__max_evaluations=10)
+    text = yaml.safe_dump(plain).replace("rho: 0.35", "rho: 35e-2").replace("sample_rate: 200", "sample_rate: 2e2")
+    assert "35e-2" in text and "2e2" in text and yaml.safe_load(text)["gripper"]["rho"] == "35e-2"
+    (tmp_path / "exp.yaml").write_text(text)
+    (tmp_path / "plain.yaml").write_text(yaml.safe_dump(plain))
+    assert run_plan(tmp_path / "exp.yaml", tmp_path / "exp") == 0
+    assert run_plan(tmp_path / "plain.yaml", tmp_path / "plain") == 0
+    assert (tmp_path / "exp" / "trajectory.csv").read_bytes() == (tmp_path / "plain" / "trajectory.csv").read_bytes()
+
+
+def test_sample_rate_bound_holds_in_the_core_too():
+    # The C++ sampler refuses the rate itself: a caller of the bindings skips the scenario's check.
+    from aerograsp import _core, planning
+    from aerograsp.scenario import parse_scenario
+    result = planning.plan(parse_scenario(_example_with(planner__max_evaluations=10)))
+    duration = result.plan.total_time
+    times = _core.plan_sample_times(result.plan, _core.MAX_SAMPLE_RATE)
+    assert len(times) >= duration * _core.MAX_SAMPLE_RATE
+    with pytest.raises(_core.InvalidParameterError, match="planner.sample_rate"):
+        _core.plan_sample_times(result.plan, _core.MAX_SAMPLE_RATE * 1.5)
 
 
 def test_json_scenario_is_accepted(tmp_path):
