@@ -17,6 +17,9 @@ if TYPE_CHECKING:  # annotations only: importing frames loads pymavlink
     from .transport.frames import LocalOrigin, SetpointEncoder
 
 YAW_MODES = ("yaw", "yaw-rate")  # the values of frames.YawMode
+#: The highest setpoint or telemetry rate asked for, Hz: above any autopilot's control loop
+#: (PX4's and ArduPilot's run at 400 Hz at most), and a plan resampled faster only fills memory.
+MAX_RATE = 1000.0
 
 
 def add_setpoint_options(parser: argparse.ArgumentParser) -> None:
@@ -41,6 +44,14 @@ def positive(value: Optional[float], option: str) -> Optional[float]:
     return value
 
 
+def checked_rate(value: Optional[float], option: str) -> Optional[float]:
+    """``value`` if it is None or a rate in (0, MAX_RATE] Hz, else InvalidParameterError(option)."""
+    positive(value, option)
+    if value is not None and value > MAX_RATE:
+        raise _core.InvalidParameterError(f"{option}: must be <= {MAX_RATE:g} Hz, got {value!r}", option)
+    return value
+
+
 def origin_from(args: argparse.Namespace) -> "LocalOrigin":
     """The --origin-offset option as a :class:`~aerograsp.mavlink.transport.frames.LocalOrigin`."""
     from .transport.frames import LocalOrigin
@@ -56,4 +67,4 @@ def encoder_from(args: argparse.Namespace, target_system: Optional[int] = None) 
     return SetpointEncoder(system, args.target_component, YawMode(args.yaw_mode))
 
 
-__all__ = ["add_setpoint_options", "positive", "origin_from", "encoder_from", "YAW_MODES"]
+__all__ = ["add_setpoint_options", "positive", "checked_rate", "MAX_RATE", "origin_from", "encoder_from", "YAW_MODES"]

@@ -142,8 +142,10 @@ def plan_dir(tmp_path_factory) -> Path:
     (["--autopilot", "px4", "--external-position", "sitl-truth", "--external-position-delay", "nan"],
      "--external-position-delay"),
     (["--autopilot", "px4", "--accel-lead", "0.9"], "--accel-lead"),
+    (["--autopilot", "px4", "--rate", "1e9"], "--rate"),               # a resampled plan beyond memory
+    (["--autopilot", "px4", "--telemetry-rate", "5000"], "--telemetry-rate"),
 ])
-def test_bad_external_position_options_are_bad_input(plan_dir, extra, field):
+def test_bad_fly_options_are_bad_input(plan_dir, extra, field):
     done = subprocess.run([sys.executable, "-m", "aerograsp.cli", "fly", str(plan_dir), "--dry-run", *extra],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2, done.stderr

@@ -151,6 +151,28 @@ def test_gate_nan_is_bad_input(plan_dir, tmp_path, capsys):
     assert not (tmp_path / "x.csv").exists()
 
 
+def test_gate_unknown_phase_is_bad_input(plan_dir, tmp_path, capsys):
+    bad = copy_plan(plan_dir, tmp_path / "phase")
+    edit_csv(bad / "trajectory.csv", 40, "phase", "nan")
+    code = cli.main(["export", str(bad), "--format", "csv", "-o", str(tmp_path / "x.csv")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err.startswith("error: trajectory.csv.phase: unknown phase 'nan'") and "\n" not in err
+
+
+@pytest.mark.parametrize("cut", ["head", "tail"])
+def test_gate_truncated_csv_is_refused(plan_dir, tmp_path, capsys, cut):
+    # A CSV cut short (a copy interrupted, an edit) would end the flight early or start it off
+    # the plan: its rows must span plan.json's t_start .. t_end.
+    bad = copy_plan(plan_dir, tmp_path / cut)
+    lines = (bad / "trajectory.csv").read_text().splitlines(keepends=True)
+    kept = [lines[0]] + (lines[2:] if cut == "head" else lines[1:len(lines) // 2])
+    (bad / "trajectory.csv").write_text("".join(kept))
+    code = cli.main(["export", str(bad), "--format", "csv", "-o", str(tmp_path / "x.csv")])
+    err = capsys.readouterr().err.strip()
+    assert code == 3 and err.startswith("infeasible: plan refused: trajectory.csv ") and "t_" in err, err
+    assert not (tmp_path / "x.csv").exists()
+
+
 def test_gate_rotor_violation_is_refused(plan_dir, tmp_path, capsys):
     bad = copy_plan(plan_dir, tmp_path / "rotor")
     doc = json.loads((bad / "plan.json").read_text())
@@ -179,7 +201,7 @@ def test_gate_small_rotor_excess_within_tolerance_passes(plan_dir, tmp_path):
 
 
 def test_export_bad_options_are_one_line_errors(plan_dir, tmp_path, capsys):
-    cases = [(["--rate", "-5"], "--rate"), (["--origin-offset", "1,2"], "--origin-offset"),
+    cases = [(["--rate", "-5"], "--rate"), (["--rate", "1e9"], "--rate"), (["--origin-offset", "1,2"], "--origin-offset"),
              (["--target-system", "300"], "--target-system")]
     for extra, field in cases:
         code = cli.main(["export", str(plan_dir), "--format", "tlog", "-o", str(tmp_path / "x.tlog"), *extra])

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 from ... import _core
 from ...io.plan_files import load_plan_dir
 from ..errors import EXIT_LINK_LOST, EXIT_REFUSED, EXIT_VEHICLE_ABORT, MavlinkToolError
-from ..options import add_setpoint_options, encoder_from, positive
+from ..options import add_setpoint_options, checked_rate, encoder_from, positive
 from ..setpoints import gate
 
 if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
@@ -52,6 +52,8 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
     from ..options import origin_from
 
     values = {key: positive(getattr(args, key), option) for key, option in names.items()}
+    for key in ("rate", "telemetry_rate"):
+        checked_rate(values[key], names[key])
     for key in ("settle_tolerance", "settle_speed"):
         if values[key] is None:
             values[key] = getattr(profile, key) if profile is not None else getattr(FlyConfig, key)
@@ -252,13 +254,13 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     p.add_argument("--external-position-delay", type=float, default=0.015, metavar="S",
                    help="latency of the external source, s: fly checks that EKF2_EV_DELAY (read at boot only) "
                         "matches it (default 0.015, sitl-truth's measured latency)")
-    p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2; default 50)")
+    p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2, <= 1000; default 50)")
     p.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
     p.add_argument("--speedup", type=float, default=1.0, metavar="K",
                    help="the vehicle's clock runs K times faster than the wall clock (a simulator's speed-up, "
                         "e.g. `aerograsp sitl --speedup K`); 1 for a real vehicle (default)")
     p.add_argument("--telemetry-rate", type=float, default=50.0, metavar="HZ",
-                   help="LOCAL_POSITION_NED rate asked of the vehicle, Hz (default 50)")
+                   help="LOCAL_POSITION_NED rate asked of the vehicle, Hz (<= 1000; default 50)")
     p.add_argument("--approach-speed", type=float, default=1.0, metavar="M_S",
                    help="peak speed on the way to the plan's start, m/s (default 1)")
     p.add_argument("--settle-tolerance", type=float, default=None, metavar="M",

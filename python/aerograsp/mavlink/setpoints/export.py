@@ -17,7 +17,7 @@ from pathlib import Path
 from ... import _core
 from ...io.plan_files import load_plan_dir
 from ..errors import MavlinkToolError
-from ..options import add_setpoint_options, encoder_from, origin_from, positive
+from ..options import add_setpoint_options, checked_rate, encoder_from, origin_from
 from . import gate
 
 
@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
     from .setpoint_files import setpoint_table, write_setpoint_csv, write_setpoint_tlog
     from .trajectory import PlanTrajectory
 
-    rate = positive(args.rate, "--rate")
+    rate = checked_rate(args.rate, "--rate")
     origin, encoder = origin_from(args), encoder_from(args)
     log_start = time.time() if args.log_start is None else args.log_start
     if not log_start >= 0.0:
@@ -72,7 +72,7 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     p.add_argument("--format", choices=["csv", "tlog"], required=True, help="output format")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="output file")
     p.add_argument("--rate", type=float, metavar="HZ",
-                   help="resample at this rate by Hermite interpolation of the plan's rows "
+                   help="resample at this rate (Hz, <= 1000) by Hermite interpolation of the plan's rows "
                         "(default: the plan's own rows)")
     p.add_argument("--log-start", type=float, metavar="UNIX_S",
                    help="tlog only: Unix time (s) of the first message (default: now)")

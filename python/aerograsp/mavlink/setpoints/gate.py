@@ -7,7 +7,9 @@ bad one is dangerous, so ``aerograsp fly`` (and ``export``) check it first:
 2. every value the vehicle would be sent or that the check needs is finite: a NaN or an
    infinity anywhere but the ``target_*`` columns (empty by design outside a known target
    motion) is *bad input* (exit 2);
-3. times strictly increase (repeated times at phase boundaries are allowed);
+3. times strictly increase (repeated times at phase boundaries are allowed), and the rows
+   span plan.json's ``t_start`` .. ``t_end`` (a truncated file would end the flight early);
+   every ``phase`` is one of the planner's (``transfer_in``, ``grasp``, ``transfer_out``);
 4. the CSV's rotor speeds ``w1..w4`` lie in [w_min, w_max] of plan.json's vehicle, with a
    0.5 % tolerance (the planner's own check guarantees this at 1 kHz);
 5. the CSV is *consistent*: rotor speeds and thrust recomputed from its flat outputs with
@@ -43,6 +45,12 @@ ROTOR_CONSISTENCY_TOLERANCE = 1e-3
 #: Columns allowed to be empty (NaN): the target is unknown outside a known motion.
 OPTIONAL_COLUMNS = ("target_x", "target_y", "target_z")
 
+#: The phase labels the planner writes (the names of _core.Phase).
+PHASES = ("transfer_in", "grasp", "transfer_out")
+#: How far the rows may start after t_start or end before t_end, s (plan.json and the CSV
+#: hold the same doubles; this absorbs only their decimal round trip).
+SPAN_TOLERANCE = 1e-6
+
 #: Below this fraction of the rotor-speed range kept free, fly warns (README, "Flying a plan").
 FEEDBACK_HEADROOM = 0.05
 
@@ -63,8 +71,18 @@ def check_finite(plan: PlanFiles) -> None:
             row = int(bad[0])
             where = f"row {row + 2}" if not math.isfinite(plan.times[row]) else _at(plan, row)
             raise _core.InvalidParameterError(
-                f"trajectory.csv.{name}: non-finite value {values[row]!r} at {where}; refusing the plan",
+                f"trajectory.csv.{name}: non-finite value {float(values[row])!r} at {where}; refusing the plan",
                 f"trajectory.csv.{name}")
+
+
+def check_phases(plan: PlanFiles) -> None:
+    """Raise InvalidParameterError('trajectory.csv.phase') at the first label the planner never writes."""
+    unknown = np.where(~np.isin(plan.columns["phase"], PHASES))[0]
+    if len(unknown):
+        row = int(unknown[0])
+        raise _core.InvalidParameterError(
+            f"trajectory.csv.phase: unknown phase {str(plan.columns['phase'][row])!r} at {_at(plan, row)} "
+            f"(expected one of {', '.join(PHASES)}); refusing the plan", "trajectory.csv.phase")
 
 
 def _check_status(plan: PlanFiles) -> None:
@@ -81,6 +99,19 @@ def _check_times(plan: PlanFiles) -> None:
         raise PlanRefusedError(f"trajectory.csv: time goes backwards at {_at(plan, int(bad[0]) + 1)}")
     if plan.times[-1] <= plan.times[0]:
         raise PlanRefusedError("trajectory.csv: the plan has zero duration")
+    _check_span(plan)
+
+
+def _check_span(plan: PlanFiles) -> None:
+    """The rows cover plan.json's [t_start, t_end] (when plan.json gives them)."""
+    for key, row, late in (("t_start", 0, 1.0), ("t_end", -1, -1.0)):
+        planned = plan.summary.get(key)
+        if not isinstance(planned, (int, float)) or isinstance(planned, bool) or not math.isfinite(planned):
+            continue
+        if late * (plan.times[row] - planned) > SPAN_TOLERANCE:
+            which = "starts" if row == 0 else "ends"
+            raise PlanRefusedError(f"trajectory.csv {which} at t = {plan.times[row]:.6g} s but plan.json's "
+                                   f"{key} is {planned:.6g} s (a truncated or edited file?)")
 
 
 def check_rotor_bounds(speeds: np.ndarray, vehicle: Dict, what: str, plan: PlanFiles) -> None:
@@ -157,6 +188,7 @@ def check_plan(plan: PlanFiles) -> None:
     """Run the whole gate; returns quietly when the plan may be flown."""
     _check_status(plan)
     check_finite(plan)
+    check_phases(plan)
     _check_times(plan)
     check_rotor_bounds(plan.vector("w1 w2 w3 w4"), plan.vehicle, "trajectory.csv rotor speed", plan)
     _check_consistency(plan)
@@ -190,5 +222,5 @@ def problems(plan: PlanFiles) -> List[str]:
     return []
 
 
-__all__ = ["check_plan", "check_finite", "check_rotor_bounds", "problems", "rotor_headroom", "headroom_warning",
+__all__ = ["check_plan", "check_finite", "check_phases", "PHASES", "SPAN_TOLERANCE", "check_rotor_bounds", "problems", "rotor_headroom", "headroom_warning",
            "ROTOR_BOUND_TOLERANCE", "ROTOR_CONSISTENCY_TOLERANCE", "OPTIONAL_COLUMNS", "FEEDBACK_HEADROOM"]
