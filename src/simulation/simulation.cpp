@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <string>
 
 #include "aerograsp/errors.hpp"
 
@@ -176,6 +177,9 @@ void SimulationOptions::validate() const {
     require_positive(control_rate, "simulation.control_rate");
     require_positive(record_rate, "simulation.record_rate");
     if (physics_rate < 500.0) throw InvalidParameter("simulation.physics_rate", "must be >= 500 Hz");
+    if (physics_rate > kMaxPhysicsRate)
+        throw InvalidParameter("simulation.physics_rate",
+                               "must be <= " + std::to_string(static_cast<long>(kMaxPhysicsRate)) + " Hz");
     if (control_rate > physics_rate)
         throw InvalidParameter("simulation.control_rate", "must be <= simulation.physics_rate");
     if (record_rate > control_rate)
@@ -198,6 +202,9 @@ void SimulationOptions::validate() const {
     require_positive(capture_velocity_tolerance, "simulation.capture_velocity_tolerance");
     require_nonnegative(payload_mass, "simulation.payload_mass");
     require_nonnegative(hold_time, "simulation.hold_time");
+    if (hold_time > kMaxHoldTime)
+        throw InvalidParameter("simulation.hold_time",
+                               "must be <= " + std::to_string(static_cast<long>(kMaxHoldTime)) + " s");
     require_finite(ground, "simulation.ground");
 }
 

@@ -23,9 +23,16 @@ struct SensorNoise {
     void validate() const;
 };
 
+/// The fastest physics step rate, Hz: 100 x the default; beyond it a plan's simulation runs for
+/// hours without being any more exact (RK4's error at 1 kHz is already far below the model's).
+inline constexpr double kMaxPhysicsRate = 100000.0;
+/// The longest hold after the plan, s: ten minutes of hover; beyond it the recorded rows would
+/// not fit in memory.
+inline constexpr double kMaxHoldTime = 600.0;
+
 /// Every option of the closed-loop simulation (SI units).
 struct SimulationOptions {
-    double physics_rate = 1000.0;  ///< Hz, RK4 steps of eq. (2)-(3); >= 500
+    double physics_rate = 1000.0;  ///< Hz, RK4 steps of eq. (2)-(3); in [500, kMaxPhysicsRate]
     double control_rate = 1000.0;  ///< Hz, controller updates (zero-order hold); divides physics_rate
     double record_rate = 200.0;    ///< Hz of the recorded time series; divides control_rate
     SimulatorOptions model;        ///< motor lag, mass/inertia mismatch, wind gust
@@ -40,7 +47,7 @@ struct SimulationOptions {
     double capture_position_tolerance = 0.02;  ///< m: grasp succeeds within this ...
     double capture_velocity_tolerance = 0.10;  ///< m/s: ... and this, for the whole closure
     double payload_mass = 0.0;     ///< kg carried after a successful grasp, dropped at a release
-    double hold_time = 1.0;        ///< s simulated after the end on the final setpoint (hover goals)
+    double hold_time = 1.0;        ///< s simulated after the end on the final setpoint (hover goals); <= kMaxHoldTime
     /// Height of the ground plane in W (m; the scenario's limits.ground). A flight whose
     /// centre O_B goes below it, or whose gripper O_G does outside a closure (where O_G is
     /// at the target), has touched the ground: it fails whatever its grasps did.

@@ -245,6 +245,8 @@ def _paper_a_with(block: dict) -> dict:
     ({}, ["--seed", "-1"], "--seed"),
     ({}, ["--rotor-speed-margin", "0.5"], "--rotor-speed-margin"),
     ({"simulation.physics_rate": 100}, [], "simulation.physics_rate"),
+    ({"simulation.physics_rate": 1.0e9, "simulation.control_rate": 1000}, [], "simulation.physics_rate"),  # hours
+    ({"simulation.hold_time": 1.0e7}, [], "simulation.hold_time"),  # rows beyond memory
     ({"simulation.foo": 1}, [], "simulation.foo"),
     ({"simulation.noise.position": -1.0}, [], "simulation.noise.position"),
     ({"simulation.gains.attitude": [8.0, -1.0, 3.0]}, [], "simulation.gains.attitude[1]"),
