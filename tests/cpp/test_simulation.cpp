@@ -172,6 +172,15 @@ TEST_CASE("simulation options are validated by name", "[simulation]") {
     o.physics_rate = 100.0;
     CHECK(field_of(o) == "simulation.physics_rate");
     o = SimulationOptions{};
+    o.physics_rate = 2.0 * kMaxPhysicsRate;
+    CHECK(field_of(o) == "simulation.physics_rate");
+    o = SimulationOptions{};
+    o.physics_rate = kMaxPhysicsRate;  // the bound itself, 100 physics steps per control step
+    CHECK(field_of(o).empty());
+    o = SimulationOptions{};
+    o.hold_time = kMaxHoldTime * 1.01;
+    CHECK(field_of(o) == "simulation.hold_time");
+    o = SimulationOptions{};
     o.model.motor_time_constant = -0.01;
     CHECK(field_of(o) == "simulation.motor_time_constant");
     o = SimulationOptions{};
