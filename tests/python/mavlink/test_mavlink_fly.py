@@ -333,6 +333,19 @@ def test_wrong_autopilot_is_bad_input(plan_dir, sitl, tmp_path):
     assert done.returncode == 2 and done.stderr.startswith("error: --autopilot:"), done.stderr
 
 
+@pytest.mark.parametrize("extra, field", [
+    (["--physics-rate", "1e9"], "--physics-rate"),   # would slip forever behind the wall clock
+    (["--home", "100,0,0"], "--home"),               # latitude beyond 90 deg, named as itself
+    (["--refuse-param", "NOPE"], "--refuse-param"),
+    (["--vehicle", "no/such/plan"], "--vehicle"),
+])
+def test_bad_test_vehicle_options_are_bad_input(extra, field):
+    done = subprocess.run(aerograsp("sitl", "--listen", f"udpin:{HOST}:{free_udp_port()}", "--duration", "1", *extra),
+                          capture_output=True, text=True, timeout=60)
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1 and lines[0].startswith(f"error: {field}:"), done.stderr
+
+
 def test_no_vehicle_is_link_lost(plan_dir, tmp_path):
     args = fly_args(plan_dir, free_udp_port(), tmp_path / "out", "-q")
     args[args.index("--heartbeat-timeout") + 1] = "1"

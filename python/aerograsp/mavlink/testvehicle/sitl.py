@@ -18,6 +18,11 @@ from pathlib import Path
 from ... import _core
 from ..options import positive
 
+#: The test vehicle's physics and controller rates, Hz: from the closed-loop simulation's
+#: lowest step rate (``simulation.physics_rate``) to the fastest the endpoint keeps up with in
+#: real time (each step is one simulator and one controller call in Python).
+PHYSICS_RATE_RANGE = (500.0, 10000.0)
+
 
 def _vehicle(path: "str | None") -> "_core.VehicleParams":
     """The model: plan.json's resolved vehicle, a scenario's, or the core's default."""
@@ -26,6 +31,9 @@ def _vehicle(path: "str | None") -> "_core.VehicleParams":
     from ...planning import vehicle_from_dict
 
     p = Path(path)
+    if not p.exists():
+        raise _core.InvalidParameterError(f"--vehicle: {path} does not exist (a plan directory, its plan.json or "
+                                          "a scenario file)", "--vehicle")
     if p.is_dir():
         p = p / "plan.json"
     if p.suffix == ".json" and p.name == "plan.json":
@@ -76,13 +84,17 @@ def run(args: argparse.Namespace) -> int:
 
     speedup = positive(args.speedup, "--speedup")
     rate = positive(args.physics_rate, "--physics-rate")
+    if not PHYSICS_RATE_RANGE[0] <= rate <= PHYSICS_RATE_RANGE[1]:
+        raise _core.InvalidParameterError(f"--physics-rate: must be in [{PHYSICS_RATE_RANGE[0]:g}, "
+                                          f"{PHYSICS_RATE_RANGE[1]:g}] Hz, got {rate:g}", "--physics-rate")
     duration = math.inf if args.duration is None else positive(args.duration, "--duration")
     if not 1 <= args.system_id <= 255:
         raise _core.InvalidParameterError(f"--system-id: must be in [1, 255], got {args.system_id}", "--system-id")
     copter = SimulatedCopter(_vehicle(args.vehicle), physics_rate=rate)
+    home, parameters = _home(args.home), _parameters(args)  # their own errors, before the endpoint's
     try:
-        endpoint = SitlEndpoint(args.listen, copter, speedup=speedup, home=_home(args.home), system_id=args.system_id,
-                                profile=PROFILES[args.flavour], parameters=_parameters(args))
+        endpoint = SitlEndpoint(args.listen, copter, speedup=speedup, home=home, system_id=args.system_id,
+                                profile=PROFILES[args.flavour], parameters=parameters)
     except Exception as exc:  # pymavlink raises anything from ValueError to OSError for a bad URL
         raise _core.InvalidParameterError(f"--listen: cannot open {args.listen!r}: {exc}", "--listen") from None
 
@@ -122,7 +134,7 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="run simulation time K times faster than the wall clock (default 1); give fly the same "
                         "--speedup")
     p.add_argument("--physics-rate", type=float, default=500.0, metavar="HZ",
-                   help="physics and controller rate, Hz (default 500)")
+                   help="physics and controller rate, Hz, in [500, 10000] (default 500)")
     p.add_argument("--vehicle", metavar="PATH",
                    help="take the vehicle model from a plan directory / plan.json or a scenario file "
                         "(default: the core's default vehicle)")
