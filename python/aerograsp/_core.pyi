@@ -524,6 +524,7 @@ class PlannerOptions:
     seed: int
     polish_extra_control_points: int
     polish_extra_yaw_control_points: int
+    polish_max_rotor_acceleration: float
     initial_guess: ManeuverGuess
     transfer: TransferOptions
     max_evaluations: int
@@ -919,6 +920,7 @@ class TransferOptions:
     free_knots: bool
     grid_ratio: float
     max_refine_evaluations: int
+    max_rotor_acceleration: float
     max_shape_evaluations: int
     search_samples_per_piece: int
     shape_search: TransferShapeSearch

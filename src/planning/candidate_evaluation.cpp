@@ -161,6 +161,7 @@ std::optional<Evaluation> polished_evaluation(const GraspProblem& p, ManeuverKin
     TransferOptions richer = options.transfer;
     richer.extra_position_control_points = options.polish_extra_control_points;
     richer.extra_yaw_control_points = options.polish_extra_yaw_control_points;
+    richer.max_rotor_acceleration = options.polish_max_rotor_acceleration;
     Evaluation e = CandidateEvaluator(p, kind, richer)(q);
     if (!e.feasible) return std::nullopt;
     return e;

@@ -196,6 +196,8 @@ void bind_planning(py::module_& m) {
         .def_readwrite("shape_search", &TransferOptions::shape_search, "TransferShapeSearch of the extra points")
         .def_readwrite("free_knots", &TransferOptions::free_knots,
                        "also place the position spline's interior knots (one more gradient level; never longer)")
+        .def_readwrite("max_rotor_acceleration", &TransferOptions::max_rotor_acceleration,
+                       "rad/s^2, |dw_i/dt| within every smooth piece, certified (inf: off)")
         .def_readwrite("search_samples_per_piece", &TransferOptions::search_samples_per_piece)
         .def_readwrite("feasibility", &TransferOptions::feasibility, "FeasibilityOptions of the certification")
         .def("validate", &TransferOptions::validate);

@@ -1,5 +1,6 @@
 // The minimum duration of one transfer shape (see duration_search.hpp).
 #include "transfer/duration_search.hpp"
+#include "transfer/rotor_acceleration.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,13 @@ EnvelopeOptions envelope_options(const TransferOptions& o, int samples_per_piece
 
 bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& v, const TransferOptions& o,
                      int* evaluations) {
+    if (std::isfinite(o.max_rotor_acceleration)) {
+        const RotorAccelerationReport a = check_rotor_acceleration(
+            trajectory.position_polynomial(), trajectory.yaw_polynomial(), v, o.max_rotor_acceleration,
+            o.feasibility.samples_per_piece, o.feasibility.refine_time_tolerance, true, true);
+        if (evaluations) *evaluations += a.evaluations;
+        if (!a.feasible) return false;
+    }
     if (!o.envelope) return true;
     const EnvelopeReport r =
         check_flight_envelope(trajectory.position_polynomial(), trajectory.yaw_polynomial(), v, o.envelope->limits,
@@ -32,6 +40,21 @@ bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& 
 bool DurationSearch::outside_envelope(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
                                       const EnvelopeOptions& eo, FeasibilityReport* report) {
     envelope_failed_ = false;
+    if (std::isfinite(o_.max_rotor_acceleration)) {  // the polish's motor-lag bound, as an envelope limit
+        const RotorAccelerationReport a =
+            check_rotor_acceleration(position, yaw, v_, o_.max_rotor_acceleration, eo.samples_per_piece,
+                                     eo.refine_time_tolerance, false, true);
+        counters_.rotor_speeds += a.evaluations;
+        if (!a.feasible) {
+            *report = FeasibilityReport{};
+            report->max_violation = (a.peak - o_.max_rotor_acceleration) / o_.max_rotor_acceleration;
+            report->evaluations = 0;
+            report->stopped_early = true;
+            envelope_failed_ = true;
+            envelope_binding_ = "transfer.max_rotor_acceleration";
+            return true;
+        }
+    }
     if (!o_.envelope) return false;
     const EnvelopeReport e = check_flight_envelope(position, yaw, v_, o_.envelope->limits, o_.envelope->gripper_offset, eo);
     if (e.feasible) {

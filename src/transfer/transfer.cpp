@@ -262,6 +262,8 @@ void TransferOptions::validate() const {
     if (max_shape_evaluations < 1) throw InvalidParameter("transfer.max_shape_evaluations", "must be >= 1");
     if (search_samples_per_piece < 2 || search_samples_per_piece > 512)
         throw InvalidParameter("transfer.search_samples_per_piece", "must be in [2, 512]");
+    if (std::isnan(max_rotor_acceleration) || !(max_rotor_acceleration > 0.0))
+        throw InvalidParameter("transfer.max_rotor_acceleration", "must be > 0 rad/s^2 (inf: off)");
     if (envelope) envelope->limits.validate();
     feasibility.validate();
 }
@@ -471,7 +473,8 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
         // half the evaluations (docs/transfers.md). With motion limits of the envelope, which
         // the gradient's grid does not hold, its shape is a poor start: from zero offsets, the
         // minimal spline, as Subplex alone.
-        const bool motion_limits = options.envelope && options.envelope->limits.limits_motion();
+        const bool motion_limits = (options.envelope && options.envelope->limits.limits_motion()) ||
+                                   std::isfinite(options.max_rotor_acceleration);
         const bool full = gradient.shape.position_control_points ==
                           kMinPositionControlPoints + options.extra_position_control_points;
         if (full && !motion_limits)

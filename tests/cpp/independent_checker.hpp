@@ -253,4 +253,29 @@ inline TransferCheck check_transfer(const TransferTrajectory& tr, const VehicleP
     return out;
 }
 
+/// The largest rotor acceleration |w_i(t + dt) - w_i(t)| / dt over consecutive samples every
+/// 1/rate s that have no break of either spline between them (rad/s^2): by the mean value
+/// theorem a lower bound of max |dw_i/dt| on every smooth piece, so a value above a certified
+/// bound proves the certification wrong. Rotor speeds as check_transfer computes them.
+inline double rotor_acceleration_lower_bound(const TransferTrajectory& tr, const VehicleParams& v,
+                                             double rate = 1000.0, double* at = nullptr) {
+    const TransferSplines ref(tr);
+    const double T = tr.duration(), dt = 1.0 / rate;
+    double worst = 0.0;
+    Eigen::Vector4d before = rotor_speeds(ref.state(0.0), v);
+    for (int k = 1; k * dt <= T; ++k) {
+        const double a = (k - 1) * dt, b = k * dt;
+        const Eigen::Vector4d after = rotor_speeds(ref.state(b), v);
+        const bool smooth = std::none_of(ref.breaks.begin(), ref.breaks.end(),
+                                         [&](double x) { return x > a - 1e-12 && x <= b + 1e-12; });
+        const double r = (after - before).cwiseAbs().maxCoeff() / dt;
+        if (smooth && r > worst) {
+            worst = r;
+            if (at) *at = b;
+        }
+        before = after;
+    }
+    return worst;
+}
+
 }  // namespace aerograsp::independent

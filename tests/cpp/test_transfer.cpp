@@ -12,6 +12,7 @@
 
 #include "aerograsp/errors.hpp"
 #include "aerograsp/model/feasibility.hpp"
+#include "aerograsp/planning/planner.hpp"
 #include "aerograsp/transfer/transfer.hpp"
 #include "independent_checker.hpp"
 #include "test_support.hpp"
@@ -582,6 +583,64 @@ TEST_CASE("Free knot placement shortens the vertical rest-to-rest move", "[trans
     const double down = v.gravity - 4 * v.k_f * v.rotor_speed_min * v.rotor_speed_min / v.mass;
     const double t1 = std::sqrt(2.0 * down / (up * (up + down)));
     CHECK(r.duration > t1 * (1.0 + up / down));
+}
+
+TEST_CASE("Rotor acceleration bound: certified against an independent 1 kHz difference, continuous",
+          "[transfer][algorithm2][shape][rotor_acceleration]") {
+    // The bound is set below what the unbounded transfer needs, so that it binds; the result
+    // must keep it (mean-value differences of independently computed rotor speeds), keep the
+    // rotor speeds, and stay continuous up to jerk and yaw rate.
+    std::mt19937 rng(77);
+    const VehicleParams v = default_vehicle();
+    std::vector<std::pair<FlatState, FlatState>> pairs = {{hover(0, 4, 3, -3 * kPi / 4), maneuver_start()}};
+    for (int trial = 0; trial < 2; ++trial) {
+        const FlatState a = random_state(rng, 1.5, 2.0, 2.0);
+        pairs.emplace_back(a, random_state(rng, 1.5, 2.0, 2.0));
+    }
+    for (const auto& [a, b] : pairs) {
+        TransferOptions o;
+        o.extra_position_control_points = 3;
+        o.shape_search = TransferShapeSearch::Gradient;
+        const TransferResult unbounded = plan_transfer(a, b, v, o);
+        REQUIRE(unbounded.feasible());
+        const double needed = independent::rotor_acceleration_lower_bound(*unbounded.trajectory, v);
+        o.max_rotor_acceleration = 0.6 * needed;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        REQUIRE(r.feasible());
+        double at = 0.0;
+        const double found = independent::rotor_acceleration_lower_bound(*r.trajectory, v, 1000.0, &at);
+        INFO("bound " << o.max_rotor_acceleration << " rad/s^2, unbounded " << needed << ", found " << found
+                      << " at t = " << at << " of " << r.duration << " s (unbounded " << unbounded.duration << " s)");
+        CHECK(found <= o.max_rotor_acceleration * 1.005);
+        CHECK(r.duration > unbounded.duration);  // it binds: the bounded transfer is slower
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+    }
+}
+
+TEST_CASE("Rotor acceleration bound: out of range names its field", "[transfer][rotor_acceleration]") {
+    const VehicleParams v = default_vehicle();
+    for (const double bad : {0.0, -1.0, std::nan("")}) {
+        TransferOptions o;
+        o.max_rotor_acceleration = bad;
+        try {
+            plan_transfer(hover(0, 0, 1, 0.0), hover(1, 0, 1, 0.0), v, o);
+            FAIL("accepted max_rotor_acceleration = " << bad);
+        } catch (const InvalidParameter& e) {
+            CHECK(e.field() == "transfer.max_rotor_acceleration");
+        }
+        PlannerOptions p;
+        p.polish_max_rotor_acceleration = bad;
+        try {
+            p.validate();
+            FAIL("accepted polish_max_rotor_acceleration = " << bad);
+        } catch (const InvalidParameter& e) {
+            CHECK(e.field() == "planner.polish_max_rotor_acceleration");
+        }
+    }
 }
 
 TEST_CASE("Gradient shape search shortens the paper's hover-to-hover transfer", "[transfer][algorithm2][shape]") {

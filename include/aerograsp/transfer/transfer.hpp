@@ -15,6 +15,7 @@
 // few small matrix products.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -153,6 +154,14 @@ struct TransferOptions {
     /// pieces of a few milliseconds whose thrust ramps a 20 ms motor does not follow
     /// (docs/transfers.md).
     bool free_knots = false;
+    /// rad/s^2, > 0 (+inf: off, the default): |dw_i/dt| of every rotor within every smooth
+    /// piece of the transfer, checked and certified as the flight envelope is (dense samples,
+    /// refined maxima; an envelope limit for every search, so the gradient's grid does not see
+    /// it). A rotor with motor time constant tau lags its command by about tau dw/dt along a
+    /// ramp; the jumps of the rotor speeds at the knots (the snap of a degree-4 spline jumps)
+    /// are not bounded by it. The planner sets it on the polished transfers only
+    /// (PlannerOptions::polish_max_rotor_acceleration).
+    double max_rotor_acceleration = std::numeric_limits<double>::infinity();
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
     /// Samples per piece of the many checks inside the search (the extrema are refined
