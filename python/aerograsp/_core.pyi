@@ -525,6 +525,7 @@ class PlannerOptions:
     polish_extra_control_points: int
     polish_extra_yaw_control_points: int
     polish_max_rotor_acceleration: float
+    polish_bounded_extra_control_points: int
     initial_guess: ManeuverGuess
     transfer: TransferOptions
     max_evaluations: int
@@ -911,6 +912,7 @@ class TransferTrajectory:
 
 class TransferOptions:
     def __init__(self) -> None: ...
+    bounded_extra_position_control_points: int
     duration_max: float
     duration_min: float
     duration_tolerance: float

@@ -162,6 +162,7 @@ std::optional<Evaluation> polished_evaluation(const GraspProblem& p, ManeuverKin
     richer.extra_position_control_points = options.polish_extra_control_points;
     richer.extra_yaw_control_points = options.polish_extra_yaw_control_points;
     richer.max_rotor_acceleration = options.polish_max_rotor_acceleration;
+    richer.bounded_extra_position_control_points = options.polish_bounded_extra_control_points;
     Evaluation e = CandidateEvaluator(p, kind, richer)(q);
     if (!e.feasible) return std::nullopt;
     return e;

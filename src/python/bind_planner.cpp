@@ -156,7 +156,9 @@ void bind_planner_api(py::module_& m) {
         .def_readwrite("polish_extra_yaw_control_points", &PlannerOptions::polish_extra_yaw_control_points,
                        "extra yaw control points of the same polish (used only when polish_extra_control_points > 0)")
         .def_readwrite("polish_max_rotor_acceleration", &PlannerOptions::polish_max_rotor_acceleration,
-                       "rad/s^2, |dw_i/dt| bound of the polished transfers (inf: off)")
+                       "rad/s^2, |dw_i/dt| bound of the polish's bounded levels, or of all of it (inf: off)")
+        .def_readwrite("polish_bounded_extra_control_points", &PlannerOptions::polish_bounded_extra_control_points,
+                       "further polish levels whose transfers keep polish_max_rotor_acceleration")
         .def_readwrite("rotor_speed_margin", &PlannerOptions::rotor_speed_margin,
                        "fraction of [w_min, w_max] kept for feedback, in [0, 0.45]")
         .def_readwrite("progress", &PlannerOptions::progress,

@@ -198,6 +198,8 @@ void bind_planning(py::module_& m) {
                        "also place the position spline's interior knots (one more gradient level; never longer)")
         .def_readwrite("max_rotor_acceleration", &TransferOptions::max_rotor_acceleration,
                        "rad/s^2, |dw_i/dt| within every smooth piece, certified (inf: off)")
+        .def_readwrite("bounded_extra_position_control_points", &TransferOptions::bounded_extra_position_control_points,
+                       "further gradient levels whose transfers keep max_rotor_acceleration")
         .def_readwrite("search_samples_per_piece", &TransferOptions::search_samples_per_piece)
         .def_readwrite("feasibility", &TransferOptions::feasibility, "FeasibilityOptions of the certification")
         .def("validate", &TransferOptions::validate);

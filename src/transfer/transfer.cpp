@@ -262,6 +262,8 @@ void TransferOptions::validate() const {
     if (max_shape_evaluations < 1) throw InvalidParameter("transfer.max_shape_evaluations", "must be >= 1");
     if (search_samples_per_piece < 2 || search_samples_per_piece > 512)
         throw InvalidParameter("transfer.search_samples_per_piece", "must be in [2, 512]");
+    if (bounded_extra_position_control_points < 0 || bounded_extra_position_control_points > 32)
+        throw InvalidParameter("transfer.bounded_extra_position_control_points", "must be in [0, 32]");
     if (std::isnan(max_rotor_acceleration) || !(max_rotor_acceleration > 0.0))
         throw InvalidParameter("transfer.max_rotor_acceleration", "must be > 0 rad/s^2 (inf: off)");
     if (envelope) envelope->limits.validate();
@@ -443,8 +445,35 @@ void gradient_yaw_level(const TransferEnds& ends, const VehicleParams& vehicle, 
     store(counters, result);
 }
 
+TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options);
+
+// The bounded levels (TransferOptions::bounded_extra_position_control_points): the search of
+// the other options without the rotor-acceleration bound, then one gradient level per bounded
+// point, warm-started from the best so far, whose transfers keep the bound; then the yaw level
+// (bounded too). Each replaces the best only when strictly shorter.
+TransferResult solve_with_bounded_levels(const TransferEnds& ends, const VehicleParams& vehicle,
+                                         const TransferOptions& options) {
+    TransferOptions unbounded = options;
+    unbounded.bounded_extra_position_control_points = 0;
+    unbounded.max_rotor_acceleration = std::numeric_limits<double>::infinity();
+    unbounded.extra_yaw_control_points = 0;
+    TransferResult result = solve_transfer(ends, vehicle, unbounded);
+    if (!result.feasible()) return result;
+    Counters counters = counters_of(result);
+    for (int level = 1; level <= options.bounded_extra_position_control_points; ++level) {
+        TransferShape counts;
+        counts.position_control_points = kMinPositionControlPoints + options.extra_position_control_points + level;
+        const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
+        gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
+    }
+    store(counters, result);
+    gradient_yaw_level(ends, vehicle, options, result);
+    return result;
+}
+
 // Steps 2-5 of plan_transfer (transfer.hpp), for any TransferEnds.
 TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
+    if (options.bounded_extra_position_control_points > 0) return solve_with_bounded_levels(ends, vehicle, options);
     TransferResult result = solve_minimal(ends, vehicle, options);
     const bool richer = options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0;
     if (!result.feasible() || !richer) return result;

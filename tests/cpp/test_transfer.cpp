@@ -621,6 +621,43 @@ TEST_CASE("Rotor acceleration bound: certified against an independent 1 kHz diff
     }
 }
 
+TEST_CASE("Bounded levels: never longer, and a transfer they shorten keeps the rotor-acceleration bound",
+          "[transfer][algorithm2][shape][rotor_acceleration]") {
+    std::mt19937 rng(5);
+    const VehicleParams v = default_vehicle();
+    std::vector<std::pair<FlatState, FlatState>> pairs = {{hover(0, 4, 3, -3 * kPi / 4), maneuver_start()},
+                                                          {maneuver_start(), hover(0, -4, 3, -3 * kPi / 4)}};
+    for (int trial = 0; trial < 3; ++trial) {
+        const FlatState a = random_state(rng, 1.5, 2.0, 2.0);
+        pairs.emplace_back(a, random_state(rng, 1.5, 2.0, 2.0));
+    }
+    int shortened = 0;
+    for (const auto& [a, b] : pairs) {
+        TransferOptions o;  // the default search (both), 2 extra points
+        o.extra_position_control_points = 2;
+        const TransferResult plain = plan_transfer(a, b, v, o);
+        o.bounded_extra_position_control_points = 1;
+        o.max_rotor_acceleration = 4500.0;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        REQUIRE(plain.feasible());
+        REQUIRE(r.feasible());
+        CHECK(r.duration <= plain.duration);  // more freedom: never longer
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+        if (r.duration < plain.duration) {  // the bounded level's transfer: it keeps the bound
+            ++shortened;
+            CHECK(r.shape.position_control_points == kMinPositionControlPoints + 3);
+            CHECK(independent::rotor_acceleration_lower_bound(*r.trajectory, v) <= 4500.0 * 1.005);
+        } else {
+            CHECK(r.duration == plain.duration);  // the unbounded search's own transfer
+        }
+    }
+    CHECK(shortened >= 1);
+}
+
 TEST_CASE("Rotor acceleration bound: out of range names its field", "[transfer][rotor_acceleration]") {
     const VehicleParams v = default_vehicle();
     for (const double bad : {0.0, -1.0, std::nan("")}) {

@@ -8,8 +8,9 @@
 //       list of s<N> (Subplex, N extra position control points), g<N> (gradient shape
 //       search, N points), b<N> (both, the shorter kept: the default search) and 0 (no polish),
 //       each optionally followed by y<M> (M extra yaw control points, e.g. b2y2; default 0)
-//       and by k (free knot placement, e.g. b2k) or r<A> (polish_max_rotor_acceleration A rad/s^2,
-//       e.g. g3r4500),
+//       and by k (free knot placement, e.g. b2k), l<N> (N bounded levels,
+//       polish_bounded_extra_control_points) and r<A> (polish_max_rotor_acceleration A rad/s^2,
+//       e.g. g3r4500, b2l1r4500),
 //       default "s2,g4,g6". For each: paper (a) and
 //       (b), median / quartiles of the plan's CPU time and its total time; then the two
 //       polished transfers of that plan solved alone (plan_transfer_to_drifting_goal for the
@@ -38,6 +39,7 @@ struct Configuration {
     bool free_knots = false;  // "k" suffix: TransferOptions::free_knots
     // "r<A>" suffix: PlannerOptions::polish_max_rotor_acceleration A rad/s^2 (e.g. g3r4500)
     double max_rotor_acceleration = std::numeric_limits<double>::infinity();
+    int bounded = 0;  // "l<N>" suffix: PlannerOptions::polish_bounded_extra_control_points N (e.g. b2l1r4500)
     TransferShapeSearch search = TransferShapeSearch::Subplex;
 };
 
@@ -55,6 +57,8 @@ Configuration parse(const std::string& text) {
     const std::size_t y = text.find('y');
     if (y != std::string::npos) c.yaw_extra = std::atoi(text.c_str() + y + 1);
     c.free_knots = text.back() == 'k';
+    const std::size_t l = text.find('l');
+    if (l != std::string::npos) c.bounded = std::atoi(text.c_str() + l + 1);
     const std::size_t r = text.find('r');
     if (r != std::string::npos) c.max_rotor_acceleration = std::atof(text.c_str() + r + 1);
     return c;
@@ -66,6 +70,7 @@ PlannerOptions options_of(const Configuration& c) {
     o.polish_extra_yaw_control_points = c.yaw_extra;
     o.transfer.free_knots = c.free_knots;
     o.polish_max_rotor_acceleration = c.max_rotor_acceleration;
+    o.polish_bounded_extra_control_points = c.bounded;
     o.transfer.shape_search = c.search;
     return o;
 }
@@ -98,6 +103,7 @@ void bench_configuration(const Configuration& c, int runs) {
         t.extra_position_control_points = c.extra;
         t.extra_yaw_control_points = c.yaw_extra;
         t.max_rotor_acceleration = c.max_rotor_acceleration;
+        t.bounded_extra_position_control_points = c.bounded;
         const FlatState in_goal = g.transfer_in().goal_state();
         const Eigen::Vector3d drift = p.target.velocity;  // the grasp point moves with the target
         FlatState in_goal_at_zero = in_goal;

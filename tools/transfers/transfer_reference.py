@@ -302,7 +302,9 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     extra position control points, prefixed "g" for the gradient shape search, "s" for
     Subplex or "b" for both, the shorter kept (e.g. "g4"; no prefix: the default search), and
     optionally followed by "y" and the number of extra yaw control points (e.g. "b2y2"; default 0)
-    and by "k" for free knot placement (e.g. "b2k", "b2y2k")."""
+    and by "k" for free knot placement (e.g. "b2k", "b2y2k"), then optionally "l" and a number of
+    bounded levels and "r" and their rotor-acceleration bound in rad/s^2 (e.g. "b2l1r4500"; "r"
+    alone bounds the whole transfer, e.g. "g3r4500")."""
     options = ag.PlannerOptions().transfer
     text = str(extra)
     searches = {"g": ag.TransferShapeSearch.gradient, "s": ag.TransferShapeSearch.subplex,
@@ -310,6 +312,12 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     if text[:1] in searches:
         options.shape_search = searches[text[0]]
         text = text[1:]
+    text, _, rate = text.partition("r")  # "r<A>": TransferOptions.max_rotor_acceleration A rad/s^2
+    if rate:
+        options.max_rotor_acceleration = float(rate)
+    text, _, bounded = text.partition("l")  # "l<N>": N bounded levels (bounded_extra_position_control_points)
+    if bounded:
+        options.bounded_extra_position_control_points = int(bounded)
     if text.endswith("k"):  # free knot placement (TransferOptions.free_knots)
         options.free_knots = True
         text = text[:-1]

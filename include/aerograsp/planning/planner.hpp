@@ -139,12 +139,18 @@ struct PlannerOptions {
     /// In [0, 8]. 0 by default: 2 shortened the reference set's transfers by about 0.3 % for
     /// a third more solve time (docs/transfers.md).
     int polish_extra_yaw_control_points = 0;
-    /// rad/s^2, > 0 (+inf: off): the polished transfers keep every rotor's |dw_i/dt| within
-    /// their smooth pieces at most this (TransferOptions::max_rotor_acceleration), so that a
+    /// rad/s^2, > 0 (+inf: off): every rotor's |dw_i/dt| within the smooth pieces of the
+    /// polish's bounded levels (polish_bounded_extra_control_points), or of every polished
+    /// transfer when there are none (TransferOptions::max_rotor_acceleration), so that a
     /// motor with a time constant tau lags them by at most about tau times it. The minimal
     /// splines of the case search are not bound by it (the paper's configuration, with the
     /// polish off, is unchanged).
     double polish_max_rotor_acceleration = std::numeric_limits<double>::infinity();
+    /// Further position control points of the polish, in [0, 8], after its
+    /// polish_extra_control_points: gradient levels whose transfers keep
+    /// polish_max_rotor_acceleration, each kept only when shorter
+    /// (TransferOptions::bounded_extra_position_control_points).
+    int polish_bounded_extra_control_points = 0;
     /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
     /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's
     /// problem) gives the fastest plan; a tracking controller facing model errors needs

@@ -159,9 +159,18 @@ struct TransferOptions {
     /// refined maxima; an envelope limit for every search, so the gradient's grid does not see
     /// it). A rotor with motor time constant tau lags its command by about tau dw/dt along a
     /// ramp; the jumps of the rotor speeds at the knots (the snap of a degree-4 spline jumps)
-    /// are not bounded by it. The planner sets it on the polished transfers only
-    /// (PlannerOptions::polish_max_rotor_acceleration).
+    /// are not bounded by it. With bounded_extra_position_control_points > 0 it bounds only
+    /// the transfers of those levels; otherwise every transfer the search returns.
     double max_rotor_acceleration = std::numeric_limits<double>::infinity();
+    /// Further position control points, in [0, 32]: after the whole search of
+    /// extra_position_control_points (which then runs without max_rotor_acceleration), this
+    /// many more gradient levels of one more point each (m_r = 9 + extra, ...), each
+    /// warm-started from the best transfer so far, whose certified transfers also keep
+    /// max_rotor_acceleration; a level's transfer replaces the best only when strictly
+    /// shorter (so never longer than without them). The extra freedom may shorten a transfer
+    /// only within the rotor-acceleration bound, while the transfers of the levels before
+    /// are returned as without it. Then the yaw level, bounded too.
+    int bounded_extra_position_control_points = 0;
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
     /// Samples per piece of the many checks inside the search (the extrema are refined
