@@ -24,6 +24,12 @@ constexpr double kInactive = -1.0;
 constexpr double kMargin = 1e-4;
 // SLSQP runs at most this often per shape (see gradient_shape_search).
 constexpr int kMaxRestarts = 4;
+// A grid point's rotor accelerations count as inactive below this fraction of their bound
+// minus one (normalized |dw/dt| / bound - 1): far from it, as kInactive for the speeds.
+constexpr double kRateInactive = -0.5;
+// Central-difference step of the rotor accelerations on the grid, relative to the piece (as
+// the certification's, rotor_acceleration.hpp).
+constexpr double kRateStep = 1e-5;
 
 double signed_square(double w) { return w * std::abs(w); }
 
@@ -44,8 +50,9 @@ struct GridPoint {
 class ShapeProblem {
 public:
     ShapeProblem(const TransferEnds& ends, const TransferShape& shape, double T0, const VehicleParams& v,
-                 int samples_per_piece, bool free_knots, Counters& counters)
+                 int samples_per_piece, bool free_knots, double max_rotor_acceleration, Counters& counters)
         : ends_(ends), shape_(shape), v_(v), counters_(counters), T0_(T0),
+          rate_bound_(max_rotor_acceleration), stride_(std::isfinite(max_rotor_acceleration) ? 8 : 4),
           num_offsets_(3 * (shape.position_control_points - kMinPositionControlPoints) +
                        (shape.yaw_control_points - kMinYawControlPoints)),
           position_values_(3 * (shape.position_control_points - kMinPositionControlPoints)),
@@ -88,7 +95,8 @@ public:
             u.push_back(((i == breaks.size() ? 1.0 : breaks(i)) - breaks(i - 1)) / breaks(0));
         return u;
     }
-    int num_constraints() const { return static_cast<int>(grid_.size()) * 4; }  // one per rotor
+    // One per rotor for the speeds, and with a rotor-acceleration bound one per rotor for it.
+    int num_constraints() const { return static_cast<int>(grid_.size()) * stride_; }
     double scale(int i) const { return scale_[i]; }
 
     // Constraint values at z (scaled variables) on the grid; `grad` (m x n, row-major) by
@@ -190,12 +198,26 @@ private:
             }
             const Eigen::Vector4d w = rotor_speeds_on_pieces(ev_->position(), piece.kr, ev_->yaw(), ky, t, v_);
             double largest = -std::numeric_limits<double>::infinity();
+            const size_t at = q * static_cast<size_t>(stride_);
             for (int rotor = 0; rotor < 4; ++rotor) {
                 const double x = std::max(side(w(rotor), true), side(w(rotor), false));
-                c[q * 4 + static_cast<size_t>(rotor)] = x;
+                c[at + static_cast<size_t>(rotor)] = x;
                 largest = std::max(largest, x);
             }
-            if (all) active_[q] = largest > kInactive;
+            bool rate_active = false;
+            if (stride_ == 8) {  // |dw_i/dt| / bound - 1 by a central difference on these pieces
+                const double h = kRateStep * (ev_->position().breaks()(piece.kr + 1) - ev_->position().breaks()(piece.kr));
+                counters_.rotor_speeds += 2;
+                const Eigen::Vector4d rate =
+                    (rotor_speeds_on_pieces(ev_->position(), piece.kr, ev_->yaw(), ky, t + h, v_) -
+                     rotor_speeds_on_pieces(ev_->position(), piece.kr, ev_->yaw(), ky, t - h, v_)) / (2.0 * h);
+                for (int rotor = 0; rotor < 4; ++rotor) {
+                    const double x = std::abs(rate(rotor)) / rate_bound_ - 1.0;
+                    c[at + 4 + static_cast<size_t>(rotor)] = std::isnan(x) ? 1.0 : x;
+                    rate_active = rate_active || x > kRateInactive;
+                }
+            }
+            if (all) active_[q] = largest > kInactive || rate_active;
         }
     }
 
@@ -224,7 +246,7 @@ private:
             for (size_t q = 0; q < grid_.size(); ++q) active_[q] = active[q] && supports(j, q);
             evaluate(moved.data(), false);
             for (int i = 0; i < m; ++i)
-                grad[i * n + j] = active_[static_cast<size_t>(i / 4)] ? (moved[i] - (c[i] - kMargin)) / h : 0.0;
+                grad[i * n + j] = active_[static_cast<size_t>(i / stride_)] ? (moved[i] - (c[i] - kMargin)) / h : 0.0;
             shifted[j] = z[j];
         }
         active_ = active;
@@ -237,6 +259,8 @@ private:
     const VehicleParams& v_;
     Counters& counters_;
     double T0_, T_ = 1.0;
+    double rate_bound_;  // rad/s^2, TransferOptions::max_rotor_acceleration (inf: off)
+    int stride_;         // constraints per grid point
     int num_offsets_, position_values_, num_knots_;
     std::vector<Piece> pieces_;
     std::vector<GridPoint> grid_;
@@ -335,7 +359,8 @@ TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& f
 std::optional<ShapedTransfer> gradient_shape_search(const TransferEnds& ends, const TransferShape& initial,
                                                     double initial_duration, const VehicleParams& v,
                                                     const TransferOptions& o, Counters& counters, bool free_knots) {
-    ShapeProblem problem(ends, initial, initial_duration, v, o.search_samples_per_piece, free_knots, counters);
+    ShapeProblem problem(ends, initial, initial_duration, v, o.search_samples_per_piece, free_knots,
+                         o.max_rotor_acceleration, counters);
     const int n = problem.num_variables();
     std::vector<double> z(n, 0.0), lower(n), upper(n);
     int k = 0;

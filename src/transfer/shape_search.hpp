@@ -6,7 +6,9 @@
 // posed to NLopt's SLSQP on a fixed grid in normalized time (search_samples_per_piece + 1
 // points on every merged polynomial piece, its ends included): one constraint per grid
 // point and rotor, the larger of the two sides of Constraint 2 in normalized squared
-// speeds. At fixed grid points each value is a smooth function of the offsets and T (a
+// speeds (with TransferOptions::max_rotor_acceleration, one more per grid point and rotor:
+// |dw_i/dt| / bound - 1, by a central difference on the point's pieces). At fixed grid points
+// each value is a smooth function of the offsets and T (a
 // maximum over samples, the earlier formulation, jumps from sample to sample and stalled
 // SLSQP short of a local optimum), differentiated by forward differences, each variable
 // only on the pieces its control point supports. The solve only proposes a shape: its

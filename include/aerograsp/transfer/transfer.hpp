@@ -156,8 +156,10 @@ struct TransferOptions {
     bool free_knots = false;
     /// rad/s^2, > 0 (+inf: off, the default): |dw_i/dt| of every rotor within every smooth
     /// piece of the transfer, checked and certified as the flight envelope is (dense samples,
-    /// refined maxima; an envelope limit for every search, so the gradient's grid does not see
-    /// it). A rotor with motor time constant tau lags its command by about tau dw/dt along a
+    /// refined maxima; an envelope limit of every duration search), and a constraint of the
+    /// gradient search at each of its grid points (central differences on the grid's pieces;
+    /// Subplex sees it only through its duration searches). A rotor with motor time constant
+    /// tau lags its command by about tau dw/dt along a
     /// ramp; the jumps of the rotor speeds at the knots (the snap of a degree-4 spline jumps)
     /// are not bounded by it. With bounded_extra_position_control_points > 0 it bounds only
     /// the transfers of those levels; otherwise every transfer the search returns.
