@@ -2,7 +2,7 @@
 # with -DAEROGRASP_BUILD_BENCHMARKS=ON; tools/benchmark.py builds and runs them.
 #   cmake --build <dir> --target bench_transfer && <dir>/tools/bench_transfer
 # Sources in bench/; the executables stay in <dir>/tools/, where the docs run them.
-foreach(benchmark bench_transfer bench_planner bench_replan bench_envelope bench_plan_time)
+foreach(benchmark bench_transfer bench_planner bench_replan bench_envelope bench_plan_time lag_check)
     add_executable(${benchmark} bench/${benchmark}.cpp)
     target_link_libraries(${benchmark} PRIVATE aerograsp::aerograsp)
     set_target_properties(${benchmark} PROPERTIES CXX_EXTENSIONS OFF)

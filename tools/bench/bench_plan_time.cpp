@@ -5,7 +5,7 @@
 //
 //   bench_plan_time [runs] [configurations]
 //       runs: plans per configuration and example (default 21); configurations: a comma
-//       list of s<N> (Subplex, N extra position control points), g<N> (gradient shape
+//       list of configuration names (bench_configuration.hpp): s<N> (Subplex, N extra position control points), g<N> (gradient shape
 //       search, N points), b<N> (both, the shorter kept: the default search) and 0 (no polish),
 //       each optionally followed by y<M> (M extra yaw control points, e.g. b2y2; default 0)
 //       and by k (free knot placement, e.g. b2k), l<N> (N bounded levels,
@@ -20,60 +20,17 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "aerograsp/planning/planner.hpp"
+#include "bench_configuration.hpp"
 #include "bench_support.hpp"
 
 using namespace aerograsp;
 
 namespace {
-
-struct Configuration {
-    std::string name;
-    int extra = 0;
-    int yaw_extra = 0;  // "y<N>" suffix: N extra yaw control points
-    bool free_knots = false;  // "k" suffix: TransferOptions::free_knots
-    // "r<A>" suffix: PlannerOptions::polish_max_rotor_acceleration A rad/s^2 (e.g. g3r4500)
-    double max_rotor_acceleration = std::numeric_limits<double>::infinity();
-    int bounded = 0;  // "l<N>" suffix: PlannerOptions::polish_bounded_extra_control_points N (e.g. b2l1r4500)
-    TransferShapeSearch search = TransferShapeSearch::Subplex;
-};
-
-Configuration parse(const std::string& text) {
-    Configuration c{text};
-    if (text.empty()) return c;
-    if (text[0] == 's' || text[0] == 'g' || text[0] == 'b') {
-        c.search = text[0] == 'g'   ? TransferShapeSearch::Gradient
-                   : text[0] == 'b' ? TransferShapeSearch::Both
-                                    : TransferShapeSearch::Subplex;
-        c.extra = std::atoi(text.c_str() + 1);
-    } else {
-        c.extra = std::atoi(text.c_str());
-    }
-    const std::size_t y = text.find('y');
-    if (y != std::string::npos) c.yaw_extra = std::atoi(text.c_str() + y + 1);
-    c.free_knots = text.back() == 'k';
-    const std::size_t l = text.find('l');
-    if (l != std::string::npos) c.bounded = std::atoi(text.c_str() + l + 1);
-    const std::size_t r = text.find('r');
-    if (r != std::string::npos) c.max_rotor_acceleration = std::atof(text.c_str() + r + 1);
-    return c;
-}
-
-PlannerOptions options_of(const Configuration& c) {
-    PlannerOptions o;
-    o.polish_extra_control_points = c.extra;
-    o.polish_extra_yaw_control_points = c.yaw_extra;
-    o.transfer.free_knots = c.free_knots;
-    o.polish_max_rotor_acceleration = c.max_rotor_acceleration;
-    o.polish_bounded_extra_control_points = c.bounded;
-    o.transfer.shape_search = c.search;
-    return o;
-}
 
 // Median CPU time (ms) of `f` over `runs` calls.
 template <class F>
@@ -87,8 +44,8 @@ bench::Stats cpu_ms(int runs, F&& f) {
     return bench::stats(ms);
 }
 
-void bench_configuration(const Configuration& c, int runs) {
-    const PlannerOptions o = options_of(c);
+void bench_configuration(const bench::Configuration& c, int runs) {
+    const PlannerOptions o = bench::options_of(c);
     for (const bool second : {false, true}) {
         const GraspProblem p = second ? paper_example_b() : paper_example_a();
         PlanResult r;
@@ -128,6 +85,6 @@ void bench_configuration(const Configuration& c, int runs) {
 int main(int argc, char** argv) {
     const int runs = argc > 1 ? std::max(3, std::atoi(argv[1])) : 21;
     std::stringstream list(argc > 2 ? argv[2] : "s2,g4,g6");
-    for (std::string item; std::getline(list, item, ',');) bench_configuration(parse(item), runs);
+    for (std::string item; std::getline(list, item, ',');) bench_configuration(bench::parse_configuration(item), runs);
     return 0;
 }
