@@ -526,6 +526,7 @@ class PlannerOptions:
     polish_extra_yaw_control_points: int
     polish_max_rotor_acceleration: float
     polish_bounded_extra_control_points: int
+    polish_max_end_angular_acceleration_jump: float
     initial_guess: ManeuverGuess
     transfer: TransferOptions
     max_evaluations: int
@@ -922,6 +923,7 @@ class TransferOptions:
     free_knots: bool
     grid_ratio: float
     max_refine_evaluations: int
+    max_end_angular_acceleration_jump: float
     max_rotor_acceleration: float
     max_shape_evaluations: int
     search_samples_per_piece: int

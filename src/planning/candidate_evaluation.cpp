@@ -163,6 +163,7 @@ std::optional<Evaluation> polished_evaluation(const GraspProblem& p, ManeuverKin
     richer.extra_yaw_control_points = options.polish_extra_yaw_control_points;
     richer.max_rotor_acceleration = options.polish_max_rotor_acceleration;
     richer.bounded_extra_position_control_points = options.polish_bounded_extra_control_points;
+    richer.max_end_angular_acceleration_jump = options.polish_max_end_angular_acceleration_jump;
     Evaluation e = CandidateEvaluator(p, kind, richer)(q);
     if (!e.feasible) return std::nullopt;
     return e;
@@ -172,6 +173,9 @@ bool inside_envelope(const GraspProblem& p, const Evaluation& e, const TransferO
     if (!e.feasible || !e.transfer_in || !e.transfer_out) return false;
     TransferOptions o = transfer;
     o.envelope = TransferEnvelope{p.limits, p.gripper.offset_body()};
+    // The envelope alone: the transfers' own bounds (end jumps, rotor accelerations) were
+    // certified by their solves, and the end jumps need the boundary states.
+    o.max_end_angular_acceleration_jump = std::numeric_limits<double>::infinity();
     if (!within_envelope(*e.transfer_in, p.vehicle, o, nullptr)) return false;
     if (!within_envelope(*e.transfer_out, p.vehicle, o, nullptr)) return false;
     // e.target is the target at t_g, fixed timing's shift included: the maneuver on it

@@ -193,6 +193,8 @@ void PlannerOptions::validate() const {
         throw InvalidParameter("planner.max_grasp_duration_factor", "must be >= 1");
     if (std::isnan(polish_max_rotor_acceleration) || !(polish_max_rotor_acceleration > 0.0))
         throw InvalidParameter("planner.polish_max_rotor_acceleration", "must be > 0 rad/s^2 (inf: off)");
+    if (std::isnan(polish_max_end_angular_acceleration_jump) || !(polish_max_end_angular_acceleration_jump > 0.0))
+        throw InvalidParameter("planner.polish_max_end_angular_acceleration_jump", "must be > 0 rad/s^2 (inf: off)");
     if (polish_bounded_extra_control_points < 0 || polish_bounded_extra_control_points > 8)
         throw InvalidParameter("planner.polish_bounded_extra_control_points", "must be in [0, 8]");
     if (polish_extra_control_points < 0 || polish_extra_control_points > 8)

@@ -159,6 +159,8 @@ void bind_planner_api(py::module_& m) {
                        "rad/s^2, |dw_i/dt| bound of the polish's bounded levels, or of all of it (inf: off)")
         .def_readwrite("polish_bounded_extra_control_points", &PlannerOptions::polish_bounded_extra_control_points,
                        "further polish levels whose transfers keep polish_max_rotor_acceleration")
+        .def_readwrite("polish_max_end_angular_acceleration_jump", &PlannerOptions::polish_max_end_angular_acceleration_jump,
+                       "rad/s^2, jump of omega_dot where the polished transfers meet the maneuver (inf: off)")
         .def_readwrite("rotor_speed_margin", &PlannerOptions::rotor_speed_margin,
                        "fraction of [w_min, w_max] kept for feedback, in [0, 0.45]")
         .def_readwrite("progress", &PlannerOptions::progress,

@@ -200,6 +200,8 @@ void bind_planning(py::module_& m) {
                        "rad/s^2, |dw_i/dt| within every smooth piece, certified (inf: off)")
         .def_readwrite("bounded_extra_position_control_points", &TransferOptions::bounded_extra_position_control_points,
                        "further gradient levels whose transfers keep max_rotor_acceleration")
+        .def_readwrite("max_end_angular_acceleration_jump", &TransferOptions::max_end_angular_acceleration_jump,
+                       "rad/s^2, jump of omega_dot at both ends against the boundary states' (inf: off)")
         .def_readwrite("search_samples_per_piece", &TransferOptions::search_samples_per_piece)
         .def_readwrite("feasibility", &TransferOptions::feasibility, "FeasibilityOptions of the certification")
         .def("validate", &TransferOptions::validate);

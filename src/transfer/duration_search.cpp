@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace aerograsp::detail {
 
@@ -18,7 +19,15 @@ EnvelopeOptions envelope_options(const TransferOptions& o, int samples_per_piece
 }
 
 bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& v, const TransferOptions& o,
-                     int* evaluations) {
+                     int* evaluations, const TransferEnds* ends) {
+    if (std::isfinite(o.max_end_angular_acceleration_jump)) {
+        if (!ends) throw std::logic_error("within_envelope: the end jump bound needs the boundary states");
+        if (evaluations) *evaluations += 4;
+        if (!(end_angular_acceleration_jump(trajectory.position_polynomial(), trajectory.yaw_polynomial(), ends->start,
+                                            ends->goal_at(trajectory.duration()), v) <=
+              o.max_end_angular_acceleration_jump))
+            return false;
+    }
     if (std::isfinite(o.max_rotor_acceleration)) {
         const RotorAccelerationReport a = check_rotor_acceleration(
             trajectory.position_polynomial(), trajectory.yaw_polynomial(), v, o.max_rotor_acceleration,
@@ -40,6 +49,21 @@ bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& 
 bool DurationSearch::outside_envelope(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
                                       const EnvelopeOptions& eo, FeasibilityReport* report) {
     envelope_failed_ = false;
+    if (std::isfinite(o_.max_end_angular_acceleration_jump)) {  // the step at the junctions
+        counters_.rotor_speeds += 4;
+        const double jump =
+            end_angular_acceleration_jump(position, yaw, ev_.ends().start, ev_.ends().goal_at(position.end_time()), v_);
+        if (!(jump <= o_.max_end_angular_acceleration_jump)) {
+            *report = FeasibilityReport{};
+            report->max_violation = std::isfinite(jump) ? (jump - o_.max_end_angular_acceleration_jump) /
+                                                              o_.max_end_angular_acceleration_jump
+                                                        : 1.0;
+            report->stopped_early = true;
+            envelope_failed_ = true;
+            envelope_binding_ = "transfer.max_end_angular_acceleration_jump";
+            return true;
+        }
+    }
     if (std::isfinite(o_.max_rotor_acceleration)) {  // the polish's motor-lag bound, as an envelope limit
         const RotorAccelerationReport a =
             check_rotor_acceleration(position, yaw, v_, o_.max_rotor_acceleration, eo.samples_per_piece,

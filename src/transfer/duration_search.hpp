@@ -38,8 +38,10 @@ struct MinimumDuration {
 
 // Whether a finished trajectory stays inside o.envelope (true without one): the
 // certification's half for the envelope, at o.feasibility's density with exact extrema.
+// `ends`: the boundary states, needed by o.max_end_angular_acceleration_jump (a finite bound
+// without them is a logic error).
 bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& v, const TransferOptions& o,
-                     int* evaluations = nullptr);
+                     int* evaluations = nullptr, const TransferEnds* ends = nullptr);
 
 // The envelope options of a transfer search's checks (`samples_per_piece`, stop at the
 // first violation) and of its certification (exact: o.feasibility's density).

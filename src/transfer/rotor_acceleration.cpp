@@ -10,6 +10,7 @@
 
 #include <boost/math/tools/minima.hpp>
 
+#include "aerograsp/errors.hpp"
 #include "aerograsp/model/feasibility.hpp"
 
 namespace aerograsp::detail {
@@ -53,6 +54,23 @@ double rate_with_step(const PiecewisePolynomial& position, int kr, const Piecewi
 }
 
 }  // namespace
+
+double end_angular_acceleration_jump(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
+                                     const FlatState& start, const FlatState& goal, const VehicleParams& vehicle) {
+    try {
+        const double T = position.end_time();
+        const FlatState first = flat_state_on_pieces(position, 0, yaw, 0, position.start_time());
+        const FlatState last = flat_state_on_pieces(position, position.num_pieces() - 1, yaw, yaw.num_pieces() - 1, T);
+        const double at_start =
+            (flat_to_full_state(first, vehicle).omega_dot - flat_to_full_state(start, vehicle).omega_dot).norm();
+        const double at_goal =
+            (flat_to_full_state(last, vehicle).omega_dot - flat_to_full_state(goal, vehicle).omega_dot).norm();
+        const double jump = std::max(at_start, at_goal);
+        return std::isnan(jump) ? std::numeric_limits<double>::infinity() : jump;
+    } catch (const SingularConfiguration&) {
+        return std::numeric_limits<double>::infinity();
+    }
+}
 
 double rotor_acceleration_on_pieces(const PiecewisePolynomial& position, int kr, const PiecewisePolynomial& yaw,
                                     int ky, double t, const VehicleParams& vehicle) {

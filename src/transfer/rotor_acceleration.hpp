@@ -12,10 +12,21 @@
 // piece makes it lag by tau dw/dt for as long as the ramp lasts (docs/transfers.md).
 #pragma once
 
+#include "aerograsp/model/flatness.hpp"
 #include "aerograsp/model/vehicle.hpp"
 #include "aerograsp/transfer/piecewise_polynomial.hpp"
 
 namespace aerograsp::detail {
+
+/// The jumps of the body angular acceleration at the transfer's two ends (rad/s^2, the larger
+/// of |omega_dot(0+) - omega_dot(start)| and |omega_dot(T-) - omega_dot(goal)|, in B), with
+/// the boundary states' own omega_dot from their snap and yaw_acc (a maneuver's states carry
+/// them; a hover's are zero). The transfer meets the boundary states up to jerk and yaw rate
+/// only, so its snap, hence the torque, steps at the junction; a lagging motor turns that step
+/// into a body-rate error right where the grasp begins (docs/transfers.md). Singular states
+/// count as an infinite jump.
+double end_angular_acceleration_jump(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
+                                     const FlatState& start, const FlatState& goal, const VehicleParams& vehicle);
 
 struct RotorAccelerationReport {
     bool feasible = true;

@@ -10,6 +10,9 @@
 
 #include <nlopt.h>
 
+#include "aerograsp/errors.hpp"
+#include "aerograsp/model/flatness.hpp"
+
 namespace aerograsp::detail {
 namespace {
 
@@ -50,9 +53,11 @@ struct GridPoint {
 class ShapeProblem {
 public:
     ShapeProblem(const TransferEnds& ends, const TransferShape& shape, double T0, const VehicleParams& v,
-                 int samples_per_piece, bool free_knots, double max_rotor_acceleration, Counters& counters)
+                 int samples_per_piece, bool free_knots, double max_rotor_acceleration, double max_end_jump,
+                 Counters& counters)
         : ends_(ends), shape_(shape), v_(v), counters_(counters), T0_(T0),
           rate_bound_(max_rotor_acceleration), stride_(std::isfinite(max_rotor_acceleration) ? 8 : 4),
+          jump_bound_(max_end_jump), end_constraints_(std::isfinite(max_end_jump) ? 2 : 0),
           num_offsets_(3 * (shape.position_control_points - kMinPositionControlPoints) +
                        (shape.yaw_control_points - kMinYawControlPoints)),
           position_values_(3 * (shape.position_control_points - kMinPositionControlPoints)),
@@ -69,6 +74,14 @@ public:
                                  f});
             }
         active_.assign(grid_.size(), true);
+        if (end_constraints_ > 0) {  // the boundary states' own angular accelerations
+            try {
+                start_omega_dot_ = flat_to_full_state(ends.start, v).omega_dot;
+                goal_omega_dot_ = flat_to_full_state(ends.goal, v).omega_dot;  // the drift moves no derivative
+            } catch (const SingularConfiguration&) {
+                start_omega_dot_ = goal_omega_dot_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+            }
+        }
         // Offsets in units of a tenth of how far the vehicle goes (m), or of how far it turns.
         const FlatState& s = ends.start;
         const FlatState g = ends.goal_at(T0);
@@ -96,7 +109,8 @@ public:
         return u;
     }
     // One per rotor for the speeds, and with a rotor-acceleration bound one per rotor for it.
-    int num_constraints() const { return static_cast<int>(grid_.size()) * stride_; }
+    // With an end-jump bound, two more: the jumps of omega_dot at both ends.
+    int num_constraints() const { return static_cast<int>(grid_.size()) * stride_ + end_constraints_; }
     double scale(int i) const { return scale_[i]; }
 
     // Constraint values at z (scaled variables) on the grid; `grad` (m x n, row-major) by
@@ -219,6 +233,25 @@ private:
             }
             if (all) active_[q] = largest > kInactive || rate_active;
         }
+        if (end_constraints_ > 0) end_jumps(c + grid_.size() * static_cast<size_t>(stride_));
+    }
+
+    // |omega_dot(0+) - omega_dot(start)| / bound - 1 and the same at T (a singular end: 1).
+    void end_jumps(double* c) {
+        counters_.rotor_speeds += 2;
+        const PiecewisePolynomial& r = ev_->position();
+        const PiecewisePolynomial& y = ev_->yaw();
+        const auto jump = [&](int kr, int ky, double t, const Eigen::Vector3d& target) {
+            try {
+                const double x = (flat_to_full_state(flat_state_on_pieces(r, kr, y, ky, t), v_).omega_dot - target).norm() /
+                                     jump_bound_ - 1.0;
+                return std::isfinite(x) ? x : 1.0;
+            } catch (const SingularConfiguration&) {
+                return 1.0;
+            }
+        };
+        c[0] = jump(0, 0, 0.0, start_omega_dot_);
+        c[1] = jump(r.num_pieces() - 1, y.num_pieces() - 1, T_, goal_omega_dot_);
     }
 
     // Whether variable j moves the curves on grid point q's piece: a control point of a
@@ -245,8 +278,11 @@ private:
             set(shifted.data());
             for (size_t q = 0; q < grid_.size(); ++q) active_[q] = active[q] && supports(j, q);
             evaluate(moved.data(), false);
+            const int on_grid = static_cast<int>(grid_.size()) * stride_;
             for (int i = 0; i < m; ++i)
-                grad[i * n + j] = active_[static_cast<size_t>(i / stride_)] ? (moved[i] - (c[i] - kMargin)) / h : 0.0;
+                grad[i * n + j] = i >= on_grid || active_[static_cast<size_t>(i / stride_)]
+                                      ? (moved[i] - (c[i] - kMargin)) / h
+                                      : 0.0;
             shifted[j] = z[j];
         }
         active_ = active;
@@ -261,6 +297,9 @@ private:
     double T0_, T_ = 1.0;
     double rate_bound_;  // rad/s^2, TransferOptions::max_rotor_acceleration (inf: off)
     int stride_;         // constraints per grid point
+    double jump_bound_;  // rad/s^2, TransferOptions::max_end_angular_acceleration_jump (inf: off)
+    int end_constraints_;  // 2 with that bound (after the grid's), else 0
+    Eigen::Vector3d start_omega_dot_ = Eigen::Vector3d::Zero(), goal_omega_dot_ = Eigen::Vector3d::Zero();
     int num_offsets_, position_values_, num_knots_;
     std::vector<Piece> pieces_;
     std::vector<GridPoint> grid_;
@@ -311,7 +350,7 @@ std::optional<ShapedTransfer> certified_minimum(TransferEvaluator& ev, const Tra
         const FeasibilityReport r = trajectory.check_rotor_speeds(v, exact);
         ++counters.durations;
         counters.rotor_speeds += r.evaluations;
-        if (r.feasible && within_envelope(trajectory, v, o, &counters.rotor_speeds))
+        if (r.feasible && within_envelope(trajectory, v, o, &counters.rotor_speeds, &ev.ends()))
             return ShapedTransfer{shape, std::move(trajectory), r};
     }
     return std::nullopt;
@@ -360,7 +399,7 @@ std::optional<ShapedTransfer> gradient_shape_search(const TransferEnds& ends, co
                                                     double initial_duration, const VehicleParams& v,
                                                     const TransferOptions& o, Counters& counters, bool free_knots) {
     ShapeProblem problem(ends, initial, initial_duration, v, o.search_samples_per_piece, free_knots,
-                         o.max_rotor_acceleration, counters);
+                         o.max_rotor_acceleration, o.max_end_angular_acceleration_jump, counters);
     const int n = problem.num_variables();
     std::vector<double> z(n, 0.0), lower(n), upper(n);
     int k = 0;

@@ -7,7 +7,9 @@
 // points on every merged polynomial piece, its ends included): one constraint per grid
 // point and rotor, the larger of the two sides of Constraint 2 in normalized squared
 // speeds (with TransferOptions::max_rotor_acceleration, one more per grid point and rotor:
-// |dw_i/dt| / bound - 1, by a central difference on the point's pieces). At fixed grid points
+// |dw_i/dt| / bound - 1, by a central difference on the point's pieces; with
+// TransferOptions::max_end_angular_acceleration_jump, two more: the jumps of omega_dot at
+// both ends over their bound, minus 1). At fixed grid points
 // each value is a smooth function of the offsets and T (a
 // maximum over samples, the earlier formulation, jumps from sample to sample and stalled
 // SLSQP short of a local optimum), differentiated by forward differences, each variable

@@ -153,7 +153,7 @@ bool certify(const TransferEnds& ends, const TransferShape& shape, double T, con
         const FeasibilityReport r = trajectory.check_rotor_speeds(v, exact);
         ++counters.durations;
         counters.rotor_speeds += r.evaluations;
-        if (r.feasible && detail::within_envelope(trajectory, v, o, &counters.rotor_speeds)) {
+        if (r.feasible && detail::within_envelope(trajectory, v, o, &counters.rotor_speeds, &ends)) {
             accept(std::move(trajectory), r, shape, result);
             return true;
         }
@@ -264,6 +264,8 @@ void TransferOptions::validate() const {
         throw InvalidParameter("transfer.search_samples_per_piece", "must be in [2, 512]");
     if (bounded_extra_position_control_points < 0 || bounded_extra_position_control_points > 32)
         throw InvalidParameter("transfer.bounded_extra_position_control_points", "must be in [0, 32]");
+    if (std::isnan(max_end_angular_acceleration_jump) || !(max_end_angular_acceleration_jump > 0.0))
+        throw InvalidParameter("transfer.max_end_angular_acceleration_jump", "must be > 0 rad/s^2 (inf: off)");
     if (std::isnan(max_rotor_acceleration) || !(max_rotor_acceleration > 0.0))
         throw InvalidParameter("transfer.max_rotor_acceleration", "must be > 0 rad/s^2 (inf: off)");
     if (envelope) envelope->limits.validate();
@@ -456,6 +458,7 @@ TransferResult solve_with_bounded_levels(const TransferEnds& ends, const Vehicle
     TransferOptions unbounded = options;
     unbounded.bounded_extra_position_control_points = 0;
     unbounded.max_rotor_acceleration = std::numeric_limits<double>::infinity();
+    unbounded.max_end_angular_acceleration_jump = std::numeric_limits<double>::infinity();
     unbounded.extra_yaw_control_points = 0;
     TransferResult result = solve_transfer(ends, vehicle, unbounded);
     if (!result.feasible()) return result;
@@ -503,7 +506,8 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
         // the gradient's grid does not hold, its shape is a poor start: from zero offsets, the
         // minimal spline, as Subplex alone.
         const bool motion_limits = (options.envelope && options.envelope->limits.limits_motion()) ||
-                                   std::isfinite(options.max_rotor_acceleration);
+                                   std::isfinite(options.max_rotor_acceleration) ||
+                                   std::isfinite(options.max_end_angular_acceleration_jump);
         const bool full = gradient.shape.position_control_points ==
                           kMinPositionControlPoints + options.extra_position_control_points;
         if (full && !motion_limits)

@@ -135,15 +135,24 @@ inline Eigen::Vector3d vee_skew(const Eigen::Matrix3d& m) {
 /// Rotor speeds (signed, rad/s) at one flat state: the body rate and acceleration are
 /// central differences of R along the state's own Taylor expansion (exact for the
 /// transfer's degree 4 / 2 pieces up to the difference error).
-inline Eigen::Vector4d rotor_speeds(const FlatState& s, const VehicleParams& v) {
+struct BodyRates {
+    Eigen::Vector3d omega, omega_dot;  ///< rad/s, rad/s^2, in B
+};
+
+/// The body rate and its derivative at one flat state, by central differences of R along the
+/// state's own Taylor expansion (up to snap and yaw_acc).
+inline BodyRates body_rates(const FlatState& s, const VehicleParams& v) {
     const double h = 1e-4;  // s
     auto R_at = [&](double tau) {
         const Eigen::Vector3d a = s.acceleration + tau * s.jerk + 0.5 * tau * tau * s.snap;
         return attitude_of(a, s.yaw + tau * s.yaw_rate + 0.5 * tau * tau * s.yaw_acc, v.gravity);
     };
     const Eigen::Matrix3d Rm = R_at(-h), R0 = R_at(0.0), Rp = R_at(h);
-    const Eigen::Vector3d omega = vee_skew(R0.transpose() * (Rp - Rm) / (2 * h));
-    const Eigen::Vector3d omega_dot = vee_skew(R0.transpose() * (Rp - 2 * R0 + Rm) / (h * h));
+    return {vee_skew(R0.transpose() * (Rp - Rm) / (2 * h)), vee_skew(R0.transpose() * (Rp - 2 * R0 + Rm) / (h * h))};
+}
+
+inline Eigen::Vector4d rotor_speeds(const FlatState& s, const VehicleParams& v) {
+    const auto [omega, omega_dot] = body_rates(s, v);
     const double thrust = v.mass * (s.acceleration + Eigen::Vector3d(0, 0, v.gravity)).norm();
     const Eigen::Vector3d torque = v.inertia * omega_dot + omega.cross(v.inertia * omega);
     const double kf = v.k_f, l = v.arm_length, km = v.k_m;
@@ -276,6 +285,17 @@ inline double rotor_acceleration_lower_bound(const TransferTrajectory& tr, const
         before = after;
     }
     return worst;
+}
+
+/// The jump of the body angular acceleration at both ends of a transfer (rad/s^2): its own at
+/// 0+ and T- (splines rebuilt here) against the boundary states' (from their snap, yaw_acc).
+inline double end_angular_acceleration_jump(const TransferTrajectory& tr, const FlatState& start,
+                                            const FlatState& goal, const VehicleParams& v) {
+    const TransferSplines ref(tr);
+    const double at_start = (body_rates(ref.state(0.0), v).omega_dot - body_rates(start, v).omega_dot).norm();
+    const double at_goal =
+        (body_rates(ref.state(tr.duration(), true), v).omega_dot - body_rates(goal, v).omega_dot).norm();
+    return std::max(at_start, at_goal);
 }
 
 }  // namespace aerograsp::independent

@@ -658,6 +658,42 @@ TEST_CASE("Bounded levels: never longer, and a transfer they shorten keeps the r
     CHECK(shortened >= 1);
 }
 
+TEST_CASE("End angular-acceleration jump bound: certified against an independent computation",
+          "[transfer][algorithm2][shape][rotor_acceleration]") {
+    // Boundary states with their own snap and yaw_acc (as a maneuver's): the transfer ends at
+    // jerk and yaw rate, so its angular acceleration steps there; the bound, set below the
+    // unbounded transfer's step, must hold by an independent computation of omega_dot.
+    std::mt19937 rng(11);
+    const VehicleParams v = default_vehicle();
+    int checked = 0;
+    for (int trial = 0; trial < 3; ++trial) {
+        FlatState a = random_state(rng, 1.5, 2.0, 2.0), b = random_state(rng, 1.5, 2.0, 2.0);
+        a.snap = Eigen::Vector3d(uniform(rng, -20, 20), uniform(rng, -20, 20), uniform(rng, -10, 10));
+        b.snap = Eigen::Vector3d(uniform(rng, -20, 20), uniform(rng, -20, 20), uniform(rng, -10, 10));
+        a.yaw_acc = uniform(rng, -1, 1);
+        b.yaw_acc = uniform(rng, -1, 1);
+        TransferOptions o;
+        o.extra_position_control_points = 3;
+        o.shape_search = TransferShapeSearch::Gradient;
+        const TransferResult unbounded = plan_transfer(a, b, v, o);
+        REQUIRE(unbounded.feasible());
+        const double step = independent::end_angular_acceleration_jump(*unbounded.trajectory, a, b, v);
+        o.max_end_angular_acceleration_jump = 0.5 * step;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        if (!r.feasible()) continue;  // no duration of any shape tried meets it: not a certification
+        const double found = independent::end_angular_acceleration_jump(*r.trajectory, a, b, v);
+        INFO("bound " << o.max_end_angular_acceleration_jump << " rad/s^2, unbounded " << step << ", found " << found);
+        CHECK(found <= o.max_end_angular_acceleration_jump * 1.005 + 1e-3);
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+        ++checked;
+    }
+    CHECK(checked >= 2);
+}
+
 TEST_CASE("Rotor acceleration bound: out of range names its field", "[transfer][rotor_acceleration]") {
     const VehicleParams v = default_vehicle();
     for (const double bad : {0.0, -1.0, std::nan("")}) {
@@ -668,6 +704,14 @@ TEST_CASE("Rotor acceleration bound: out of range names its field", "[transfer][
             FAIL("accepted max_rotor_acceleration = " << bad);
         } catch (const InvalidParameter& e) {
             CHECK(e.field() == "transfer.max_rotor_acceleration");
+        }
+        o = TransferOptions{};
+        o.max_end_angular_acceleration_jump = bad;
+        try {
+            plan_transfer(hover(0, 0, 1, 0.0), hover(1, 0, 1, 0.0), v, o);
+            FAIL("accepted max_end_angular_acceleration_jump = " << bad);
+        } catch (const InvalidParameter& e) {
+            CHECK(e.field() == "transfer.max_end_angular_acceleration_jump");
         }
         PlannerOptions p;
         p.polish_max_rotor_acceleration = bad;

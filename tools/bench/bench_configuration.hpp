@@ -5,7 +5,9 @@
 // points), b<N> (both, the shorter kept: the default search) and 0 (no polish), each optionally
 // followed by y<M> (M extra yaw control points, e.g. b2y2), k (free knot placement, e.g. b2k),
 // l<N> (N bounded levels, PlannerOptions::polish_bounded_extra_control_points) and r<A>
-// (PlannerOptions::polish_max_rotor_acceleration A rad/s^2), e.g. g3r4500, b2l1r4500.
+// (PlannerOptions::polish_max_rotor_acceleration A rad/s^2) and j<A>
+// (PlannerOptions::polish_max_end_angular_acceleration_jump A rad/s^2), e.g. g3r4500, b2l1r4500,
+// g3j8 (each suffix read up to the next letter).
 #pragma once
 
 #include <cstdlib>
@@ -23,6 +25,8 @@ struct Configuration {
     bool free_knots = false;  // "k" suffix: TransferOptions::free_knots
     // "r<A>" suffix: PlannerOptions::polish_max_rotor_acceleration A rad/s^2 (e.g. g3r4500)
     double max_rotor_acceleration = std::numeric_limits<double>::infinity();
+    // "j<A>" suffix: PlannerOptions::polish_max_end_angular_acceleration_jump A rad/s^2 (e.g. g3j8)
+    double max_end_jump = std::numeric_limits<double>::infinity();
     int bounded = 0;  // "l<N>" suffix: PlannerOptions::polish_bounded_extra_control_points N (e.g. b2l1r4500)
     TransferShapeSearch search = TransferShapeSearch::Subplex;
 };
@@ -43,6 +47,8 @@ inline Configuration parse_configuration(const std::string& text) {
     c.free_knots = text.find('k') != std::string::npos;
     const std::size_t l = text.find('l');
     if (l != std::string::npos) c.bounded = std::atoi(text.c_str() + l + 1);
+    const std::size_t j = text.find('j');
+    if (j != std::string::npos) c.max_end_jump = std::atof(text.c_str() + j + 1);
     const std::size_t r = text.find('r');
     if (r != std::string::npos) c.max_rotor_acceleration = std::atof(text.c_str() + r + 1);
     return c;
@@ -55,6 +61,7 @@ inline PlannerOptions options_of(const Configuration& c) {
     o.transfer.free_knots = c.free_knots;
     o.polish_max_rotor_acceleration = c.max_rotor_acceleration;
     o.polish_bounded_extra_control_points = c.bounded;
+    o.polish_max_end_angular_acceleration_jump = c.max_end_jump;
     o.transfer.shape_search = c.search;
     return o;
 }

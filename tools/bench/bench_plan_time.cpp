@@ -61,6 +61,7 @@ void bench_configuration(const bench::Configuration& c, int runs) {
         t.extra_yaw_control_points = c.yaw_extra;
         t.max_rotor_acceleration = c.max_rotor_acceleration;
         t.bounded_extra_position_control_points = c.bounded;
+        t.max_end_angular_acceleration_jump = c.max_end_jump;
         const FlatState in_goal = g.transfer_in().goal_state();
         const Eigen::Vector3d drift = p.target.velocity;  // the grasp point moves with the target
         FlatState in_goal_at_zero = in_goal;

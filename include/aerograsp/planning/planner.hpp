@@ -151,6 +151,10 @@ struct PlannerOptions {
     /// polish_max_rotor_acceleration, each kept only when shorter
     /// (TransferOptions::bounded_extra_position_control_points).
     int polish_bounded_extra_control_points = 0;
+    /// rad/s^2, > 0 (+inf: off): the polished transfers' jump of the body angular acceleration
+    /// where they meet the maneuver and the start or goal (TransferOptions::
+    /// max_end_angular_acceleration_jump; on the same transfers as polish_max_rotor_acceleration).
+    double polish_max_end_angular_acceleration_jump = std::numeric_limits<double>::infinity();
     /// Fraction of the rotor-speed range [w_min, w_max] kept free for feedback: the plan
     /// uses only [w_min + m (w_max - w_min), w_max - m (w_max - w_min)]. 0 (the paper's
     /// problem) gives the fastest plan; a tracking controller facing model errors needs

@@ -165,14 +165,22 @@ struct TransferOptions {
     /// the transfers of those levels; otherwise every transfer the search returns.
     double max_rotor_acceleration = std::numeric_limits<double>::infinity();
     /// Further position control points, in [0, 32]: after the whole search of
-    /// extra_position_control_points (which then runs without max_rotor_acceleration), this
+    /// extra_position_control_points (which then runs without those two bounds), this
     /// many more gradient levels of one more point each (m_r = 9 + extra, ...), each
     /// warm-started from the best transfer so far, whose certified transfers also keep
-    /// max_rotor_acceleration; a level's transfer replaces the best only when strictly
+    /// max_rotor_acceleration and max_end_angular_acceleration_jump; a level's transfer replaces the best only when strictly
     /// shorter (so never longer than without them). The extra freedom may shorten a transfer
     /// only within the rotor-acceleration bound, while the transfers of the levels before
     /// are returned as without it. Then the yaw level, bounded too.
     int bounded_extra_position_control_points = 0;
+    /// rad/s^2, > 0 (+inf: off, the default): the body angular acceleration's jump at both ends,
+    /// |omega_dot(0+) - omega_dot(start)| and |omega_dot(T-) - omega_dot(goal)|, with the
+    /// boundary states' omega_dot from their snap and yaw_acc (which the transfer does not
+    /// meet: it ends at jerk and yaw rate, so the torque steps there). Checked exactly at both
+    /// ends in every duration search and the certification, and a constraint of the gradient
+    /// search. A motor with a time constant tau turns the step into a body-rate error where the
+    /// grasp begins (docs/transfers.md). Bounds the same transfers as max_rotor_acceleration.
+    double max_end_angular_acceleration_jump = std::numeric_limits<double>::infinity();
     /// The rotor-speed check (Constraint 2) that certifies the returned trajectory.
     FeasibilityOptions feasibility;
     /// Samples per piece of the many checks inside the search (the extrema are refined
