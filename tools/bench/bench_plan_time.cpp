@@ -62,7 +62,13 @@ void bench_configuration(const bench::Configuration& c, int runs) {
         t.max_rotor_acceleration = c.max_rotor_acceleration;
         t.bounded_extra_position_control_points = c.bounded;
         t.max_end_angular_acceleration_jump = c.max_end_jump;
-        const FlatState in_goal = g.transfer_in().goal_state();
+        // With the snap and yaw_acc of the maneuver they meet (the end-jump bound needs them).
+        FlatState in_goal = g.transfer_in().goal_state();
+        in_goal.snap = g.maneuver().start_flat_state().snap;
+        in_goal.yaw_acc = g.maneuver().start_flat_state().yaw_acc;
+        FlatState out_start = g.transfer_out().start_state();
+        out_start.snap = g.maneuver().end_flat_state().snap;
+        out_start.yaw_acc = g.maneuver().end_flat_state().yaw_acc;
         const Eigen::Vector3d drift = p.target.velocity;  // the grasp point moves with the target
         FlatState in_goal_at_zero = in_goal;
         in_goal_at_zero.position -= drift * g.transfer_in_duration();
@@ -71,7 +77,7 @@ void bench_configuration(const bench::Configuration& c, int runs) {
             in_T = plan_transfer_to_drifting_goal(p.start, in_goal_at_zero, drift, p.vehicle, t).duration;
         });
         const bench::Stats out = cpu_ms(5 * runs, [&] {
-            out_T = plan_transfer(g.transfer_out().start_state(), p.goal, p.vehicle, t).duration;
+            out_T = plan_transfer(out_start, p.goal, p.vehicle, t).duration;
         });
         std::printf("%-4s paper (%c): plan %.4f s (in %.4f, out %.4f)  plan CPU median %7.1f ms IQR [%.1f, %.1f]  "
                     "transfer in %.4f s %6.2f ms, out %.4f s %6.2f ms (CPU medians)\n",

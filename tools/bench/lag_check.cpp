@@ -10,11 +10,14 @@
 //
 //   lag_check [configurations]      names as bench_plan_time's (bench_configuration.hpp),
 //                                    default "b2"
-// Prints per example and mass the grasp errors, and "ok" / "FAIL" with those tolerances.
+// Prints per example the jumps of the body angular acceleration where the margin plan's
+// transfers meet its maneuver, and per mass the errors, with "ok" / "FAIL" by those tolerances.
 #include <cstdio>
 #include <sstream>
+#include <utility>
 #include <string>
 
+#include "aerograsp/model/flatness.hpp"
 #include "aerograsp/planning/paper_examples.hpp"
 #include "aerograsp/planning/planner.hpp"
 #include "aerograsp/simulation/simulation.hpp"
@@ -33,6 +36,15 @@ SimulationOptions lagging(double mass_scale, bool noise, unsigned seed) {
     return o;
 }
 
+// The jump of the body angular acceleration (rad/s^2) where the plan's transfers meet its
+// maneuver: at the grasp start (transfer in, left; maneuver, right) and at the maneuver's end.
+std::pair<double, double> junction_jumps(const GraspPlan& g, const VehicleParams& v) {
+    const auto omega_dot = [&](const FlatState& s) { return flat_to_full_state(s, v).omega_dot; };
+    const double in = (omega_dot(g.transfer_in().goal_state()) - omega_dot(g.maneuver().start_flat_state())).norm();
+    const double out = (omega_dot(g.maneuver().end_flat_state()) - omega_dot(g.transfer_out().start_state())).norm();
+    return {in, out};
+}
+
 // Returns whether both checks passed on this example.
 bool check_example(const bench::Configuration& c, bool second) {
     const GraspProblem p = second ? paper_example_b() : paper_example_a();
@@ -48,6 +60,9 @@ bool check_example(const bench::Configuration& c, bool second) {
         std::printf("%s paper (%c): infeasible\n", c.name.c_str(), name);
         return false;
     }
+    const auto [in_jump, out_jump] = junction_jumps(*kept.plan, p.vehicle);
+    std::printf("%s paper (%c) margin 0.1: omega_dot jumps at the maneuver's start %.2f, end %.2f rad/s^2\n",
+                c.name.c_str(), name, in_jump, out_jump);
     for (const double mass : {1.05, 0.95}) {
         const SimulationResult s = simulate_plan(*kept.plan, p.vehicle, p.gripper, lagging(mass, true, 7));
         const bool ok = s.success;

@@ -303,8 +303,9 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     Subplex or "b" for both, the shorter kept (e.g. "g4"; no prefix: the default search), and
     optionally followed by "y" and the number of extra yaw control points (e.g. "b2y2"; default 0)
     and by "k" for free knot placement (e.g. "b2k", "b2y2k"), then optionally "l" and a number of
-    bounded levels and "r" and their rotor-acceleration bound in rad/s^2 (e.g. "b2l1r4500"; "r"
-    alone bounds the whole transfer, e.g. "g3r4500")."""
+    bounded levels, "j" and their bound on the angular acceleration's jump at the ends and "r"
+    and their rotor-acceleration bound, both in rad/s^2 (e.g. "b2l1j8", "b2l1r4500"; without
+    "l" they bound the whole transfer, e.g. "g3j8", "g3r4500"), in that order."""
     options = ag.PlannerOptions().transfer
     text = str(extra)
     searches = {"g": ag.TransferShapeSearch.gradient, "s": ag.TransferShapeSearch.subplex,
@@ -315,6 +316,9 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     text, _, rate = text.partition("r")  # "r<A>": TransferOptions.max_rotor_acceleration A rad/s^2
     if rate:
         options.max_rotor_acceleration = float(rate)
+    text, _, jump = text.partition("j")  # "j<A>": TransferOptions.max_end_angular_acceleration_jump A rad/s^2
+    if jump:
+        options.max_end_angular_acceleration_jump = float(jump)
     text, _, bounded = text.partition("l")  # "l<N>": N bounded levels (bounded_extra_position_control_points)
     if bounded:
         options.bounded_extra_position_control_points = int(bounded)
@@ -367,9 +371,17 @@ def example_pairs() -> List[Pair]:
         result = plan(scenario)
         if not result.feasible:
             raise SystemExit(f"error: {name} is infeasible: {result.reason}")
+        maneuver = result.plan.maneuver()
+        # The transfers' own boundary states, with the snap and yaw_acc of what they meet (the
+        # problem's start and goal, the maneuver's ends), which they do not match themselves:
+        # the end-jump bound (TransferOptions.max_end_angular_acceleration_jump) is measured
+        # against those.
+        ends = {"in": (problem.start, maneuver.start_flat_state()), "out": (maneuver.end_flat_state(), problem.goal)}
         for label, transfer in (("in", result.plan.transfer_in()), ("out", result.plan.transfer_out())):
-            pairs.append(Pair(f"{name}/{label}", transfer.start_state(), transfer.goal_state(), problem.vehicle,
-                              transfer.duration))
+            start, goal = transfer.start_state(), transfer.goal_state()
+            for state, met in ((start, ends[label][0]), (goal, ends[label][1])):
+                state.snap, state.yaw_acc = met.snap, met.yaw_acc
+            pairs.append(Pair(f"{name}/{label}", start, goal, problem.vehicle, transfer.duration))
     return pairs
 
 

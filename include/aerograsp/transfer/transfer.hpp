@@ -151,27 +151,28 @@ struct TransferOptions {
     /// variables too (each piece's duration, MINCO-style time allocation), from the best
     /// trajectory so far on its own knots and from the reference points on uniform knots;
     /// kept only when shorter, so never longer. Off by default: 3-5 times the CPU time, and
-    /// pieces of a few milliseconds whose thrust ramps a 20 ms motor does not follow
-    /// (docs/transfers.md).
+    /// its shapes step the body angular acceleration by 33-38 rad/s^2 where they meet the
+    /// maneuver, which a 20 ms motor turns into a grasp velocity error (docs/transfers.md; a
+    /// minimum piece duration does not help).
     bool free_knots = false;
     /// rad/s^2, > 0 (+inf: off, the default): |dw_i/dt| of every rotor within every smooth
     /// piece of the transfer, checked and certified as the flight envelope is (dense samples,
     /// refined maxima; an envelope limit of every duration search), and a constraint of the
     /// gradient search at each of its grid points (central differences on the grid's pieces;
     /// Subplex sees it only through its duration searches). A rotor with motor time constant
-    /// tau lags its command by about tau dw/dt along a
-    /// ramp; the jumps of the rotor speeds at the knots (the snap of a degree-4 spline jumps)
-    /// are not bounded by it. With bounded_extra_position_control_points > 0 it bounds only
-    /// the transfers of those levels; otherwise every transfer the search returns.
+    /// tau lags its command by about tau dw/dt along a ramp; the jumps of the rotor speeds at
+    /// the knots (the snap of a degree-4 spline jumps) are not bounded by it. With
+    /// bounded_extra_position_control_points > 0 it bounds only the transfers of those
+    /// levels; otherwise every transfer the search returns.
     double max_rotor_acceleration = std::numeric_limits<double>::infinity();
     /// Further position control points, in [0, 32]: after the whole search of
-    /// extra_position_control_points (which then runs without those two bounds), this
-    /// many more gradient levels of one more point each (m_r = 9 + extra, ...), each
+    /// extra_position_control_points (which then runs without the two bounds around this),
+    /// this many more gradient levels of one more point each (m_r = 9 + extra, ...), each
     /// warm-started from the best transfer so far, whose certified transfers also keep
-    /// max_rotor_acceleration and max_end_angular_acceleration_jump; a level's transfer replaces the best only when strictly
-    /// shorter (so never longer than without them). The extra freedom may shorten a transfer
-    /// only within the rotor-acceleration bound, while the transfers of the levels before
-    /// are returned as without it. Then the yaw level, bounded too.
+    /// max_rotor_acceleration and max_end_angular_acceleration_jump; a level's transfer
+    /// replaces the best only when strictly shorter (so never longer than without them). The
+    /// extra freedom may shorten a transfer only within the bounds, while the transfers of the
+    /// levels before are returned as without them. Then the yaw level, bounded too.
     int bounded_extra_position_control_points = 0;
     /// rad/s^2, > 0 (+inf: off, the default): the body angular acceleration's jump at both ends,
     /// |omega_dot(0+) - omega_dot(start)| and |omega_dot(T-) - omega_dot(goal)|, with the
