@@ -524,6 +524,9 @@ class PlannerOptions:
     seed: int
     polish_extra_control_points: int
     polish_extra_yaw_control_points: int
+    polish_max_rotor_acceleration: float
+    polish_bounded_extra_control_points: int
+    polish_max_end_angular_acceleration_jump: float
     initial_guess: ManeuverGuess
     transfer: TransferOptions
     max_evaluations: int
@@ -913,6 +916,7 @@ class TransferTrajectory:
 
 class TransferOptions:
     def __init__(self) -> None: ...
+    bounded_extra_position_control_points: int
     duration_max: float
     duration_min: float
     duration_tolerance: float
@@ -922,6 +926,8 @@ class TransferOptions:
     free_knots: bool
     grid_ratio: float
     max_refine_evaluations: int
+    max_end_angular_acceleration_jump: float
+    max_rotor_acceleration: float
     max_shape_evaluations: int
     search_samples_per_piece: int
     shape_search: TransferShapeSearch

@@ -1,8 +1,10 @@
 // The minimum duration of one transfer shape (see duration_search.hpp).
 #include "transfer/duration_search.hpp"
+#include "transfer/rotor_acceleration.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace aerograsp::detail {
 
@@ -17,7 +19,22 @@ EnvelopeOptions envelope_options(const TransferOptions& o, int samples_per_piece
 }
 
 bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& v, const TransferOptions& o,
-                     int* evaluations) {
+                     int* evaluations, const TransferEnds* ends) {
+    if (std::isfinite(o.max_end_angular_acceleration_jump)) {
+        if (!ends) throw std::logic_error("within_envelope: the end jump bound needs the boundary states");
+        if (evaluations) *evaluations += 4;
+        if (!(end_angular_acceleration_jump(trajectory.position_polynomial(), trajectory.yaw_polynomial(), ends->start,
+                                            ends->goal_at(trajectory.duration()), v) <=
+              o.max_end_angular_acceleration_jump))
+            return false;
+    }
+    if (std::isfinite(o.max_rotor_acceleration)) {
+        const RotorAccelerationReport a = check_rotor_acceleration(
+            trajectory.position_polynomial(), trajectory.yaw_polynomial(), v, o.max_rotor_acceleration,
+            o.feasibility.samples_per_piece, o.feasibility.refine_time_tolerance, true, true);
+        if (evaluations) *evaluations += a.evaluations;
+        if (!a.feasible) return false;
+    }
     if (!o.envelope) return true;
     const EnvelopeReport r =
         check_flight_envelope(trajectory.position_polynomial(), trajectory.yaw_polynomial(), v, o.envelope->limits,
@@ -32,6 +49,36 @@ bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& 
 bool DurationSearch::outside_envelope(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
                                       const EnvelopeOptions& eo, FeasibilityReport* report) {
     envelope_failed_ = false;
+    if (std::isfinite(o_.max_end_angular_acceleration_jump)) {  // the step at the junctions
+        counters_.rotor_speeds += 4;
+        const double jump =
+            end_angular_acceleration_jump(position, yaw, ev_.ends().start, ev_.ends().goal_at(position.end_time()), v_);
+        if (!(jump <= o_.max_end_angular_acceleration_jump)) {
+            *report = FeasibilityReport{};
+            report->max_violation = std::isfinite(jump) ? (jump - o_.max_end_angular_acceleration_jump) /
+                                                              o_.max_end_angular_acceleration_jump
+                                                        : 1.0;
+            report->stopped_early = true;
+            envelope_failed_ = true;
+            envelope_binding_ = "transfer.max_end_angular_acceleration_jump";
+            return true;
+        }
+    }
+    if (std::isfinite(o_.max_rotor_acceleration)) {  // the polish's motor-lag bound, as an envelope limit
+        const RotorAccelerationReport a =
+            check_rotor_acceleration(position, yaw, v_, o_.max_rotor_acceleration, eo.samples_per_piece,
+                                     eo.refine_time_tolerance, false, true);
+        counters_.rotor_speeds += a.evaluations;
+        if (!a.feasible) {
+            *report = FeasibilityReport{};
+            report->max_violation = (a.peak - o_.max_rotor_acceleration) / o_.max_rotor_acceleration;
+            report->evaluations = 0;
+            report->stopped_early = true;
+            envelope_failed_ = true;
+            envelope_binding_ = "transfer.max_rotor_acceleration";
+            return true;
+        }
+    }
     if (!o_.envelope) return false;
     const EnvelopeReport e = check_flight_envelope(position, yaw, v_, o_.envelope->limits, o_.envelope->gripper_offset, eo);
     if (e.feasible) {

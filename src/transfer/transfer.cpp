@@ -153,7 +153,7 @@ bool certify(const TransferEnds& ends, const TransferShape& shape, double T, con
         const FeasibilityReport r = trajectory.check_rotor_speeds(v, exact);
         ++counters.durations;
         counters.rotor_speeds += r.evaluations;
-        if (r.feasible && detail::within_envelope(trajectory, v, o, &counters.rotor_speeds)) {
+        if (r.feasible && detail::within_envelope(trajectory, v, o, &counters.rotor_speeds, &ends)) {
             accept(std::move(trajectory), r, shape, result);
             return true;
         }
@@ -262,6 +262,12 @@ void TransferOptions::validate() const {
     if (max_shape_evaluations < 1) throw InvalidParameter("transfer.max_shape_evaluations", "must be >= 1");
     if (search_samples_per_piece < 2 || search_samples_per_piece > 512)
         throw InvalidParameter("transfer.search_samples_per_piece", "must be in [2, 512]");
+    if (bounded_extra_position_control_points < 0 || bounded_extra_position_control_points > 32)
+        throw InvalidParameter("transfer.bounded_extra_position_control_points", "must be in [0, 32]");
+    if (std::isnan(max_end_angular_acceleration_jump) || !(max_end_angular_acceleration_jump > 0.0))
+        throw InvalidParameter("transfer.max_end_angular_acceleration_jump", "must be > 0 rad/s^2 (inf: off)");
+    if (std::isnan(max_rotor_acceleration) || !(max_rotor_acceleration > 0.0))
+        throw InvalidParameter("transfer.max_rotor_acceleration", "must be > 0 rad/s^2 (inf: off)");
     if (envelope) envelope->limits.validate();
     feasibility.validate();
 }
@@ -441,8 +447,36 @@ void gradient_yaw_level(const TransferEnds& ends, const VehicleParams& vehicle, 
     store(counters, result);
 }
 
+TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options);
+
+// The bounded levels (TransferOptions::bounded_extra_position_control_points): the search of
+// the other options without the rotor-acceleration bound, then one gradient level per bounded
+// point, warm-started from the best so far, whose transfers keep the bound; then the yaw level
+// (bounded too). Each replaces the best only when strictly shorter.
+TransferResult solve_with_bounded_levels(const TransferEnds& ends, const VehicleParams& vehicle,
+                                         const TransferOptions& options) {
+    TransferOptions unbounded = options;
+    unbounded.bounded_extra_position_control_points = 0;
+    unbounded.max_rotor_acceleration = std::numeric_limits<double>::infinity();
+    unbounded.max_end_angular_acceleration_jump = std::numeric_limits<double>::infinity();
+    unbounded.extra_yaw_control_points = 0;
+    TransferResult result = solve_transfer(ends, vehicle, unbounded);
+    if (!result.feasible()) return result;
+    Counters counters = counters_of(result);
+    for (int level = 1; level <= options.bounded_extra_position_control_points; ++level) {
+        TransferShape counts;
+        counts.position_control_points = kMinPositionControlPoints + options.extra_position_control_points + level;
+        const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
+        gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
+    }
+    store(counters, result);
+    gradient_yaw_level(ends, vehicle, options, result);
+    return result;
+}
+
 // Steps 2-5 of plan_transfer (transfer.hpp), for any TransferEnds.
 TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
+    if (options.bounded_extra_position_control_points > 0) return solve_with_bounded_levels(ends, vehicle, options);
     TransferResult result = solve_minimal(ends, vehicle, options);
     const bool richer = options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0;
     if (!result.feasible() || !richer) return result;
@@ -471,7 +505,9 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
         // half the evaluations (docs/transfers.md). With motion limits of the envelope, which
         // the gradient's grid does not hold, its shape is a poor start: from zero offsets, the
         // minimal spline, as Subplex alone.
-        const bool motion_limits = options.envelope && options.envelope->limits.limits_motion();
+        const bool motion_limits = (options.envelope && options.envelope->limits.limits_motion()) ||
+                                   std::isfinite(options.max_rotor_acceleration) ||
+                                   std::isfinite(options.max_end_angular_acceleration_jump);
         const bool full = gradient.shape.position_control_points ==
                           kMinPositionControlPoints + options.extra_position_control_points;
         if (full && !motion_limits)

@@ -12,6 +12,7 @@
 
 #include "aerograsp/errors.hpp"
 #include "aerograsp/model/feasibility.hpp"
+#include "aerograsp/planning/planner.hpp"
 #include "aerograsp/transfer/transfer.hpp"
 #include "independent_checker.hpp"
 #include "test_support.hpp"
@@ -582,6 +583,145 @@ TEST_CASE("Free knot placement shortens the vertical rest-to-rest move", "[trans
     const double down = v.gravity - 4 * v.k_f * v.rotor_speed_min * v.rotor_speed_min / v.mass;
     const double t1 = std::sqrt(2.0 * down / (up * (up + down)));
     CHECK(r.duration > t1 * (1.0 + up / down));
+}
+
+TEST_CASE("Rotor acceleration bound: certified against an independent 1 kHz difference, continuous",
+          "[transfer][algorithm2][shape][rotor_acceleration]") {
+    // The bound is set below what the unbounded transfer needs, so that it binds; the result
+    // must keep it (mean-value differences of independently computed rotor speeds), keep the
+    // rotor speeds, and stay continuous up to jerk and yaw rate.
+    std::mt19937 rng(77);
+    const VehicleParams v = default_vehicle();
+    std::vector<std::pair<FlatState, FlatState>> pairs = {{hover(0, 4, 3, -3 * kPi / 4), maneuver_start()}};
+    for (int trial = 0; trial < 2; ++trial) {
+        const FlatState a = random_state(rng, 1.5, 2.0, 2.0);
+        pairs.emplace_back(a, random_state(rng, 1.5, 2.0, 2.0));
+    }
+    for (const auto& [a, b] : pairs) {
+        TransferOptions o;
+        o.extra_position_control_points = 3;
+        o.shape_search = TransferShapeSearch::Gradient;
+        const TransferResult unbounded = plan_transfer(a, b, v, o);
+        REQUIRE(unbounded.feasible());
+        const double needed = independent::rotor_acceleration_lower_bound(*unbounded.trajectory, v);
+        o.max_rotor_acceleration = 0.6 * needed;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        REQUIRE(r.feasible());
+        double at = 0.0;
+        const double found = independent::rotor_acceleration_lower_bound(*r.trajectory, v, 1000.0, &at);
+        INFO("bound " << o.max_rotor_acceleration << " rad/s^2, unbounded " << needed << ", found " << found
+                      << " at t = " << at << " of " << r.duration << " s (unbounded " << unbounded.duration << " s)");
+        CHECK(found <= o.max_rotor_acceleration * 1.005);
+        CHECK(r.duration > unbounded.duration);  // it binds: the bounded transfer is slower
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+    }
+}
+
+TEST_CASE("Bounded levels: never longer, and a transfer they shorten keeps the rotor-acceleration bound",
+          "[transfer][algorithm2][shape][rotor_acceleration]") {
+    std::mt19937 rng(5);
+    const VehicleParams v = default_vehicle();
+    std::vector<std::pair<FlatState, FlatState>> pairs = {{hover(0, 4, 3, -3 * kPi / 4), maneuver_start()},
+                                                          {maneuver_start(), hover(0, -4, 3, -3 * kPi / 4)}};
+    for (int trial = 0; trial < 3; ++trial) {
+        const FlatState a = random_state(rng, 1.5, 2.0, 2.0);
+        pairs.emplace_back(a, random_state(rng, 1.5, 2.0, 2.0));
+    }
+    int shortened = 0;
+    for (const auto& [a, b] : pairs) {
+        TransferOptions o;  // the default search (both), 2 extra points
+        o.extra_position_control_points = 2;
+        const TransferResult plain = plan_transfer(a, b, v, o);
+        o.bounded_extra_position_control_points = 1;
+        o.max_rotor_acceleration = 4500.0;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        REQUIRE(plain.feasible());
+        REQUIRE(r.feasible());
+        CHECK(r.duration <= plain.duration);  // more freedom: never longer
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+        if (r.duration < plain.duration) {  // the bounded level's transfer: it keeps the bound
+            ++shortened;
+            CHECK(r.shape.position_control_points == kMinPositionControlPoints + 3);
+            CHECK(independent::rotor_acceleration_lower_bound(*r.trajectory, v) <= 4500.0 * 1.005);
+        } else {
+            CHECK(r.duration == plain.duration);  // the unbounded search's own transfer
+        }
+    }
+    CHECK(shortened >= 1);
+}
+
+TEST_CASE("End angular-acceleration jump bound: certified against an independent computation",
+          "[transfer][algorithm2][shape][rotor_acceleration]") {
+    // Boundary states with their own snap and yaw_acc (as a maneuver's): the transfer ends at
+    // jerk and yaw rate, so its angular acceleration steps there; the bound, set below the
+    // unbounded transfer's step, must hold by an independent computation of omega_dot.
+    std::mt19937 rng(11);
+    const VehicleParams v = default_vehicle();
+    int checked = 0;
+    for (int trial = 0; trial < 3; ++trial) {
+        FlatState a = random_state(rng, 1.5, 2.0, 2.0), b = random_state(rng, 1.5, 2.0, 2.0);
+        a.snap = Eigen::Vector3d(uniform(rng, -20, 20), uniform(rng, -20, 20), uniform(rng, -10, 10));
+        b.snap = Eigen::Vector3d(uniform(rng, -20, 20), uniform(rng, -20, 20), uniform(rng, -10, 10));
+        a.yaw_acc = uniform(rng, -1, 1);
+        b.yaw_acc = uniform(rng, -1, 1);
+        TransferOptions o;
+        o.extra_position_control_points = 3;
+        o.shape_search = TransferShapeSearch::Gradient;
+        const TransferResult unbounded = plan_transfer(a, b, v, o);
+        REQUIRE(unbounded.feasible());
+        const double step = independent::end_angular_acceleration_jump(*unbounded.trajectory, a, b, v);
+        o.max_end_angular_acceleration_jump = 0.5 * step;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        if (!r.feasible()) continue;  // no duration of any shape tried meets it: not a certification
+        const double found = independent::end_angular_acceleration_jump(*r.trajectory, a, b, v);
+        INFO("bound " << o.max_end_angular_acceleration_jump << " rad/s^2, unbounded " << step << ", found " << found);
+        CHECK(found <= o.max_end_angular_acceleration_jump * 1.005 + 1e-3);
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+        ++checked;
+    }
+    CHECK(checked >= 2);
+}
+
+TEST_CASE("Rotor acceleration bound: out of range names its field", "[transfer][rotor_acceleration]") {
+    const VehicleParams v = default_vehicle();
+    for (const double bad : {0.0, -1.0, std::nan("")}) {
+        TransferOptions o;
+        o.max_rotor_acceleration = bad;
+        try {
+            plan_transfer(hover(0, 0, 1, 0.0), hover(1, 0, 1, 0.0), v, o);
+            FAIL("accepted max_rotor_acceleration = " << bad);
+        } catch (const InvalidParameter& e) {
+            CHECK(e.field() == "transfer.max_rotor_acceleration");
+        }
+        o = TransferOptions{};
+        o.max_end_angular_acceleration_jump = bad;
+        try {
+            plan_transfer(hover(0, 0, 1, 0.0), hover(1, 0, 1, 0.0), v, o);
+            FAIL("accepted max_end_angular_acceleration_jump = " << bad);
+        } catch (const InvalidParameter& e) {
+            CHECK(e.field() == "transfer.max_end_angular_acceleration_jump");
+        }
+        PlannerOptions p;
+        p.polish_max_rotor_acceleration = bad;
+        try {
+            p.validate();
+            FAIL("accepted polish_max_rotor_acceleration = " << bad);
+        } catch (const InvalidParameter& e) {
+            CHECK(e.field() == "planner.polish_max_rotor_acceleration");
+        }
+    }
 }
 
 TEST_CASE("Gradient shape search shortens the paper's hover-to-hover transfer", "[transfer][algorithm2][shape]") {

@@ -5,10 +5,12 @@
 //
 //   bench_plan_time [runs] [configurations]
 //       runs: plans per configuration and example (default 21); configurations: a comma
-//       list of s<N> (Subplex, N extra position control points), g<N> (gradient shape
+//       list of configuration names (bench_configuration.hpp): s<N> (Subplex, N extra position control points), g<N> (gradient shape
 //       search, N points), b<N> (both, the shorter kept: the default search) and 0 (no polish),
 //       each optionally followed by y<M> (M extra yaw control points, e.g. b2y2; default 0)
-//       and by k (free knot placement, e.g. b2k),
+//       and by k (free knot placement, e.g. b2k), l<N> (N bounded levels,
+//       polish_bounded_extra_control_points) and r<A> (polish_max_rotor_acceleration A rad/s^2,
+//       e.g. g3r4500, b2l1r4500),
 //       default "s2,g4,g6". For each: paper (a) and
 //       (b), median / quartiles of the plan's CPU time and its total time; then the two
 //       polished transfers of that plan solved alone (plan_transfer_to_drifting_goal for the
@@ -23,45 +25,12 @@
 #include <vector>
 
 #include "aerograsp/planning/planner.hpp"
+#include "bench_configuration.hpp"
 #include "bench_support.hpp"
 
 using namespace aerograsp;
 
 namespace {
-
-struct Configuration {
-    std::string name;
-    int extra = 0;
-    int yaw_extra = 0;  // "y<N>" suffix: N extra yaw control points
-    bool free_knots = false;  // "k" suffix: TransferOptions::free_knots
-    TransferShapeSearch search = TransferShapeSearch::Subplex;
-};
-
-Configuration parse(const std::string& text) {
-    Configuration c{text};
-    if (text.empty()) return c;
-    if (text[0] == 's' || text[0] == 'g' || text[0] == 'b') {
-        c.search = text[0] == 'g'   ? TransferShapeSearch::Gradient
-                   : text[0] == 'b' ? TransferShapeSearch::Both
-                                    : TransferShapeSearch::Subplex;
-        c.extra = std::atoi(text.c_str() + 1);
-    } else {
-        c.extra = std::atoi(text.c_str());
-    }
-    const std::size_t y = text.find('y');
-    if (y != std::string::npos) c.yaw_extra = std::atoi(text.c_str() + y + 1);
-    c.free_knots = text.back() == 'k';
-    return c;
-}
-
-PlannerOptions options_of(const Configuration& c) {
-    PlannerOptions o;
-    o.polish_extra_control_points = c.extra;
-    o.polish_extra_yaw_control_points = c.yaw_extra;
-    o.transfer.free_knots = c.free_knots;
-    o.transfer.shape_search = c.search;
-    return o;
-}
 
 // Median CPU time (ms) of `f` over `runs` calls.
 template <class F>
@@ -75,8 +44,8 @@ bench::Stats cpu_ms(int runs, F&& f) {
     return bench::stats(ms);
 }
 
-void bench_configuration(const Configuration& c, int runs) {
-    const PlannerOptions o = options_of(c);
+void bench_configuration(const bench::Configuration& c, int runs) {
+    const PlannerOptions o = bench::options_of(c);
     for (const bool second : {false, true}) {
         const GraspProblem p = second ? paper_example_b() : paper_example_a();
         PlanResult r;
@@ -90,7 +59,16 @@ void bench_configuration(const Configuration& c, int runs) {
         TransferOptions t = o.transfer;
         t.extra_position_control_points = c.extra;
         t.extra_yaw_control_points = c.yaw_extra;
-        const FlatState in_goal = g.transfer_in().goal_state();
+        t.max_rotor_acceleration = c.max_rotor_acceleration;
+        t.bounded_extra_position_control_points = c.bounded;
+        t.max_end_angular_acceleration_jump = c.max_end_jump;
+        // With the snap and yaw_acc of the maneuver they meet (the end-jump bound needs them).
+        FlatState in_goal = g.transfer_in().goal_state();
+        in_goal.snap = g.maneuver().start_flat_state().snap;
+        in_goal.yaw_acc = g.maneuver().start_flat_state().yaw_acc;
+        FlatState out_start = g.transfer_out().start_state();
+        out_start.snap = g.maneuver().end_flat_state().snap;
+        out_start.yaw_acc = g.maneuver().end_flat_state().yaw_acc;
         const Eigen::Vector3d drift = p.target.velocity;  // the grasp point moves with the target
         FlatState in_goal_at_zero = in_goal;
         in_goal_at_zero.position -= drift * g.transfer_in_duration();
@@ -99,7 +77,7 @@ void bench_configuration(const Configuration& c, int runs) {
             in_T = plan_transfer_to_drifting_goal(p.start, in_goal_at_zero, drift, p.vehicle, t).duration;
         });
         const bench::Stats out = cpu_ms(5 * runs, [&] {
-            out_T = plan_transfer(g.transfer_out().start_state(), p.goal, p.vehicle, t).duration;
+            out_T = plan_transfer(out_start, p.goal, p.vehicle, t).duration;
         });
         std::printf("%-4s paper (%c): plan %.4f s (in %.4f, out %.4f)  plan CPU median %7.1f ms IQR [%.1f, %.1f]  "
                     "transfer in %.4f s %6.2f ms, out %.4f s %6.2f ms (CPU medians)\n",
@@ -114,6 +92,6 @@ void bench_configuration(const Configuration& c, int runs) {
 int main(int argc, char** argv) {
     const int runs = argc > 1 ? std::max(3, std::atoi(argv[1])) : 21;
     std::stringstream list(argc > 2 ? argv[2] : "s2,g4,g6");
-    for (std::string item; std::getline(list, item, ',');) bench_configuration(parse(item), runs);
+    for (std::string item; std::getline(list, item, ',');) bench_configuration(bench::parse_configuration(item), runs);
     return 0;
 }
