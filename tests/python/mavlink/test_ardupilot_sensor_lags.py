@@ -12,7 +12,7 @@ import pytest
 
 from aerograsp.mavlink.autopilot.ardupilot import ardupilot_sensor_needs
 from aerograsp.mavlink.autopilot.parameters import AT_MOST, EQUALS, ParameterNeed, unmet
-from aerograsp.mavlink.autopilot.profiles import ARDUPILOT, PX4
+from aerograsp.mavlink.autopilot.profiles import ARDUPILOT
 
 
 def reader(values):
@@ -79,6 +79,5 @@ def test_an_equality_need_is_met_only_by_its_value_and_writes_it():
     assert unmet([need], {"GPS1_DELAY_MS": 0.0}) == [(need, 0.0)]
 
 
-@pytest.mark.parametrize("profile, has_table", [(ARDUPILOT, True), (PX4, False)])
-def test_only_the_ardupilot_profile_has_a_sensor_table(profile, has_table):
-    assert (profile.sensor_table is not None) == has_table
+def test_the_ardupilot_profile_uses_the_table():
+    assert ARDUPILOT.sensor_table is ardupilot_sensor_needs

@@ -20,7 +20,7 @@ from .px4 import ACCEL_LEAD as PX4_ACCEL_LEAD
 from .px4 import HOVER_THRUST as PX4_HOVER_THRUST
 from .px4 import SETTLE_SPEED as PX4_SETTLE_SPEED
 from .px4 import SETTLE_TOLERANCE as PX4_SETTLE_TOLERANCE
-from .px4 import EV_HEIGHT_FROM_MSL, external_position_boot_needs, external_position_needs, px4_needs
+from .px4 import EV_HEIGHT_FROM_MSL, external_position_boot_needs, external_position_needs, px4_needs, px4_sensor_needs
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,8 @@ class AutopilotProfile:
     ``parameter_table``: the parameters a flight depends on (:mod:`.parameters`), None when
     the profile has none yet (then nothing is read, checked or configured);
     ``sensor_table``: needs that describe the vehicle's sensors to its estimator (advisory:
-    reported, not refused, without ``--configure-autopilot``), None for none;
+    reported, not refused, without ``--configure-autopilot``; not asked for with
+    ``--external-position``, whose own table configures the estimator), None for none;
     ``settle_tolerance`` / ``settle_speed``: the defaults of ``--settle-tolerance`` /
     ``--settle-speed`` (m, m/s), from the hold noise measured on the stack's SITL;
     ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
@@ -91,6 +92,7 @@ ARDUPILOT = AutopilotProfile("ardupilot", mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, o
                              hover_throttle_parameter=HOVER_THROTTLE)
 PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD", hold_mode="LOITER",
                        takeoff_command=False, prestream=True, parameter_table=px4_needs,
+                       sensor_table=px4_sensor_needs,
                        hover_throttle_parameter=PX4_HOVER_THRUST, settle_tolerance=PX4_SETTLE_TOLERANCE,
                        settle_speed=PX4_SETTLE_SPEED, start_correction=True,
                        external_position_table=external_position_needs,

@@ -22,11 +22,27 @@ tuning.
 
 The attitude control path (SET_ATTITUDE_TARGET) bypasses the position controller, so only
 the tilt limit and the attitude gains are asked for there.
+
+The estimator's sensor noise on PX4's SIH SITL (:func:`px4_sensor_needs`): EKF2 weighs each
+GNSS fix by the accuracy the receiver reports (eph, epv, sacc; EKF2_GPS_P_NOISE and
+EKF2_GPS_V_NOISE are only floors under them) and each barometer reading by EKF2_BARO_NOISE
+(3.5 m by default, sized for real barometers). SIH's simulated receiver (PX4's
+``sensor_gps_sim``, SENS_EN_GPSSIM 1) reports eph 0.9 m, epv 1.78 m and sacc 0.4 m/s while its
+noise, measured against the simulator's truth, is white (8 Hz) and 0.19 / 0.13 / 0.48 m
+(north / east / down) in position and 0.05 / 0.08 / 0.16 m/s in velocity; its simulated
+barometer (``sensor_baro_sim``, SENS_EN_BAROSIM 1) is white noise of 0.06 m about a constant
+offset (0.36 m: PX4's pressure-to-altitude conversion is not the simulator's), no drift
+(docs/flying-px4.md, "Flying on SIH's own GPS"). What can be told: the barometer's noise, and
+the GNSS height's through EKF2_NOAID_NOISE, which caps the GNSS height noise when another height
+source (the barometer) is fused (it also caps the horizontal noise, but only when GNSS velocity is
+not fused). The horizontal position and velocity noise cannot be told lower than the receiver
+reports. A vehicle without SIH's simulated sensors is asked for nothing: a real receiver's and
+barometer's noise are for the user to set.
 """
 from __future__ import annotations
 
 import math
-from typing import Dict, List
+from typing import Callable, Dict, List, Optional
 
 from ..setpoints.demands import PlanDemands
 from .parameters import AT_LEAST, AT_MOST, BITS_SET, EQUALS, ParameterNeed
@@ -83,6 +99,40 @@ ESTIMATOR_NOISE: Dict[str, float] = {
     "EKF2_ACC_NOISE": 1.0,    # (0.35) m/s^2, PX4's largest accepted value
     "EKF2_GYR_NOISE": 0.05,   # (0.015) rad/s
 }
+
+
+#: The parameter that says the GNSS receiver is SIH's simulated one, and the one that says so
+#: of the barometer (1: simulated).
+SITL_GPS = "SENS_EN_GPSSIM"
+SITL_BARO = "SENS_EN_BAROSIM"
+#: SIH's simulated barometer: white noise, m (1 sigma; measured 0.060-0.061 m against the
+#: simulator's truth; PX4's ``sensor_baro_sim`` adds about 1 Pa).
+SITL_BARO_NOISE = 0.06
+#: SIH's simulated GNSS height: white noise, m (1 sigma; measured 0.48-0.51 m; PX4 752ecd3d1bad's
+#: ``sensor_gps_sim`` adds 0.5 m).
+SITL_GPS_HEIGHT_NOISE = 0.5
+
+
+def px4_sensor_needs(read: Callable[[str], Optional[float]]) -> List[ParameterNeed]:
+    """On PX4's SIH SITL (SENS_EN_GPSSIM / SENS_EN_BAROSIM 1), EKF2 told the simulated GNSS
+    height's and barometer's noise, and their lag (none: the simulated samples carry the
+    truth's own time); nothing on a vehicle with real sensors. ``read`` returns a parameter's
+    value, or None when the vehicle has no such parameter."""
+    needs = []
+    if read(SITL_GPS) == 1:
+        needs += [ParameterNeed("EKF2_GPS_DELAY", EQUALS, 0.0, "the EKF's GNSS lag: SIH's simulated receiver has "
+                                "none (SENS_EN_GPSSIM 1)", advisory=True),
+                  ParameterNeed("EKF2_NOAID_NOISE", AT_MOST, SITL_GPS_HEIGHT_NOISE,
+                                f"the EKF's GNSS height noise (this caps it while the barometer is fused): SIH's "
+                                f"simulated receiver's {SITL_GPS_HEIGHT_NOISE:g} m, not the 1.78 m it reports",
+                                advisory=True)]
+    if read(SITL_BARO) == 1:
+        needs += [ParameterNeed("EKF2_BARO_DELAY", EQUALS, 0.0, "the EKF's barometer lag: SIH's simulated "
+                                "barometer has none (SENS_EN_BAROSIM 1)", advisory=True),
+                  ParameterNeed("EKF2_BARO_NOISE", AT_MOST, SITL_BARO_NOISE,
+                                f"the EKF's barometer noise: SIH's simulated barometer's {SITL_BARO_NOISE:g} m",
+                                advisory=True)]
+    return needs
 
 
 def _at_least(name: str, value: float, why: str, step: float) -> ParameterNeed:
@@ -171,4 +221,4 @@ def external_position_boot_needs(delay: float) -> List[ParameterNeed]:
             ParameterNeed("EKF2_EV_DELAY", AT_MOST, ms + EV_DELAY_TOLERANCE, f"the source's latency {ms:g} ms ({why})")]
 
 
-__all__ = ["ESTIMATOR_NOISE", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
+__all__ = ["ESTIMATOR_NOISE", "px4_sensor_needs", "SITL_BARO_NOISE", "SITL_GPS_HEIGHT_NOISE", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]

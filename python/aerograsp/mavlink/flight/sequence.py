@@ -591,7 +591,8 @@ class Flight:
             demands = replace(demands, tilt=max(demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass,
                                                                              self.gravity)))
         needs = table(demands, self.cfg.control)
-        if self.profile.sensor_table is not None:
+        if self.profile.sensor_table is not None and self.external is None:
+            # (with an external position source the estimator is set up for that source by its own table)
             needs += self.profile.sensor_table(self.params.read_optional)
         if self.external is not None:
             needs += self.profile.external_position_table(self.external.noise, self.external.delay)

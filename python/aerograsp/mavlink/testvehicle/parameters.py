@@ -37,6 +37,15 @@ PX4_DEFAULTS: Dict[str, float] = {
 }
 
 
+#: What PX4's SIH SITL adds for its simulated sensors (``--sitl-sensor-lags`` on the px4 flavour):
+#: the switches that say the GNSS receiver and barometer are simulated, and EKF2's lags and
+#: noise for them, at their defaults (../shared/sitl/px4 reports these).
+PX4_SITL_SENSORS: Dict[str, float] = {
+    "SENS_EN_GPSSIM": 1.0, "SENS_EN_BAROSIM": 1.0, "EKF2_GPS_DELAY": 0.0, "EKF2_BARO_DELAY": 0.0,
+    "EKF2_NOAID_NOISE": 10.0, "EKF2_BARO_NOISE": 3.5,
+}
+
+
 @dataclass
 class ParameterStore:
     """name -> value; ``refused``: names whose writes are not taken."""
@@ -53,4 +62,4 @@ class ParameterStore:
         return self.values[name]
 
 
-__all__ = ["ParameterStore", "ARDUCOPTER_DEFAULTS", "ARDUPILOT_SITL_SENSOR_LAGS", "PX4_DEFAULTS"]
+__all__ = ["ParameterStore", "ARDUCOPTER_DEFAULTS", "ARDUPILOT_SITL_SENSOR_LAGS", "PX4_DEFAULTS", "PX4_SITL_SENSORS"]

@@ -53,14 +53,14 @@ def _home(text: "str | None"):
 
 def _parameters(args: argparse.Namespace):
     """The parameter store: ArduCopter's defaults for the ardupilot flavour, PX4's for px4."""
-    from .parameters import ARDUPILOT_SITL_SENSOR_LAGS, PX4_DEFAULTS, ParameterStore
+    from .parameters import ARDUPILOT_SITL_SENSOR_LAGS, PX4_DEFAULTS, PX4_SITL_SENSORS, ParameterStore
 
     refused = frozenset(n.strip() for n in (args.refuse_param or "").split(",") if n.strip())
     store = ParameterStore(refused=refused)
     if args.flavour == "px4":
         store = ParameterStore(values=dict(PX4_DEFAULTS), refused=refused)
-    elif getattr(args, "sitl_sensor_lags", False):
-        store.values.update(ARDUPILOT_SITL_SENSOR_LAGS)
+    if getattr(args, "sitl_sensor_lags", False):
+        store.values.update(PX4_SITL_SENSORS if args.flavour == "px4" else ARDUPILOT_SITL_SENSOR_LAGS)
     unknown = sorted(refused - set(store.values))
     if unknown:
         raise _core.InvalidParameterError(f"--refuse-param: no such parameter {unknown[0]!r} "
@@ -136,10 +136,11 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="comma-separated parameters whose PARAM_SET the vehicle does not take (it answers with "
                         "the old value), to exercise fly's handling of a refused write")
     p.add_argument("--sitl-sensor-lags", action="store_true",
-                   help="ardupilot flavour: also have the sensor lag and noise parameters of ArduPilot's SITL "
-                        "(SIM_GPS1_LAG_MS 100, SIM_BARO_DELAY 0, GPS1_DELAY_MS 0, EK3_HGT_DELAY 60, SIM_GPS1_VERR_X/Y 0, "
-                        "SIM_GPS1_ACC 0.3, SIM_BARO_RND 0, EK3_VELNE_M_NSE 0.3, EK3_POSNE_M_NSE 0.5, EK3_ALT_M_NSE 2; "
-                        "they change nothing here)")
+                   help="also have the sensor lag and noise parameters of the flavour's SITL (they change nothing "
+                        "here): ardupilot SIM_GPS1_LAG_MS 100, SIM_BARO_DELAY 0, GPS1_DELAY_MS 0, EK3_HGT_DELAY 60, "
+                        "SIM_GPS1_VERR_X/Y 0, SIM_GPS1_ACC 0.3, SIM_BARO_RND 0, EK3_VELNE_M_NSE 0.3, EK3_POSNE_M_NSE 0.5, "
+                        "EK3_ALT_M_NSE 2; px4 (SIH) SENS_EN_GPSSIM 1, SENS_EN_BAROSIM 1, EKF2_GPS_DELAY 0, "
+                        "EKF2_BARO_DELAY 0, EKF2_NOAID_NOISE 10, EKF2_BARO_NOISE 3.5")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S s of simulation time")
     p.add_argument("-q", "--quiet", action="store_true", help="no log lines on stderr")
     p.set_defaults(handler=run)
