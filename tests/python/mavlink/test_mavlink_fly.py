@@ -252,10 +252,10 @@ def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
 
 
 #: EKF2's defaults for SIH's simulated sensors (the px4 flavour's --sitl-sensor-lags) and what
-#: fly tells it: the GNSS height's 0.5 m (through EKF2_NOAID_NOISE) and the barometer's 0.06 m,
-#: measured on PX4's SIH SITL (docs/flying-px4.md); the lags (0) are already right.
+#: fly tells it: the GNSS height's 0.5 m (through EKF2_NOAID_NOISE), measured on PX4's SIH SITL
+#: (docs/flying-px4.md); the lags (0) are already right, the barometer's noise is left alone.
 PX4_SENSOR_DEFAULTS = {"EKF2_NOAID_NOISE": 10.0, "EKF2_BARO_NOISE": 3.5, "EKF2_GPS_DELAY": 0.0, "EKF2_BARO_DELAY": 0.0}
-PX4_SENSOR_TOLD = {"EKF2_NOAID_NOISE": 0.5, "EKF2_BARO_NOISE": 0.06}
+PX4_SENSOR_TOLD = {"EKF2_NOAID_NOISE": 0.5}
 
 
 def test_a_px4_sitl_is_told_its_simulated_sensors_noise_and_it_is_restored(plan_dir, tmp_path):
@@ -270,8 +270,8 @@ def test_a_px4_sitl_is_told_its_simulated_sensors_noise_and_it_is_restored(plan_
     finally:
         vehicle.stop()
     assert done.returncode == 0, done.stderr
-    assert "set EKF2_NOAID_NOISE 10 -> 0.5" in done.stderr and "set EKF2_BARO_NOISE 3.5 -> 0.06" in done.stderr
-    assert "EKF2_GPS_DELAY" not in done.stderr  # already 0: read, not written
+    assert "set EKF2_NOAID_NOISE 10 -> 0.5" in done.stderr
+    assert "EKF2_GPS_DELAY" not in done.stderr and "EKF2_BARO" not in done.stderr  # already right: read, not written
     summary = json.loads((tmp_path / "out" / "flight.json").read_text())["autopilot_parameters"]
     assert {k: summary["set"][k] for k in PX4_SENSOR_TOLD} == pytest.approx(PX4_SENSOR_TOLD)
     assert summary["restored"] is True and after == pytest.approx(PX4_SENSOR_DEFAULTS)

@@ -1,9 +1,10 @@
 """EKF2 told the noise and lag of SIH's simulated sensors on a PX4 SITL (``fly --configure-autopilot``'s sensor table).
 
 The expected values are written out from the measurements of docs/flying-px4.md ("Flying on
-SIH's own GPS"): SIH's simulated GNSS height is white noise of 0.48-0.51 m (0.5 m in PX4's
-``sensor_gps_sim``), its barometer white noise of 0.060-0.061 m, and neither has a lag (their
-samples carry the simulator's own time); not recomputed with the table's code.
+SIH's own GPS"): SIH's simulated GNSS height is white noise of 0.48-0.53 m (0.5 m in PX4's
+``sensor_gps_sim``), and neither it nor the simulated barometer has a lag (their samples carry
+the simulator's own time); not recomputed with the table's code. The barometer's noise is
+deliberately not told (told, the height estimate drifted: the same page).
 """
 from __future__ import annotations
 
@@ -25,29 +26,28 @@ def reader(values):
 
 #: ../shared/sitl/px4's switches for its simulated sensors and EKF2's defaults for them.
 SIH = {"SENS_EN_GPSSIM": 1.0, "SENS_EN_BAROSIM": 1.0}
-EKF2_DEFAULTS = {"EKF2_GPS_DELAY": 0.0, "EKF2_NOAID_NOISE": 10.0, "EKF2_BARO_DELAY": 0.0, "EKF2_BARO_NOISE": 3.5}
+EKF2_DEFAULTS = {"EKF2_GPS_DELAY": 0.0, "EKF2_NOAID_NOISE": 10.0, "EKF2_BARO_DELAY": 0.0}
 
 
-def test_sih_is_told_its_gnss_height_and_barometer_noise_without_lags():
+def test_sih_is_told_its_gnss_height_noise_and_that_its_sensors_have_no_lag():
     needs = px4_sensor_needs(reader(SIH))
     assert [(n.name, n.relation, n.value) for n in needs] == [
-        ("EKF2_GPS_DELAY", EQUALS, 0.0), ("EKF2_NOAID_NOISE", AT_MOST, 0.5),
-        ("EKF2_BARO_DELAY", EQUALS, 0.0), ("EKF2_BARO_NOISE", AT_MOST, 0.06)]
+        ("EKF2_GPS_DELAY", EQUALS, 0.0), ("EKF2_NOAID_NOISE", AT_MOST, 0.5), ("EKF2_BARO_DELAY", EQUALS, 0.0)]
     assert all(n.advisory for n in needs)  # they describe sensors: reported, never refused
-    assert "1.78 m it reports" in needs[1].why and "0.06 m" in needs[3].why
+    assert "1.78 m it reports" in needs[1].why
 
 
-def test_only_the_noise_is_written_on_a_fresh_sih():
+def test_only_the_gnss_height_noise_is_written_on_a_fresh_sih():
     needs = px4_sensor_needs(reader(SIH))
-    assert [(n.name, v) for n, v in unmet(needs, EKF2_DEFAULTS)] == [("EKF2_NOAID_NOISE", 10.0),
-                                                                       ("EKF2_BARO_NOISE", 3.5)]
-    quieter = {**EKF2_DEFAULTS, "EKF2_BARO_NOISE": 0.05, "EKF2_NOAID_NOISE": 0.5}  # the user's own, kept
-    assert unmet(needs, quieter) == []
+    assert [(n.name, v) for n, v in unmet(needs, EKF2_DEFAULTS)] == [("EKF2_NOAID_NOISE", 10.0)]
+    assert unmet(needs, {**EKF2_DEFAULTS, "EKF2_NOAID_NOISE": 0.5}) == []  # the user's own 0.5 or less: kept
+    assert [n.name for n, _ in unmet(needs, {**EKF2_DEFAULTS, "EKF2_NOAID_NOISE": 0.5, "EKF2_GPS_DELAY": 110.0})] \
+        == ["EKF2_GPS_DELAY"]  # PX4's default for real receivers, wrong for SIH's
 
 
-def test_a_simulated_barometer_alone_is_told_only_its_own_noise():
+def test_a_simulated_barometer_alone_is_only_checked_for_its_lag():
     needs = px4_sensor_needs(reader({"SENS_EN_GPSSIM": 0.0, "SENS_EN_BAROSIM": 1.0}))
-    assert [n.name for n in needs] == ["EKF2_BARO_DELAY", "EKF2_BARO_NOISE"]
+    assert [n.name for n in needs] == ["EKF2_BARO_DELAY"]
 
 
 def test_a_vehicle_with_real_sensors_is_asked_nothing():

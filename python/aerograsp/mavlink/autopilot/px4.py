@@ -31,13 +31,16 @@ EKF2_GPS_V_NOISE are only floors under them) and each barometer reading by EKF2_
 noise, measured against the simulator's truth, is white (8 Hz) and 0.19 / 0.13 / 0.48 m
 (north / east / down) in position and 0.05 / 0.08 / 0.16 m/s in velocity; its simulated
 barometer (``sensor_baro_sim``, SENS_EN_BAROSIM 1) is white noise of 0.06 m about a constant
-offset (0.36 m: PX4's pressure-to-altitude conversion is not the simulator's), no drift
-(docs/flying-px4.md, "Flying on SIH's own GPS"). What can be told: the barometer's noise, and
-the GNSS height's through EKF2_NOAID_NOISE, which caps the GNSS height noise when another height
-source (the barometer) is fused (it also caps the horizontal noise, but only when GNSS velocity is
-not fused). The horizontal position and velocity noise cannot be told lower than the receiver
-reports. A vehicle without SIH's simulated sensors is asked for nothing: a real receiver's and
-barometer's noise are for the user to set.
+offset (0.34-0.36 m: PX4's pressure-to-altitude conversion is not the simulator's), no drift
+(docs/flying-px4.md, "Flying on SIH's own GPS"). What can be told: the GNSS height's noise,
+through EKF2_NOAID_NOISE, which caps it while the barometer is also fused (EKF2 itself uses
+0.5 m in the air; the cap makes it so on the ground too; it also caps the horizontal noise, but
+only when GNSS velocity is not fused). The horizontal position and velocity noise cannot be told
+lower than the receiver reports, and the barometer's is not told: EKF2 models the barometer's
+offset as a random walk (its rate is not a parameter) and, told 0.06 m, follows the barometer
+and lets the offset wander with the height estimate (0.3-0.8 m from the truth in flight, 3 of 5
+flights of paper (b) 1 m off the plan). A vehicle without SIH's simulated sensors is asked for
+nothing: a real receiver's and barometer's noise are for the user to set.
 """
 from __future__ import annotations
 
@@ -105,9 +108,6 @@ ESTIMATOR_NOISE: Dict[str, float] = {
 #: of the barometer (1: simulated).
 SITL_GPS = "SENS_EN_GPSSIM"
 SITL_BARO = "SENS_EN_BAROSIM"
-#: SIH's simulated barometer: white noise, m (1 sigma; measured 0.060-0.061 m against the
-#: simulator's truth; PX4's ``sensor_baro_sim`` adds about 1 Pa).
-SITL_BARO_NOISE = 0.06
 #: SIH's simulated GNSS height: white noise, m (1 sigma; measured 0.48-0.51 m; PX4 752ecd3d1bad's
 #: ``sensor_gps_sim`` adds 0.5 m).
 SITL_GPS_HEIGHT_NOISE = 0.5
@@ -115,7 +115,7 @@ SITL_GPS_HEIGHT_NOISE = 0.5
 
 def px4_sensor_needs(read: Callable[[str], Optional[float]]) -> List[ParameterNeed]:
     """On PX4's SIH SITL (SENS_EN_GPSSIM / SENS_EN_BAROSIM 1), EKF2 told the simulated GNSS
-    height's and barometer's noise, and their lag (none: the simulated samples carry the
+    height's noise, and the GNSS's and barometer's lag (none: the simulated samples carry the
     truth's own time); nothing on a vehicle with real sensors. ``read`` returns a parameter's
     value, or None when the vehicle has no such parameter."""
     needs = []
@@ -127,11 +127,11 @@ def px4_sensor_needs(read: Callable[[str], Optional[float]]) -> List[ParameterNe
                                 f"simulated receiver's {SITL_GPS_HEIGHT_NOISE:g} m, not the 1.78 m it reports",
                                 advisory=True)]
     if read(SITL_BARO) == 1:
-        needs += [ParameterNeed("EKF2_BARO_DELAY", EQUALS, 0.0, "the EKF's barometer lag: SIH's simulated "
-                                "barometer has none (SENS_EN_BAROSIM 1)", advisory=True),
-                  ParameterNeed("EKF2_BARO_NOISE", AT_MOST, SITL_BARO_NOISE,
-                                f"the EKF's barometer noise: SIH's simulated barometer's {SITL_BARO_NOISE:g} m",
-                                advisory=True)]
+        # not its noise: told SIH's 0.06 m (EKF2_BARO_NOISE), EKF2 follows the barometer and lets
+        # the barometer's offset - a random walk to EKF2, constant in SIH - wander with it: the
+        # height estimate drifted 0.3-0.8 m from the truth in flight (docs/flying-px4.md)
+        needs.append(ParameterNeed("EKF2_BARO_DELAY", EQUALS, 0.0, "the EKF's barometer lag: SIH's simulated "
+                                   "barometer has none (SENS_EN_BAROSIM 1)", advisory=True))
     return needs
 
 
@@ -221,4 +221,4 @@ def external_position_boot_needs(delay: float) -> List[ParameterNeed]:
             ParameterNeed("EKF2_EV_DELAY", AT_MOST, ms + EV_DELAY_TOLERANCE, f"the source's latency {ms:g} ms ({why})")]
 
 
-__all__ = ["ESTIMATOR_NOISE", "px4_sensor_needs", "SITL_BARO_NOISE", "SITL_GPS_HEIGHT_NOISE", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
+__all__ = ["ESTIMATOR_NOISE", "px4_sensor_needs", "SITL_GPS_HEIGHT_NOISE", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
