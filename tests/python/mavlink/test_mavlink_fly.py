@@ -108,6 +108,23 @@ def read_parameters(port: int, names: List[str]) -> dict:
     return {name: round(value, 5) for name, value in values.items()}  # PARAM_VALUE is a float32
 
 
+def write_parameter(port: int, name: str, value: float) -> "float | None":
+    """Set one of the test vehicle's parameters as a second client would; the value it echoes."""
+    from aerograsp.mavlink.transport.dialect import mavlink, mavutil
+
+    client = mavutil.mavlink_connection(f"udpout:{HOST}:{port}", source_system=251)
+    deadline = time.monotonic() + 20
+    try:
+        while time.monotonic() < deadline:
+            client.mav.param_set_send(1, 1, name.encode(), value, mavlink.MAV_PARAM_TYPE_REAL32)
+            msg = client.recv_match(type="PARAM_VALUE", blocking=True, timeout=0.5)
+            if msg is not None and msg.param_id == name:
+                return round(msg.param_value, 5)
+    finally:
+        client.close()
+    return None
+
+
 def test_fly_paper_example_a_on_the_test_vehicle(plan_dir, sitl, tmp_path):
     started = time.monotonic()
     done = subprocess.run(fly_args(plan_dir, sitl.port, tmp_path / "out", "-q"), capture_output=True, text=True,
@@ -251,30 +268,31 @@ def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
     assert {"prestream", "approach", "settle", "plan", "hold"} <= stages
 
 
-#: EKF2's defaults for SIH's simulated sensors (the px4 flavour's --sitl-sensor-lags) and what
-#: fly tells it: the GNSS height's 0.5 m (through EKF2_NOAID_NOISE), measured on PX4's SIH SITL
-#: (docs/flying-px4.md); the lags (0) are already right, the barometer's noise is left alone.
-PX4_SENSOR_DEFAULTS = {"EKF2_NOAID_NOISE": 10.0, "EKF2_BARO_NOISE": 3.5, "EKF2_GPS_DELAY": 0.0, "EKF2_BARO_DELAY": 0.0}
-PX4_SENSOR_TOLD = {"EKF2_NOAID_NOISE": 0.5}
+#: A PX4 SITL's simulated-sensor parameters (the px4 flavour's --sitl-sensor-lags), with EKF2's
+#: GNSS lag as a real vehicle's parameter file would have it (PX4's default, 110 ms): fly tells
+#: EKF2 SIH's simulated receiver has none (docs/flying-px4.md) and leaves the noise alone.
+PX4_SENSOR_BEFORE = {"EKF2_GPS_DELAY": 110.0, "EKF2_BARO_DELAY": 0.0, "EKF2_NOAID_NOISE": 10.0, "EKF2_BARO_NOISE": 3.5}
 
 
-def test_a_px4_sitl_is_told_its_simulated_sensors_noise_and_it_is_restored(plan_dir, tmp_path):
+def test_a_px4_sitl_is_told_its_simulated_sensors_lag_and_it_is_restored(plan_dir, tmp_path):
     vehicle = Sitl(tmp_path / "sitl.log", flavour="px4", sensor_lags=True)
     try:
+        assert write_parameter(vehicle.port, "EKF2_GPS_DELAY", 110.0) == 110.0
         # as test_fly_on_the_px4_flavour: the test vehicle's own settle and no attitude lag
         args = fly_args(plan_dir, vehicle.port, tmp_path / "out", "--settle-tolerance", "0.1", "--settle-speed", "0.1",
                         "--accel-lead", "0")
         args[args.index("ardupilot")] = "px4"
         done = subprocess.run(args, capture_output=True, text=True, timeout=120)
-        after = read_parameters(vehicle.port, list(PX4_SENSOR_DEFAULTS))
+        after = read_parameters(vehicle.port, list(PX4_SENSOR_BEFORE))
     finally:
         vehicle.stop()
     assert done.returncode == 0, done.stderr
-    assert "set EKF2_NOAID_NOISE 10 -> 0.5" in done.stderr
-    assert "EKF2_GPS_DELAY" not in done.stderr and "EKF2_BARO" not in done.stderr  # already right: read, not written
+    assert "set EKF2_GPS_DELAY 110 -> 0" in done.stderr
+    for name in ("EKF2_BARO_DELAY", "EKF2_NOAID_NOISE", "EKF2_BARO_NOISE"):  # already right / not told
+        assert f"set {name}" not in done.stderr, done.stderr
     summary = json.loads((tmp_path / "out" / "flight.json").read_text())["autopilot_parameters"]
-    assert {k: summary["set"][k] for k in PX4_SENSOR_TOLD} == pytest.approx(PX4_SENSOR_TOLD)
-    assert summary["restored"] is True and after == pytest.approx(PX4_SENSOR_DEFAULTS)
+    assert summary["set"]["EKF2_GPS_DELAY"] == 0.0
+    assert summary["restored"] is True and after == pytest.approx(PX4_SENSOR_BEFORE)
 
 
 def read_until(proc: subprocess.Popen, text: str, timeout: float) -> str:

@@ -1,14 +1,13 @@
-"""EKF2 told the noise and lag of SIH's simulated sensors on a PX4 SITL (``fly --configure-autopilot``'s sensor table).
+"""EKF2 told the lag of SIH's simulated sensors on a PX4 SITL (``fly --configure-autopilot``'s sensor table).
 
-The expected values are written out from the measurements of docs/flying-px4.md ("Flying on
-SIH's own GPS"): SIH's simulated GNSS height is white noise of 0.48-0.53 m (0.5 m in PX4's
-``sensor_gps_sim``), and neither it nor the simulated barometer has a lag (their samples carry
-the simulator's own time); not recomputed with the table's code. The barometer's noise is
-deliberately not told (told, the height estimate drifted: the same page).
+SIH's simulated receiver and barometer stamp each sample with the simulator's own time (PX4's
+``sensor_gps_sim``, ``sensor_baro_sim``; measured in docs/flying-px4.md, "Flying on SIH's own
+GPS"), so the lag EKF2 is told for each is 0, written out here, not recomputed with the table's
+code. Their noise is deliberately not told (told, the estimate got worse: the same page).
 """
 from __future__ import annotations
 
-from aerograsp.mavlink.autopilot.parameters import AT_MOST, EQUALS, unmet
+from aerograsp.mavlink.autopilot.parameters import EQUALS, unmet
 from aerograsp.mavlink.autopilot.profiles import PX4
 from aerograsp.mavlink.autopilot.px4 import px4_sensor_needs
 
@@ -24,28 +23,27 @@ def reader(values):
     return read
 
 
-#: ../shared/sitl/px4's switches for its simulated sensors and EKF2's defaults for them.
+#: ../shared/sitl/px4's switches for its simulated sensors.
 SIH = {"SENS_EN_GPSSIM": 1.0, "SENS_EN_BAROSIM": 1.0}
-EKF2_DEFAULTS = {"EKF2_GPS_DELAY": 0.0, "EKF2_NOAID_NOISE": 10.0, "EKF2_BARO_DELAY": 0.0}
 
 
-def test_sih_is_told_its_gnss_height_noise_and_that_its_sensors_have_no_lag():
+def test_sih_is_told_that_its_simulated_sensors_have_no_lag():
     needs = px4_sensor_needs(reader(SIH))
-    assert [(n.name, n.relation, n.value) for n in needs] == [
-        ("EKF2_GPS_DELAY", EQUALS, 0.0), ("EKF2_NOAID_NOISE", AT_MOST, 0.5), ("EKF2_BARO_DELAY", EQUALS, 0.0)]
+    assert [(n.name, n.relation, n.value) for n in needs] == [("EKF2_GPS_DELAY", EQUALS, 0.0),
+                                                             ("EKF2_BARO_DELAY", EQUALS, 0.0)]
     assert all(n.advisory for n in needs)  # they describe sensors: reported, never refused
-    assert "1.78 m it reports" in needs[1].why
+    assert "SENS_EN_GPSSIM 1" in needs[0].why and "SENS_EN_BAROSIM 1" in needs[1].why
 
 
-def test_only_the_gnss_height_noise_is_written_on_a_fresh_sih():
+def test_nothing_is_written_on_a_fresh_sih_but_a_real_receivers_lag_is_corrected():
     needs = px4_sensor_needs(reader(SIH))
-    assert [(n.name, v) for n, v in unmet(needs, EKF2_DEFAULTS)] == [("EKF2_NOAID_NOISE", 10.0)]
-    assert unmet(needs, {**EKF2_DEFAULTS, "EKF2_NOAID_NOISE": 0.5}) == []  # the user's own 0.5 or less: kept
-    assert [n.name for n, _ in unmet(needs, {**EKF2_DEFAULTS, "EKF2_NOAID_NOISE": 0.5, "EKF2_GPS_DELAY": 110.0})] \
-        == ["EKF2_GPS_DELAY"]  # PX4's default for real receivers, wrong for SIH's
+    assert unmet(needs, {"EKF2_GPS_DELAY": 0.0, "EKF2_BARO_DELAY": 0.0}) == []  # SIH's airframe: 0 already
+    # PX4's default for real receivers, 110 ms, e.g. from a parameter file of a real vehicle
+    assert [(n.name, v) for n, v in unmet(needs, {"EKF2_GPS_DELAY": 110.0, "EKF2_BARO_DELAY": 0.0})] == [
+        ("EKF2_GPS_DELAY", 110.0)]
 
 
-def test_a_simulated_barometer_alone_is_only_checked_for_its_lag():
+def test_a_simulated_barometer_alone_is_checked_alone():
     needs = px4_sensor_needs(reader({"SENS_EN_GPSSIM": 0.0, "SENS_EN_BAROSIM": 1.0}))
     assert [n.name for n in needs] == ["EKF2_BARO_DELAY"]
 

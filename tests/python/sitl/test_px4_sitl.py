@@ -32,8 +32,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[3]
 #: What fly sets on PX4 for this plan and must restore (PX4 defaults in a fresh run directory).
 RESTORED = {"MPC_XY_P": 0.95, "MPC_XY_VEL_P_ACC": 1.8, "MPC_TILTMAX_AIR": 45.0, "MC_ROLL_P": 4.0,
-            "EKF2_ACC_NOISE": 0.35, "EKF2_EV_CTRL": 0, "EKF2_HGT_REF": 1, "EKF2_GPS_CTRL": 7,
-            "EKF2_NOAID_NOISE": 10.0}
+            "EKF2_ACC_NOISE": 0.35, "EKF2_EV_CTRL": 0, "EKF2_HGT_REF": 1, "EKF2_GPS_CTRL": 7}
 INTEGER_PARAMETERS = ("EKF2_EV_CTRL", "EKF2_HGT_REF", "EKF2_GPS_CTRL")
 #: Read by EKF2 at boot only: set before the flights (a restart), as docs/flying-px4.md does.
 BOOT_PARAMETERS = {"EKF2_DELAY_MAX": 30.0, "EKF2_EV_DELAY": 15.0}

@@ -23,24 +23,22 @@ tuning.
 The attitude control path (SET_ATTITUDE_TARGET) bypasses the position controller, so only
 the tilt limit and the attitude gains are asked for there.
 
-The estimator's sensor noise on PX4's SIH SITL (:func:`px4_sensor_needs`): EKF2 weighs each
-GNSS fix by the accuracy the receiver reports (eph, epv, sacc; EKF2_GPS_P_NOISE and
-EKF2_GPS_V_NOISE are only floors under them) and each barometer reading by EKF2_BARO_NOISE
-(3.5 m by default, sized for real barometers). SIH's simulated receiver (PX4's
-``sensor_gps_sim``, SENS_EN_GPSSIM 1) reports eph 0.9 m, epv 1.78 m and sacc 0.4 m/s while its
-noise, measured against the simulator's truth, is white (8 Hz) and 0.19 / 0.13 / 0.48 m
-(north / east / down) in position and 0.05 / 0.08 / 0.16 m/s in velocity; its simulated
-barometer (``sensor_baro_sim``, SENS_EN_BAROSIM 1) is white noise of 0.06 m about a constant
-offset (0.34-0.36 m: PX4's pressure-to-altitude conversion is not the simulator's), no drift
-(docs/flying-px4.md, "Flying on SIH's own GPS"). What can be told: the GNSS height's noise,
-through EKF2_NOAID_NOISE, which caps it while the barometer is also fused (EKF2 itself uses
-0.5 m in the air; the cap makes it so on the ground too; it also caps the horizontal noise, but
-only when GNSS velocity is not fused). The horizontal position and velocity noise cannot be told
-lower than the receiver reports, and the barometer's is not told: EKF2 models the barometer's
-offset as a random walk (its rate is not a parameter) and, told 0.06 m, follows the barometer
-and lets the offset wander with the height estimate (0.3-0.8 m from the truth in flight, 3 of 5
-flights of paper (b) 1 m off the plan). A vehicle without SIH's simulated sensors is asked for
-nothing: a real receiver's and barometer's noise are for the user to set.
+The estimator's sensors on PX4's SIH SITL (:func:`px4_sensor_needs`): SIH's simulated receiver
+(PX4's ``sensor_gps_sim``, SENS_EN_GPSSIM 1) and barometer (``sensor_baro_sim``,
+SENS_EN_BAROSIM 1) stamp each sample with the simulator's own time, so EKF2 is told that they
+have no lag (EKF2_GPS_DELAY, EKF2_BARO_DELAY 0: SIH's airframe already sets the GNSS one, PX4's
+default of 110 ms is for real receivers). Their noise is deliberately not told: measured
+against the simulator's truth (docs/flying-px4.md, "Flying on SIH's own GPS"), the receiver's is
+white (8 Hz), 0.20 / 0.14 / 0.50 m (north / east / down) and 0.06 / 0.08 / 0.16 m/s, while it
+reports eph 0.9 m, epv 1.78 m, sacc 0.4 m/s, and the barometer's is white, 0.06 m about a
+constant offset, while EKF2_BARO_NOISE says 3.5 m. EKF2 takes the receiver's reports as the
+floor of its GNSS noise (EKF2_GPS_P_NOISE, EKF2_GPS_V_NOISE can only raise it), so the
+horizontal noise cannot be told; what can be told made the estimate worse in flight: the
+barometer's 0.06 m (EKF2 models its offset as a random walk and let the height estimate drift
+0.3-0.8 m from the truth with it; 3 of 5 flights of paper (b) 1 m off the plan), the GNSS
+height's 0.5 m through EKF2_NOAID_NOISE (which caps it while the barometer is fused: the
+height estimate 0.18-0.35 m from the truth in the closure in 6 of 10 flights, against 0.01-0.09 m
+with PX4's defaults). A vehicle without SIH's simulated sensors is asked for nothing.
 """
 from __future__ import annotations
 
@@ -104,34 +102,21 @@ ESTIMATOR_NOISE: Dict[str, float] = {
 }
 
 
-#: The parameter that says the GNSS receiver is SIH's simulated one, and the one that says so
-#: of the barometer (1: simulated).
+#: The parameters that say the GNSS receiver and the barometer are SIH's simulated ones (1).
 SITL_GPS = "SENS_EN_GPSSIM"
 SITL_BARO = "SENS_EN_BAROSIM"
-#: SIH's simulated GNSS height: white noise, m (1 sigma; measured 0.48-0.51 m; PX4 752ecd3d1bad's
-#: ``sensor_gps_sim`` adds 0.5 m).
-SITL_GPS_HEIGHT_NOISE = 0.5
 
 
 def px4_sensor_needs(read: Callable[[str], Optional[float]]) -> List[ParameterNeed]:
-    """On PX4's SIH SITL (SENS_EN_GPSSIM / SENS_EN_BAROSIM 1), EKF2 told the simulated GNSS
-    height's noise, and the GNSS's and barometer's lag (none: the simulated samples carry the
-    truth's own time); nothing on a vehicle with real sensors. ``read`` returns a parameter's
-    value, or None when the vehicle has no such parameter."""
+    """On PX4's SIH SITL (SENS_EN_GPSSIM / SENS_EN_BAROSIM 1), EKF2 told that the simulated
+    receiver and barometer have no lag (their samples carry the truth's own time); nothing on a
+    vehicle with real sensors. Their noise is not told (module docstring: told, the estimate got
+    worse). ``read`` returns a parameter's value, or None when the vehicle has no such parameter."""
     needs = []
-    if read(SITL_GPS) == 1:
-        needs += [ParameterNeed("EKF2_GPS_DELAY", EQUALS, 0.0, "the EKF's GNSS lag: SIH's simulated receiver has "
-                                "none (SENS_EN_GPSSIM 1)", advisory=True),
-                  ParameterNeed("EKF2_NOAID_NOISE", AT_MOST, SITL_GPS_HEIGHT_NOISE,
-                                f"the EKF's GNSS height noise (this caps it while the barometer is fused): SIH's "
-                                f"simulated receiver's {SITL_GPS_HEIGHT_NOISE:g} m, not the 1.78 m it reports",
-                                advisory=True)]
-    if read(SITL_BARO) == 1:
-        # not its noise: told SIH's 0.06 m (EKF2_BARO_NOISE), EKF2 follows the barometer and lets
-        # the barometer's offset - a random walk to EKF2, constant in SIH - wander with it: the
-        # height estimate drifted 0.3-0.8 m from the truth in flight (docs/flying-px4.md)
-        needs.append(ParameterNeed("EKF2_BARO_DELAY", EQUALS, 0.0, "the EKF's barometer lag: SIH's simulated "
-                                   "barometer has none (SENS_EN_BAROSIM 1)", advisory=True))
+    for switch, delay, sensor in ((SITL_GPS, "EKF2_GPS_DELAY", "receiver"), (SITL_BARO, "EKF2_BARO_DELAY", "barometer")):
+        if read(switch) == 1:
+            needs.append(ParameterNeed(delay, EQUALS, 0.0, f"the EKF's {sensor} lag: SIH's simulated {sensor} has "
+                                       f"none ({switch} 1)", advisory=True))
     return needs
 
 
@@ -221,4 +206,4 @@ def external_position_boot_needs(delay: float) -> List[ParameterNeed]:
             ParameterNeed("EKF2_EV_DELAY", AT_MOST, ms + EV_DELAY_TOLERANCE, f"the source's latency {ms:g} ms ({why})")]
 
 
-__all__ = ["ESTIMATOR_NOISE", "px4_sensor_needs", "SITL_GPS_HEIGHT_NOISE", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
+__all__ = ["ESTIMATOR_NOISE", "px4_sensor_needs", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
