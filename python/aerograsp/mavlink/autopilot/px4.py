@@ -37,8 +37,8 @@ horizontal noise cannot be told; what can be told made the estimate worse in fli
 barometer's 0.06 m (EKF2 models its offset as a random walk and let the height estimate drift
 0.3-0.8 m from the truth with it; 3 of 5 flights of paper (b) 1 m off the plan), the GNSS
 height's 0.5 m through EKF2_NOAID_NOISE (which caps it while the barometer is fused: the
-height estimate 0.18-0.35 m from the truth in the closure in 6 of 10 flights, against 0.01-0.09 m
-with PX4's defaults). A vehicle without SIH's simulated sensors is asked for nothing.
+height estimate 0.19 m from the truth in the closure, median of 10 flights, against 0.10 m in
+20 with PX4's defaults; the gripper by the truth 0.33 against 0.25 m, by the estimate alike). A vehicle without SIH's simulated sensors is asked for nothing.
 """
 from __future__ import annotations
 
