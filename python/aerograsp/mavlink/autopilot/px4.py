@@ -22,11 +22,28 @@ tuning.
 
 The attitude control path (SET_ATTITUDE_TARGET) bypasses the position controller, so only
 the tilt limit and the attitude gains are asked for there.
+
+The estimator's sensors on PX4's SIH SITL (:func:`px4_sensor_needs`): SIH's simulated receiver
+(PX4's ``sensor_gps_sim``, SENS_EN_GPSSIM 1) and barometer (``sensor_baro_sim``,
+SENS_EN_BAROSIM 1) stamp each sample with the simulator's own time, so EKF2 is told that they
+have no lag (EKF2_GPS_DELAY, EKF2_BARO_DELAY 0: SIH's airframe already sets the GNSS one, PX4's
+default of 110 ms is for real receivers). Their noise is deliberately not told: measured
+against the simulator's truth (docs/flying-px4.md, "Flying on SIH's own GPS"), the receiver's is
+white (8 Hz), 0.20 / 0.14 / 0.50 m (north / east / down) and 0.06 / 0.08 / 0.16 m/s, while it
+reports eph 0.9 m, epv 1.78 m, sacc 0.4 m/s, and the barometer's is white, 0.06 m about a
+constant offset, while EKF2_BARO_NOISE says 3.5 m. EKF2 takes the receiver's reports as the
+floor of its GNSS noise (EKF2_GPS_P_NOISE, EKF2_GPS_V_NOISE can only raise it), so the
+horizontal noise cannot be told; what can be told made the estimate worse in flight: the
+barometer's 0.06 m (EKF2 models its offset as a random walk and let the height estimate drift
+0.3-0.8 m from the truth with it; 3 of 5 flights of paper (b) 1 m off the plan), the GNSS
+height's 0.5 m through EKF2_NOAID_NOISE (which caps it while the barometer is fused: the
+height estimate 0.19 m from the truth in the closure, median of 10 flights, against 0.10 m in
+20 with PX4's defaults; the gripper by the truth 0.33 against 0.25 m, by the estimate alike). A vehicle without SIH's simulated sensors is asked for nothing.
 """
 from __future__ import annotations
 
 import math
-from typing import Dict, List
+from typing import Callable, Dict, List, Optional
 
 from ..setpoints.demands import PlanDemands
 from .parameters import AT_LEAST, AT_MOST, BITS_SET, EQUALS, ParameterNeed
@@ -83,6 +100,24 @@ ESTIMATOR_NOISE: Dict[str, float] = {
     "EKF2_ACC_NOISE": 1.0,    # (0.35) m/s^2, PX4's largest accepted value
     "EKF2_GYR_NOISE": 0.05,   # (0.015) rad/s
 }
+
+
+#: The parameters that say the GNSS receiver and the barometer are SIH's simulated ones (1).
+SITL_GPS = "SENS_EN_GPSSIM"
+SITL_BARO = "SENS_EN_BAROSIM"
+
+
+def px4_sensor_needs(read: Callable[[str], Optional[float]]) -> List[ParameterNeed]:
+    """On PX4's SIH SITL (SENS_EN_GPSSIM / SENS_EN_BAROSIM 1), EKF2 told that the simulated
+    receiver and barometer have no lag (their samples carry the truth's own time); nothing on a
+    vehicle with real sensors. Their noise is not told (module docstring: told, the estimate got
+    worse). ``read`` returns a parameter's value, or None when the vehicle has no such parameter."""
+    needs = []
+    for switch, delay, sensor in ((SITL_GPS, "EKF2_GPS_DELAY", "receiver"), (SITL_BARO, "EKF2_BARO_DELAY", "barometer")):
+        if read(switch) == 1:
+            needs.append(ParameterNeed(delay, EQUALS, 0.0, f"the EKF's {sensor} lag: SIH's simulated {sensor} has "
+                                       f"none ({switch} 1)", advisory=True))
+    return needs
 
 
 def _at_least(name: str, value: float, why: str, step: float) -> ParameterNeed:
@@ -171,4 +206,4 @@ def external_position_boot_needs(delay: float) -> List[ParameterNeed]:
             ParameterNeed("EKF2_EV_DELAY", AT_MOST, ms + EV_DELAY_TOLERANCE, f"the source's latency {ms:g} ms ({why})")]
 
 
-__all__ = ["ESTIMATOR_NOISE", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
+__all__ = ["ESTIMATOR_NOISE", "px4_sensor_needs", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
