@@ -8,6 +8,7 @@ gripper column (trajectory.csv ``gripper_*``) as the point the gripper must be a
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -15,9 +16,10 @@ import pytest
 
 from aerograsp import cli
 from aerograsp.io.plan_files import load_plan_dir
-from aerograsp.mavlink.flight.attitude_loop import AttitudeLoop
+from aerograsp.mavlink.flight.attitude_loop import AttitudeLoop, LoopGains
 from aerograsp.mavlink.flight.drag import DragModel
 from aerograsp.mavlink.flight.grasp import grasp_reference
+from aerograsp.mavlink.flight.start_correction import StartCorrection
 from aerograsp.mavlink.setpoints.trajectory import PlanTrajectory
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -97,3 +99,44 @@ def test_without_a_gripper_or_drag_nothing_moves(plan, what):
     t_mid = 0.5 * (plan.summary["t_start"] + plan.summary["t_end"])
     shift, rate = loop.gripper_shift(t_mid)
     assert not shift.any() and not rate.any()
+
+
+def test_with_the_start_correction_a_vehicle_at_the_measured_offset_gets_no_feedback(plan):
+    # the correction starts at the measured state: a vehicle there is exactly on the corrected
+    # reference, so the command is the plan's own (no drag, so the velocity does not enter
+    # elsewhere); checked against the command for a vehicle exactly on the plan, no correction
+    traj = PlanTrajectory(plan)
+    mass, g = float(plan.vehicle["mass"]), float(plan.vehicle["gravity"])
+    t0 = traj.start_time
+    start = traj.world(np.array([t0]))
+    offset, velocity_offset = np.array([0.3, -0.25, 0.1]), np.array([0.2, 0.1, -0.15])
+    correction = StartCorrection.between(t0, traj.grasp_window()[0], offset, velocity_offset)
+    r_now = np.eye(3)
+    now = replace(LoopGains(), lead=0.0)  # the feed-forward at t0, where c'' = 0
+    plain = AttitudeLoop(traj, mass, g, 2.5 * mass * g, 0.7, gains=now)
+    corrected = AttitudeLoop(traj, mass, g, 2.5 * mass * g, 0.7, gains=now, correction=correction)
+    want = plain.command(t0, start.position[0], start.velocity[0], r_now)
+    got = corrected.command(t0, start.position[0] + offset, start.velocity[0] + velocity_offset, r_now)
+    np.testing.assert_allclose(got.attitude, want.attitude, atol=1e-9)
+    assert got.thrust_ratio == pytest.approx(want.thrust_ratio, abs=1e-9)
+    # the same vehicle without the correction is pushed back towards the plan
+    kicked = plain.command(t0, start.position[0] + offset, start.velocity[0] + velocity_offset, r_now)
+    assert np.degrees(np.arccos(np.clip(kicked.attitude[:, 2] @ want.attitude[:, 2], -1, 1))) > 5.0
+
+
+def test_the_start_correction_adds_its_acceleration_to_the_feed_forward(plan):
+    # a vehicle on the corrected reference mid-transfer: the thrust is m (a_plan + c'' + g e3)
+    traj = PlanTrajectory(plan)
+    mass, g = float(plan.vehicle["mass"]), float(plan.vehicle["gravity"])
+    t0, t1 = traj.start_time, traj.grasp_window()[0]
+    correction = StartCorrection.between(t0, t1, [0.4, 0.0, 0.0], [0.0, 0.3, 0.0])
+    loop = AttitudeLoop(traj, mass, g, 2.5 * mass * g, 1.2, correction=correction,
+                        gains=replace(LoopGains(), lead=0.0, ki=(0.0, 0.0, 0.0)))
+    t = t0 + 0.3 * (t1 - t0)
+    w = traj.world(np.array([t]))
+    c, dc, ddc = correction.at(t)
+    cmd = loop.command(t, w.position[0] + c, w.velocity[0] + dc, np.eye(3))
+    f = mass * (w.acceleration[0] + ddc + np.array([0.0, 0.0, g]))
+    assert np.linalg.norm(ddc) > 0.05
+    assert cmd.thrust_ratio * 2.5 * mass * g == pytest.approx(np.linalg.norm(f), rel=1e-9)
+    np.testing.assert_allclose(cmd.attitude[:, 2], f / np.linalg.norm(f), atol=1e-9)

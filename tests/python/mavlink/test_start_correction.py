@@ -43,6 +43,15 @@ def test_derivatives_match_finite_differences():
         np.testing.assert_allclose(k.at(t)[2], (v_plus - v_minus) / (2 * h), atol=1e-5)
 
 
+def test_jerk_is_the_derivative_of_the_acceleration_and_zero_outside():
+    k, h = correction(), 1e-5
+    for t in np.linspace(1.05, 3.15, 17):
+        a_minus, a_plus = k.at(t - h)[2], k.at(t + h)[2]
+        np.testing.assert_allclose(k.jerk(t), (a_plus - a_minus) / (2 * h), atol=1e-4)
+    for t in (0.5, 3.2, 10.0):
+        np.testing.assert_array_equal(k.jerk(t), 0.0)
+
+
 def test_peak_acceleration_bounds_every_sample():
     k = correction()
     peak = k.peak_acceleration()

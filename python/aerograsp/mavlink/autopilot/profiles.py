@@ -18,6 +18,7 @@ from .ardupilot import HOVER_THROTTLE, ardupilot_needs, ardupilot_sensor_needs
 from .parameters import ParameterNeed, ParameterTable, SensorTable
 from .px4 import ACCEL_LEAD as PX4_ACCEL_LEAD
 from .px4 import HOVER_THRUST as PX4_HOVER_THRUST
+from .px4 import LOOP_LEAD as PX4_LOOP_LEAD
 from .px4 import SETTLE_SPEED as PX4_SETTLE_SPEED
 from .px4 import SETTLE_TOLERANCE as PX4_SETTLE_TOLERANCE
 from .px4 import EV_HEIGHT_FROM_MSL, external_position_boot_needs, external_position_needs, px4_needs
@@ -44,7 +45,8 @@ class AutopilotProfile:
     (:data:`~aerograsp.mavlink.autopilot.px4.EV_HEIGHT_FROM_MSL`), so the fix is sent so;
     ``external_boot_table``: (latency s) -> what the estimator reads at boot only for such a
     source (checked and warned about, never set); ``accel_lead``: the default of
-    ``--accel-lead`` (s)."""
+    ``--accel-lead`` (s); ``loop_lead``: the default of ``--loop-lead`` (s; None: the
+    loop's own default, :class:`~aerograsp.mavlink.flight.attitude_loop.LoopGains`)."""
 
     name: str
     autopilot_id: int
@@ -62,6 +64,7 @@ class AutopilotProfile:
     external_height_from_msl: bool = False
     external_boot_table: Optional[Callable[[float], List[ParameterNeed]]] = None
     accel_lead: float = 0.0
+    loop_lead: Optional[float] = None
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""
@@ -95,7 +98,8 @@ PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD
                        settle_speed=PX4_SETTLE_SPEED, start_correction=True,
                        external_position_table=external_position_needs,
                        external_height_from_msl=EV_HEIGHT_FROM_MSL,
-                       external_boot_table=external_position_boot_needs, accel_lead=PX4_ACCEL_LEAD)
+                       external_boot_table=external_position_boot_needs, accel_lead=PX4_ACCEL_LEAD,
+                       loop_lead=PX4_LOOP_LEAD)
 PROFILES = {"ardupilot": ARDUPILOT, "px4": PX4}
 
 

@@ -21,7 +21,8 @@ fixed setpoint only within 0.3-0.4 m on average (LOCAL_POSITION_NED against the 
 tuning.
 
 The attitude control path (SET_ATTITUDE_TARGET) bypasses the position controller, so only
-the tilt limit and the attitude gains are asked for there.
+the tilt limit, the attitude gains and the estimator's noise are asked for there (aerograsp's
+own loop closes on EKF2's estimate just as PX4's position controller does).
 """
 from __future__ import annotations
 
@@ -44,6 +45,13 @@ HEADROOM = 1.5
 #: Default of ``--accel-lead`` on PX4, s: the acceleration fed forward is taken this far ahead
 #: (what is left of the attitude lag with the MC_* gains of TRACKING_GAINS).
 ACCEL_LEAD = 0.1
+#: Default of ``--loop-lead`` on PX4, s (``--control attitude``): PX4 tracks SET_ATTITUDE_TARGET's
+#: attitude through its attitude P loop alone (MC_ROLL_P 10, ATTITUDE_GAINS; the body rates
+#: sent are not fed forward), and its log showed the SIH vehicle's thrust axis 0.13 s behind the
+#: attitude sent (best shift of vehicle_attitude against vehicle_attitude_setpoint, 0.85 deg
+#: RMS there against 4.2 deg unshifted). ArduPilot's 0.04 s left paper (a)'s gripper 0.08-0.19 m
+#: off, 0.12 s 0.08 m (docs/flying-px4.md).
+LOOP_LEAD = 0.12
 #: Tilt room above the plan's largest tilt, rad (10 deg).
 TILT_MARGIN = math.radians(10.0)
 #: PX4's defaults: never asked for less (deg, m/s).
@@ -97,6 +105,8 @@ def px4_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
     needs = [_at_least("MPC_TILTMAX_AIR", tilt_deg, f"plan tilt {math.degrees(demands.tilt):.1f} deg + 10 deg", 1.0)]
     needs += [ParameterNeed(name, AT_LEAST, value, "attitude gain (docs/flying-px4.md)")
               for name, value in ATTITUDE_GAINS.items()]
+    needs += [ParameterNeed(name, AT_LEAST, value, "estimator: the simulated IMU's noise (docs/flying-px4.md)")
+              for name, value in ESTIMATOR_NOISE.items()]
     if control == "attitude":
         return needs
     h = HEADROOM
@@ -110,8 +120,6 @@ def px4_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
     ]
     needs += [ParameterNeed(name, AT_LEAST, value, "tracking gain (docs/flying-px4.md)")
               for name, value in TRACKING_GAINS.items()]
-    needs += [ParameterNeed(name, AT_LEAST, value, "estimator: the simulated IMU's noise (docs/flying-px4.md)")
-              for name, value in ESTIMATOR_NOISE.items()]
     return needs
 
 
@@ -171,4 +179,4 @@ def external_position_boot_needs(delay: float) -> List[ParameterNeed]:
             ParameterNeed("EKF2_EV_DELAY", AT_MOST, ms + EV_DELAY_TOLERANCE, f"the source's latency {ms:g} ms ({why})")]
 
 
-__all__ = ["ESTIMATOR_NOISE", "ACCEL_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
+__all__ = ["ESTIMATOR_NOISE", "ACCEL_LEAD", "LOOP_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]

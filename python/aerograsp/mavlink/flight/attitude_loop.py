@@ -28,6 +28,13 @@ minus that, so that the gripper flies the plan's gripper path at the attitude th
 feed-forward asks for: a model-only correction from the plan and the drag model (no
 measurement enters it), ``p_ref' = p_ref - (R_drag - R_plan) r_G`` and its time derivative
 on ``v_ref``.
+
+With ``correction`` given (``--start-correction``, on by default on PX4), the reference is the
+plan plus the same start correction the position path streams
+(:class:`~aerograsp.mavlink.flight.start_correction.StartCorrection`): it starts at the
+vehicle's measured offset from the plan's start and is gone, with its derivatives, by the
+closure, so the loop is not kicked by an offset the autopilot's settle left (on PX4 up to the
+0.5 m settle tolerance).
 """
 from __future__ import annotations
 
@@ -42,6 +49,7 @@ from ..setpoints.trajectory import PlanTrajectory
 from ..transport.attitude import r_to_quaternion_ned
 from .drag import DragModel
 from .drag_tilt import gripper_swing
+from .start_correction import StartCorrection
 
 E3 = np.array([0.0, 0.0, 1.0])
 
@@ -95,6 +103,7 @@ class AttitudeLoop:
     drag: DragModel = field(default_factory=DragModel)
     gains: LoopGains = field(default_factory=LoopGains)
     gripper_offset: Optional[np.ndarray] = None  # r_G in B: move the centre so the gripper keeps its path
+    correction: Optional[StartCorrection] = None  # added to the plan (the start correction)
     _integral: np.ndarray = field(default_factory=lambda: np.zeros(3))
     _last_t: float = math.nan
 
@@ -105,13 +114,19 @@ class AttitudeLoop:
         now = self.plan.world(np.array([t_plan]))
         ff = self.plan.world(np.array([t_ff]))
         jerk = self.plan.jerk(np.array([t_ff]))[0]
+        a_ff = ff.acceleration[0]
         shift, shift_rate = self.gripper_shift(t_plan)
+        if self.correction is not None:
+            c, dc, _ = self.correction.at(t_plan)
+            shift, shift_rate = shift - c, shift_rate - dc
+            a_ff = a_ff + self.correction.at(t_ff)[2]
+            jerk = jerk + self.correction.jerk(t_ff)
         e_p, e_v = now.position[0] - shift - p, now.velocity[0] - shift_rate - v
         dt = 0.0 if math.isnan(self._last_t) else min(max(t_plan - self._last_t, 0.0), 0.1)
         self._last_t = t_plan
         self._integral = np.clip(self._integral + np.asarray(g.ki) * e_p * dt, -g.integral_limit, g.integral_limit)
-        ratio = float(np.linalg.norm(ff.acceleration[0] + self.gravity * E3) / self.gravity)
-        a_cmd = (ff.acceleration[0] + np.asarray(g.kp) * e_p + np.asarray(g.kd) * e_v + self._integral
+        ratio = float(np.linalg.norm(a_ff + self.gravity * E3) / self.gravity)
+        a_cmd = (a_ff + np.asarray(g.kp) * e_p + np.asarray(g.kd) * e_v + self._integral
                  - self.drag.force(v, r_now, ratio) / self.mass)
         f = self.mass * (a_cmd + self.gravity * E3)
         f = self._clamp_tilt(f)

@@ -26,6 +26,7 @@ from ..setpoints import gate
 
 if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
     from ..autopilot.profiles import AutopilotProfile
+    from .attitude_loop import LoopGains
     from .drag import DragModel
     from .sequence import FlyConfig
 
@@ -114,6 +115,32 @@ def drag_from(args: argparse.Namespace, preset: "str | None") -> "DragModel":
     return DragModel(*values, thrust_scaled=preset_model.thrust_scaled)  # the preset's drag law, new coefficients
 
 
+def loop_gains_from(args: argparse.Namespace, profile: "AutopilotProfile", gains: "LoopGains") -> "LoopGains":
+    """``gains`` with the profile's loop lead, then --loop-lead and --loop-gains, each checked.
+
+    --loop-gains KP,KD,KI sets every axis; KP,KD,KI,KPZ,KDZ,KIZ the horizontal and the
+    vertical axes apart (the defaults differ: a vertical correction needs no tilt)."""
+    lead = args.loop_lead if args.loop_lead is not None else profile.loop_lead
+    if lead is not None:
+        if not (math.isfinite(lead) and 0.0 <= lead <= 0.5):
+            raise _core.InvalidParameterError(f"--loop-lead: must be in [0, 0.5] s, got {lead!r}", "--loop-lead")
+        gains = replace(gains, lead=float(lead))
+    if args.loop_gains is None:
+        return gains
+    try:
+        values = [float(x) for x in args.loop_gains.split(",")]
+    except ValueError:
+        values = []
+    triples = [values[i:i + 3] for i in range(0, len(values), 3)]
+    if (len(values) not in (3, 6) or not all(math.isfinite(k) and k >= 0.0 for k in values)
+            or any(kp <= 0.0 or kd <= 0.0 for kp, kd, _ in triples)):
+        raise _core.InvalidParameterError(f"--loop-gains: expected KP,KD,KI or KP,KD,KI,KPZ,KDZ,KIZ (KP, KD > 0, "
+                                          f"KI >= 0), got {args.loop_gains!r}", "--loop-gains")
+    horizontal, vertical = triples[0], triples[-1]
+    return replace(gains, **{name: (horizontal[i], horizontal[i], vertical[i])
+                             for i, name in enumerate(("kp", "kd", "ki"))})
+
+
 def _output_dir(args: argparse.Namespace) -> Path:
     outdir = Path(args.output if args.output is not None else args.plan_dir)
     try:
@@ -147,20 +174,7 @@ def run(args: argparse.Namespace) -> int:
     if config.control == "attitude" and profile.hover_throttle_parameter is None:
         raise _core.InvalidParameterError(f"--control: attitude is not available for {profile.name} "
                                           "(no hover-throttle parameter to scale thrust by)", "--control")
-    if args.loop_lead is not None:
-        if not (math.isfinite(args.loop_lead) and 0.0 <= args.loop_lead <= 0.5):
-            raise _core.InvalidParameterError(f"--loop-lead: must be in [0, 0.5] s, got {args.loop_lead!r}",
-                                              "--loop-lead")
-        config.gains = replace(config.gains, lead=args.loop_lead)
-    if args.loop_gains is not None:
-        try:
-            kp, kd, ki = (float(x) for x in args.loop_gains.split(","))
-        except ValueError:
-            kp = kd = ki = math.nan
-        if not all(math.isfinite(k) and k >= 0.0 for k in (kp, kd, ki)) or kp <= 0.0 or kd <= 0.0:
-            raise _core.InvalidParameterError(f"--loop-gains: expected KP,KD,KI (KP, KD > 0, KI >= 0), "
-                                              f"got {args.loop_gains!r}", "--loop-gains")
-        config.gains = replace(config.gains, kp=(kp,) * 3, kd=(kd,) * 3, ki=(ki,) * 3)
+    config.gains = loop_gains_from(args, profile, config.gains)
     try:
         gate.check_plan(plan)  # before any connection: a refused plan sends nothing
     except MavlinkToolError as exc:
@@ -234,11 +248,11 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                         "e.g. 0,0 for none (default: the plan's vehicle preset's model; arducopter_sitl: 0.728,0.102 "
                         "rotor drag growing with sqrt(thrust); px4_sih_quadx: 1.0,0, SIH's plain linear drag)")
     p.add_argument("--loop-lead", type=float, metavar="S",
-                   help="--control attitude: how far ahead the feed-forward is taken, s (default 0.04: the "
-                        "autopilot's attitude lag)")
-    p.add_argument("--loop-gains", metavar="KP,KD,KI",
-                   help="--control attitude: position, velocity and integral gains of the loop, every axis, "
-                        "1/s^2, 1/s, 1/s^3 (default 6,6,1 horizontal and 30,11,10 vertical)")
+                   help="--control attitude: how far ahead the feed-forward is taken, s (the autopilot's "
+                        "attitude lag; default 0.04 on ardupilot, 0.12 on px4)")
+    p.add_argument("--loop-gains", metavar="KP,KD,KI[,KPZ,KDZ,KIZ]",
+                   help="--control attitude: position, velocity and integral gains of the loop, 1/s^2, 1/s, "
+                        "1/s^3: every axis, or horizontal then vertical (default 6,6,1,30,11,10)")
     p.add_argument("--external-position", choices=("sitl-truth",), default=None, metavar="SOURCE",
                    help="feed the estimator an external position source instead of GNSS, as motion capture "
                         "is in a lab (PX4: ODOMETRY to EKF2 as external vision; needs --configure-autopilot, "

@@ -252,12 +252,17 @@ class Flight:
         hover = self.params.read([name])[name]
         if not 0.05 <= hover <= 0.95:
             raise VehicleAbortError(f"{name} is {hover:g}: not a hover throttle (0.05..0.95) to scale thrust by")
-        tilt = (self.demands.tilt if self.demands is not None else 0.5) + math.radians(8.0)
+        # the loop's own tilt limit: the thrust's largest tilt (with the drag fed forward) + 8 deg.
+        # From the plan's tilt alone it clipped PX4's transfers (18.7 deg planned, 29.6 with
+        # SIH's drag, docs/flying-px4.md)
+        tilt = (self.thrust_tilt() if self.demands is not None else 0.5) + math.radians(8.0)
         self.progress.milestone(f"attitude loop: full thrust {self.mass * self.gravity / hover:.1f} N "
-                                f"({name} {hover:.3f}), lead {self.cfg.gains.lead:g} s")
+                                f"({name} {hover:.3f}), lead {self.cfg.gains.lead:g} s, "
+                                f"tilt limit {math.degrees(tilt):.1f} deg")
         return AttitudeLoop(self.plan, self.mass, self.gravity, self.mass * self.gravity / hover, tilt,
                             self.cfg.drag, self.cfg.gains,
-                            gripper_offset=None if self.grasp is None else self.grasp.offset_body)
+                            gripper_offset=None if self.grasp is None else self.grasp.offset_body,
+                            correction=self.correction)
 
     def _segment_at(self, t: float) -> Segment:
         return next((s for s in reversed(self.segments) if s.t0 <= t), self.segments[0])
@@ -524,11 +529,11 @@ class Flight:
     def stream_plan(self) -> None:
         """Stream the plan in real time, then hold its final setpoint."""
         duration = self.plan.end_time - self.plan.start_time
+        if self.cfg.start_correction:  # both control paths fly the plan plus the same correction
+            self.correction = self._start_correction()
         self.loop = self._make_loop()
         self.progress.milestone(f"streaming the plan: {duration:.2f} s at {self.cfg.rate:g} Hz"
                                 + (" as attitude targets" if self.loop is not None else ""))
-        if self.cfg.start_correction and self.loop is None:
-            self.correction = self._start_correction()
         t0 = self.clock.now()
         self.begin("plan", self.plan_point(t0), t0=t0)
         self.plan_stream_start = t0
@@ -585,12 +590,7 @@ class Flight:
         table = self.profile.parameter_table
         if table is None or self.demands is None:
             return
-        demands = self.demands
-        if self.cfg.drag.active and self.cfg.control == "position":
-            # the thrust also carries the drag fed forward: the tilt limit must let that through
-            demands = replace(demands, tilt=max(demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass,
-                                                                             self.gravity)))
-        needs = table(demands, self.cfg.control)
+        needs = table(replace(self.demands, tilt=self.thrust_tilt()), self.cfg.control)
         if self.profile.sensor_table is not None:
             needs += self.profile.sensor_table(self.params.read_optional)
         if self.external is not None:
@@ -617,6 +617,14 @@ class Flight:
         for line in self.params.apply(needs, current):
             self.progress.milestone(f"set {line}")
         self.parameters["set"] = {name: self.link.state.params.get(name) for name in self.params.changed}
+
+    def thrust_tilt(self) -> float:
+        """The largest tilt of the thrust the plan needs, rad: the plan's own, or, with drag
+        fed forward, that of the thrust which also carries the drag (either control path:
+        the autopilot's tilt limit and the attitude loop's must let it through)."""
+        if not self.cfg.drag.active:
+            return self.demands.tilt
+        return max(self.demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass, self.gravity))
 
     def _check_boot_parameters(self) -> None:
         """Warn (never set) about what the estimator reads at boot only for the external source."""

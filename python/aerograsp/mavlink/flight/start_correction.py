@@ -75,6 +75,17 @@ class StartCorrection:
         ddc = (ddh[0] * self.offset + ddh[1] * T * self.velocity_offset) / T ** 2
         return c, dc, ddc
 
+    def jerk(self, t: float) -> np.ndarray:
+        """The third derivative of ``c`` at plan time ``t`` (zero outside [t0, t1]): what the
+        correction adds to the plan's jerk (the body-rate feed-forward of ``--control attitude``)."""
+        if t >= self.t1 or t < self.t0:
+            return np.zeros(3)
+        T = self.duration
+        u = (t - self.t0) / T
+        # third derivatives of the two basis polynomials of _quintic_basis
+        d3 = np.array([-60 + 360 * u - 360 * u ** 2, -36 + 192 * u - 180 * u ** 2])
+        return (d3[0] * self.offset + d3[1] * T * self.velocity_offset) / T ** 3
+
     def peak_acceleration(self, samples: int = 201) -> float:
         """Largest |c''| over [t0, t1], m/s^2 (what the correction adds to the plan's acceleration)."""
         ts = np.linspace(self.t0, self.t1, samples, endpoint=False)
