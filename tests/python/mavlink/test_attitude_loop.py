@@ -140,3 +140,36 @@ def test_the_start_correction_adds_its_acceleration_to_the_feed_forward(plan):
     assert np.linalg.norm(ddc) > 0.05
     assert cmd.thrust_ratio * 2.5 * mass * g == pytest.approx(np.linalg.norm(f), rel=1e-9)
     np.testing.assert_allclose(cmd.attitude[:, 2], f / np.linalg.norm(f), atol=1e-9)
+
+
+def loop_args(**kw):
+    import argparse
+    return argparse.Namespace(**{"loop_lead": None, "loop_gains": None, **kw})
+
+
+def test_loop_options_each_autopilots_lead_and_horizontal_and_vertical_gains():
+    from aerograsp.mavlink.autopilot.profiles import ARDUPILOT, PX4
+    from aerograsp.mavlink.flight.fly import loop_gains_from
+
+    assert loop_gains_from(loop_args(), ARDUPILOT, LoopGains()) == LoopGains()  # ArduPilot: the loop's own
+    assert loop_gains_from(loop_args(), PX4, LoopGains()).lead == pytest.approx(0.12)
+    assert loop_gains_from(loop_args(loop_lead=0.05), PX4, LoopGains()).lead == pytest.approx(0.05)
+    both = loop_gains_from(loop_args(loop_gains="10,7,1,30,11,10"), PX4, LoopGains())
+    assert (both.kp, both.kd, both.ki) == ((10, 10, 30), (7, 7, 11), (1, 1, 10))
+    every = loop_gains_from(loop_args(loop_gains="5,4,0"), ARDUPILOT, LoopGains())
+    assert (every.kp, every.kd, every.ki) == ((5, 5, 5), (4, 4, 4), (0, 0, 0))
+
+
+@pytest.mark.parametrize("kw, field", [
+    ({"loop_gains": "1,2"}, "--loop-gains"), ({"loop_gains": "1,2,3,4"}, "--loop-gains"),
+    ({"loop_gains": "6,6,1,0,11,10"}, "--loop-gains"), ({"loop_gains": "a,b,c"}, "--loop-gains"),
+    ({"loop_lead": 0.7}, "--loop-lead"), ({"loop_lead": float("nan")}, "--loop-lead"),
+])
+def test_bad_loop_options_are_typed_errors_naming_the_option(kw, field):
+    import aerograsp
+    from aerograsp.mavlink.autopilot.profiles import PX4
+    from aerograsp.mavlink.flight.fly import loop_gains_from
+
+    with pytest.raises(aerograsp.InvalidParameterError) as info:
+        loop_gains_from(loop_args(**kw), PX4, LoopGains())
+    assert info.value.field == field

@@ -46,7 +46,9 @@ class AutopilotProfile:
     ``external_boot_table``: (latency s) -> what the estimator reads at boot only for such a
     source (checked and warned about, never set); ``accel_lead``: the default of
     ``--accel-lead`` (s); ``loop_lead``: the default of ``--loop-lead`` (s; None: the
-    loop's own default, :class:`~aerograsp.mavlink.flight.attitude_loop.LoopGains`)."""
+    loop's own default, :class:`~aerograsp.mavlink.flight.attitude_loop.LoopGains`);
+    ``loop_velocity_window``: the default of ``--loop-velocity-window`` (s, 0: off;
+    :mod:`aerograsp.mavlink.flight.velocity_consistency`)."""
 
     name: str
     autopilot_id: int
@@ -65,6 +67,7 @@ class AutopilotProfile:
     external_boot_table: Optional[Callable[[float], List[ParameterNeed]]] = None
     accel_lead: float = 0.0
     loop_lead: Optional[float] = None
+    loop_velocity_window: float = 0.0
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""

@@ -175,6 +175,11 @@ def run(args: argparse.Namespace) -> int:
         raise _core.InvalidParameterError(f"--control: attitude is not available for {profile.name} "
                                           "(no hover-throttle parameter to scale thrust by)", "--control")
     config.gains = loop_gains_from(args, profile, config.gains)
+    window = args.loop_velocity_window if args.loop_velocity_window is not None else profile.loop_velocity_window
+    if not (math.isfinite(window) and 0.0 <= window <= 5.0):
+        raise _core.InvalidParameterError(f"--loop-velocity-window: must be in [0, 5] s, got {window!r}",
+                                          "--loop-velocity-window")
+    config.velocity_window = float(window)
     try:
         gate.check_plan(plan)  # before any connection: a refused plan sends nothing
     except MavlinkToolError as exc:
@@ -253,6 +258,10 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     p.add_argument("--loop-gains", metavar="KP,KD,KI[,KPZ,KDZ,KIZ]",
                    help="--control attitude: position, velocity and integral gains of the loop, 1/s^2, 1/s, "
                         "1/s^3: every axis, or horizontal then vertical (default 6,6,1,30,11,10)")
+    p.add_argument("--loop-velocity-window", type=float, metavar="S",
+                   help="--control attitude: the loop's velocity is the reported one plus the mean over S s of "
+                        "how far the reported position's rate differs from it (0: the reported velocity as is; "
+                        "default 0 on ardupilot, 0.5 on px4, whose EKF2 velocity strayed from its position's rate)")
     p.add_argument("--external-position", choices=("sitl-truth",), default=None, metavar="SOURCE",
                    help="feed the estimator an external position source instead of GNSS, as motion capture "
                         "is in a lab (PX4: ODOMETRY to EKF2 as external vision; needs --configure-autopilot, "

@@ -94,7 +94,8 @@ def flight_summary(flight: Flight, status: str, message: str, args: argparse.Nam
     doc["drag_feedforward"] = flight.cfg.drag.as_dict()
     if flight.cfg.control == "attitude":
         g = flight.cfg.gains
-        doc["loop_gains"] = {"kp": list(g.kp), "kd": list(g.kd), "ki": list(g.ki), "lead_s": g.lead}
+        doc["loop_gains"] = {"kp": list(g.kp), "kd": list(g.kd), "ki": list(g.ki), "lead_s": g.lead,
+                             "velocity_window_s": flight.cfg.velocity_window}
     doc["plan_demands"] = None if flight.demands is None else flight.demands.as_dict()
     doc["autopilot_parameters"] = flight.parameters
     doc["start_correction"] = flight.start_offset

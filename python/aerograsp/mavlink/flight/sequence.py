@@ -45,6 +45,7 @@ from .track import TRUTH, FlightRecorder, TrackRow
 from .start_correction import StartCorrection
 from .external_position import ExternalPositionSource, make_source, odometry_message
 from .truth import LocalTruth, SimStateOfHil
+from .velocity_consistency import VelocityConsistency
 
 #: Modes a pilot (or a failsafe) may have chosen on purpose: we never override them with a hold.
 DELIBERATE_MODES = ("LAND", "RTL", "SMART_RTL", "AUTO_RTL", "BRAKE", "LOITER")
@@ -78,6 +79,7 @@ class FlyConfig:
     drag_tilt: bool = False            # shift the setpoints so the gripper stays on the plan's path (drag_tilt.py)
     learned: Optional[LearnedCorrection] = None  # --learn-from: earlier flights' error taken out (learned_correction.py)
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
+    velocity_window: float = 0.0       # s; > 0: the loop's velocity made consistent with the position (velocity_consistency.py)
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
     external_position: Optional[str] = None  # --external-position SOURCE (external_position.py)
     external_noise: float = 0.005      # m, 1 sigma: added to (sitl-truth) and declared with each fix
@@ -120,6 +122,9 @@ class Flight:
             config.external_position, self.truth, config.external_noise, config.external_delay)
         self.external_fix = None  # the last fix forwarded (NED)
         self.loop: Optional[AttitudeLoop] = None
+        self.velocity_consistency: Optional[VelocityConsistency] = (
+            VelocityConsistency(config.velocity_window)
+            if config.control == "attitude" and config.velocity_window > 0.0 else None)
         self.correction: Optional[StartCorrection] = None
         self.start_offset: Optional[dict] = None  # what flight.json reports about the start correction
         self.cfg = config
@@ -211,6 +216,8 @@ class Flight:
         _, ref, phase = seg.point(t)
         p = position_ned_to_w([msg.x, msg.y, msg.z], self.cfg.origin)
         v = vector_ned_to_w([msg.vx, msg.vy, msg.vz])
+        if self.velocity_consistency is not None:
+            self.velocity_consistency.observe(t, p, v)
         row = self.recorder.add(t, seg.stage, phase, p, v, ref)
         att = self.link.state.attitude
         if att is not None:
@@ -239,6 +246,8 @@ class Flight:
         latency = min(max(t - lp.time_boot_ms / 1000.0, 0.0), 0.1)
         p = position_ned_to_w([lp.x, lp.y, lp.z], self.cfg.origin)
         v = vector_ned_to_w([lp.vx, lp.vy, lp.vz])
+        if self.velocity_consistency is not None:  # the velocity of the position the loop is judged on
+            v = v + self.velocity_consistency.bias()
         cmd = self.loop.command(self.plan_time(t), p + v * latency, v, euler_ned_to_r(att.roll, att.pitch, att.yaw))
         return attitude_target_message(self.encoder, stamp_ms, cmd)
 
