@@ -152,7 +152,9 @@ def test_loop_options_each_autopilots_lead_and_horizontal_and_vertical_gains():
     from aerograsp.mavlink.flight.fly import loop_gains_from
 
     assert loop_gains_from(loop_args(), ARDUPILOT, LoopGains()) == LoopGains()  # ArduPilot: the loop's own
-    assert loop_gains_from(loop_args(), PX4, LoopGains()).lead == pytest.approx(0.12)
+    px4 = loop_gains_from(loop_args(), PX4, LoopGains())
+    assert px4.lead == pytest.approx(0.12)
+    assert (px4.kp, px4.kd, px4.ki) == ((8, 8, 30), (6, 6, 11), (3, 3, 10))  # PX4's horizontal, the loop's vertical
     assert loop_gains_from(loop_args(loop_lead=0.05), PX4, LoopGains()).lead == pytest.approx(0.05)
     both = loop_gains_from(loop_args(loop_gains="10,7,1,30,11,10"), PX4, LoopGains())
     assert (both.kp, both.kd, both.ki) == ((10, 10, 30), (7, 7, 11), (1, 1, 10))

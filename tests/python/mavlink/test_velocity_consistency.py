@@ -59,3 +59,18 @@ def test_a_bad_window_is_a_typed_error(window):
     with pytest.raises(aerograsp.InvalidParameterError) as info:
         VelocityConsistency(window)
     assert info.value.field == "velocity_window"
+
+
+@pytest.mark.parametrize("value", ["-0.1", "6", "nan"])
+def test_fly_refuses_a_bad_loop_velocity_window_naming_the_option(tmp_path, capsys, value):
+    from pathlib import Path
+
+    from aerograsp import cli
+
+    root = Path(__file__).resolve().parents[3]
+    plan = tmp_path / "plan"
+    assert cli.main(["plan", str(root / "examples" / "paper_a_px4.yaml"), "-o", str(plan), "-q"]) == 0
+    code = cli.main(["fly", str(plan), "--autopilot", "px4", "--control", "attitude", "--dry-run",
+                     "--loop-velocity-window", value])
+    assert code == 2
+    assert "--loop-velocity-window" in capsys.readouterr().err

@@ -18,7 +18,9 @@ from .ardupilot import HOVER_THROTTLE, ardupilot_needs, ardupilot_sensor_needs
 from .parameters import ParameterNeed, ParameterTable, SensorTable
 from .px4 import ACCEL_LEAD as PX4_ACCEL_LEAD
 from .px4 import HOVER_THRUST as PX4_HOVER_THRUST
+from .px4 import LOOP_HORIZONTAL_GAINS as PX4_LOOP_HORIZONTAL_GAINS
 from .px4 import LOOP_LEAD as PX4_LOOP_LEAD
+from .px4 import LOOP_VELOCITY_WINDOW as PX4_LOOP_VELOCITY_WINDOW
 from .px4 import SETTLE_SPEED as PX4_SETTLE_SPEED
 from .px4 import SETTLE_TOLERANCE as PX4_SETTLE_TOLERANCE
 from .px4 import EV_HEIGHT_FROM_MSL, external_position_boot_needs, external_position_needs, px4_needs
@@ -48,7 +50,8 @@ class AutopilotProfile:
     ``--accel-lead`` (s); ``loop_lead``: the default of ``--loop-lead`` (s; None: the
     loop's own default, :class:`~aerograsp.mavlink.flight.attitude_loop.LoopGains`);
     ``loop_velocity_window``: the default of ``--loop-velocity-window`` (s, 0: off;
-    :mod:`aerograsp.mavlink.flight.velocity_consistency`)."""
+    :mod:`aerograsp.mavlink.flight.velocity_consistency`); ``loop_horizontal_gains``: the
+    loop's horizontal (kp, kd, ki) when ``--loop-gains`` is not given (None: the loop's own)."""
 
     name: str
     autopilot_id: int
@@ -68,6 +71,7 @@ class AutopilotProfile:
     accel_lead: float = 0.0
     loop_lead: Optional[float] = None
     loop_velocity_window: float = 0.0
+    loop_horizontal_gains: Optional[Tuple[float, float, float]] = None
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""
@@ -102,7 +106,8 @@ PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD
                        external_position_table=external_position_needs,
                        external_height_from_msl=EV_HEIGHT_FROM_MSL,
                        external_boot_table=external_position_boot_needs, accel_lead=PX4_ACCEL_LEAD,
-                       loop_lead=PX4_LOOP_LEAD)
+                       loop_lead=PX4_LOOP_LEAD, loop_velocity_window=PX4_LOOP_VELOCITY_WINDOW,
+                       loop_horizontal_gains=PX4_LOOP_HORIZONTAL_GAINS)
 PROFILES = {"ardupilot": ARDUPILOT, "px4": PX4}
 
 

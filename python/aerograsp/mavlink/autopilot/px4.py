@@ -52,6 +52,17 @@ ACCEL_LEAD = 0.1
 #: RMS there against 4.2 deg unshifted). ArduPilot's 0.04 s left paper (a)'s gripper 0.08-0.19 m
 #: off, 0.12 s 0.08 m (docs/flying-px4.md).
 LOOP_LEAD = 0.12
+#: The loop's horizontal gains on PX4 (kp 1/s^2, kd 1/s, ki 1/s^3; ``--control attitude``; the
+#: vertical ones stay the loop's 30, 11, 10): kd / kp 0.75 s rather than 1 s, so that what is
+#: left of EKF2's velocity error (LOOP_VELOCITY_WINDOW) holds the position less far off, and
+#: ki 3 to take out a slow remainder before the closure. Stiffer (10, 7, 1; 15, 9, 2) swung
+#: the gripper: 0.07-0.27 m in the closure (docs/flying-px4.md).
+LOOP_HORIZONTAL_GAINS = (8.0, 6.0, 3.0)
+#: Default of ``--loop-velocity-window`` on PX4, s: EKF2's velocity (vehicle_local_position)
+#: differed from its own position's rate by 0.09 m/s RMS, up to 0.17 m/s, over 1 s windows
+#: (PX4's log, the motion-capture stand-in); the loop takes that mean difference over 0.5 s
+#: back into the velocity it damps on (velocity_consistency.py).
+LOOP_VELOCITY_WINDOW = 0.5
 #: Tilt room above the plan's largest tilt, rad (10 deg).
 TILT_MARGIN = math.radians(10.0)
 #: PX4's defaults: never asked for less (deg, m/s).
@@ -179,4 +190,4 @@ def external_position_boot_needs(delay: float) -> List[ParameterNeed]:
             ParameterNeed("EKF2_EV_DELAY", AT_MOST, ms + EV_DELAY_TOLERANCE, f"the source's latency {ms:g} ms ({why})")]
 
 
-__all__ = ["ESTIMATOR_NOISE", "ACCEL_LEAD", "LOOP_LEAD", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
+__all__ = ["ESTIMATOR_NOISE", "ACCEL_LEAD", "LOOP_LEAD", "LOOP_HORIZONTAL_GAINS", "LOOP_VELOCITY_WINDOW", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]

@@ -126,7 +126,10 @@ def loop_gains_from(args: argparse.Namespace, profile: "AutopilotProfile", gains
             raise _core.InvalidParameterError(f"--loop-lead: must be in [0, 0.5] s, got {lead!r}", "--loop-lead")
         gains = replace(gains, lead=float(lead))
     if args.loop_gains is None:
-        return gains
+        if profile.loop_horizontal_gains is None:
+            return gains
+        kp, kd, ki = profile.loop_horizontal_gains
+        return replace(gains, kp=(kp, kp, gains.kp[2]), kd=(kd, kd, gains.kd[2]), ki=(ki, ki, gains.ki[2]))
     try:
         values = [float(x) for x in args.loop_gains.split(",")]
     except ValueError:
@@ -257,7 +260,8 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                         "attitude lag; default 0.04 on ardupilot, 0.12 on px4)")
     p.add_argument("--loop-gains", metavar="KP,KD,KI[,KPZ,KDZ,KIZ]",
                    help="--control attitude: position, velocity and integral gains of the loop, 1/s^2, 1/s, "
-                        "1/s^3: every axis, or horizontal then vertical (default 6,6,1,30,11,10)")
+                        "1/s^3: every axis, or horizontal then vertical (default 6,6,1,30,11,10 on ardupilot, "
+                        "8,6,3,30,11,10 on px4)")
     p.add_argument("--loop-velocity-window", type=float, metavar="S",
                    help="--control attitude: the loop's velocity is the reported one plus the mean over S s of "
                         "how far the reported position's rate differs from it (0: the reported velocity as is; "
