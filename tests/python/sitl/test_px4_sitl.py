@@ -1,11 +1,14 @@
-"""One grasp flown twice on the real PX4 SITL (SIH): `aerograsp fly --autopilot px4 --configure-autopilot`,
-on SIH's simulated GPS, then with `--external-position sitl-truth` (the motion-capture stand-in).
+"""One grasp flown three times on the real PX4 SITL (SIH): `aerograsp fly --autopilot px4 --configure-autopilot`,
+on SIH's simulated GPS, then with `--external-position sitl-truth` (the motion-capture stand-in),
+then the same with `--control attitude` (aerograsp's own SE(3) loop instead of PX4's position
+controller).
 
 The SITL is found at ``$AEROGRASP_PX4_SITL`` or ``<repo>/../shared/sitl/px4`` (its
 ``start.sh``); where neither exists this test alone is skipped, with one line saying so.
-It starts its own PX4 on a free instance (ports 14540 + i ...) in a fresh run directory
+It starts its own PX4 on a free instance (ports 14540 + i ...; ``$AEROGRASP_PX4_INSTANCE``
+picks one on a shared machine) in a fresh run directory
 (default parameters), sets the two parameters EKF2 reads at boot only (BOOT_PARAMETERS),
-restarts it, and kills it afterwards. About 65 s of wall time.
+restarts it, and kills it afterwards. About 80 s of wall time (two runs, load 1.3-2.5).
 
 Checked independently of fly: the exit codes and flight.json's status; the autopilot's
 parameters, read back over MAVLink by a second client after the flights, are PX4's defaults
@@ -52,6 +55,11 @@ GRIPPER_BOUND = {"estimate": 0.4, "truth": 0.7}
 #: more with the drag tilt and the drag-aware tilt limit): twice the worst measured, and more
 #: than 0.1 m to spare (was 0.6 / 0.5 m).
 EXTERNAL_BOUND = {"estimate": 0.3, "truth": 0.3}
+#: The same on the attitude path (--control attitude, with the stand-in): this test's plan
+#: 0.062 / 0.120 m and 0.106 / 0.094 m in 2 runs, the paper's plans 0.040-0.128 / 0.085-0.154 m
+#: over 10 flights (docs/flying-px4.md, section 12): the stand-in's bound, more than twice the
+#: worst measured, which a broken loop (a frame, sign or thrust-scale error) exceeds by metres.
+ATTITUDE_BOUND = {"estimate": 0.3, "truth": 0.3}
 
 SCENARIO = """\
 name: px4-sitl-test
@@ -95,8 +103,10 @@ def _px4_listening(path: Path) -> bool:
 
 
 def free_instance() -> int:
-    """A PX4 instance in 2..9 whose UDP ports (ours and PX4's own) are all free."""
-    for i in range(2, 10):
+    """A PX4 instance in 2..9 (or ``$AEROGRASP_PX4_INSTANCE`` alone, on a shared machine) whose
+    UDP ports (ours and PX4's own) are all free."""
+    wanted = os.environ.get("AEROGRASP_PX4_INSTANCE")
+    for i in ([int(wanted)] if wanted else range(2, 10)):
         ports = (14540 + i, 14580 + i, 18570 + i, 14280 + i, 13030 + i, 19450 + i)
         if all(_udp_free(p) for p in ports) and not _px4_listening(Path(f"/tmp/px4-sock-{i}")):
             return i
@@ -222,6 +232,13 @@ def test_a_grasp_flown_on_px4_sitl(px4, tmp_path):
     assert summary["external_position"]["fixes_sent"] > 500, summary["external_position"]
     assert not summary["autopilot_parameters"]["boot"]["warnings"], summary["autopilot_parameters"]["boot"]
     check_gripper(summary, EXTERNAL_BOUND)
+    # 3. the same on aerograsp's own attitude loop: the start correction, the drag-aware tilt
+    # limit and the loop's velocity window are PX4 defaults on this path
+    summary = fly(tmp_path / "plan", port, tmp_path / "att", "--external-position", "sitl-truth",
+                  "--control", "attitude")
+    assert summary["control"] == "attitude" and summary["start_correction"] is not None, summary["start_correction"]
+    assert summary["loop_gains"]["velocity_window_s"] > 0.0, summary["loop_gains"]
+    check_gripper(summary, ATTITUDE_BOUND)
     after = read_parameters(port, list(RESTORED))
     assert after.keys() == RESTORED.keys(), after
     for name, default in RESTORED.items():
