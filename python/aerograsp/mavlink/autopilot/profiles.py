@@ -51,7 +51,10 @@ class AutopilotProfile:
     loop's own default, :class:`~aerograsp.mavlink.flight.attitude_loop.LoopGains`);
     ``loop_velocity_window``: the default of ``--loop-velocity-window`` (s, 0: off;
     :mod:`aerograsp.mavlink.flight.velocity_consistency`); ``loop_horizontal_gains``: the
-    loop's horizontal (kp, kd, ki) when ``--loop-gains`` is not given (None: the loop's own)."""
+    loop's horizontal (kp, kd, ki) when ``--loop-gains`` is not given (None: the loop's own);
+    ``attitude_tilt_with_drag``: on the attitude path too, the tilt limits (the autopilot's and
+    the loop's) are those of the thrust that also carries the drag fed forward (the position
+    path always does so)."""
 
     name: str
     autopilot_id: int
@@ -72,6 +75,7 @@ class AutopilotProfile:
     loop_lead: Optional[float] = None
     loop_velocity_window: float = 0.0
     loop_horizontal_gains: Optional[Tuple[float, float, float]] = None
+    attitude_tilt_with_drag: bool = False
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""
@@ -107,7 +111,7 @@ PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD
                        external_height_from_msl=EV_HEIGHT_FROM_MSL,
                        external_boot_table=external_position_boot_needs, accel_lead=PX4_ACCEL_LEAD,
                        loop_lead=PX4_LOOP_LEAD, loop_velocity_window=PX4_LOOP_VELOCITY_WINDOW,
-                       loop_horizontal_gains=PX4_LOOP_HORIZONTAL_GAINS)
+                       loop_horizontal_gains=PX4_LOOP_HORIZONTAL_GAINS, attitude_tilt_with_drag=True)
 PROFILES = {"ardupilot": ARDUPILOT, "px4": PX4}
 
 

@@ -629,9 +629,11 @@ class Flight:
 
     def thrust_tilt(self) -> float:
         """The largest tilt of the thrust the plan needs, rad: the plan's own, or, with drag
-        fed forward, that of the thrust which also carries the drag (either control path:
-        the autopilot's tilt limit and the attitude loop's must let it through)."""
-        if not self.cfg.drag.active:
+        fed forward, that of the thrust which also carries the drag (the autopilot's tilt limit
+        and the attitude loop's must let it through). On the attitude path only where the
+        profile says so (``attitude_tilt_with_drag``: PX4, whose SIH drag adds 11-12 deg; the
+        ArduCopter SITL's 3 deg stay within the loop's 8 deg margin, as it was measured)."""
+        if not self.cfg.drag.active or (self.cfg.control == "attitude" and not self.profile.attitude_tilt_with_drag):
             return self.demands.tilt
         return max(self.demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass, self.gravity))
 
