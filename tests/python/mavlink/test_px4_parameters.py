@@ -58,3 +58,29 @@ def test_the_thrust_tilt_with_sihs_drag_is_the_largest_tilt_of_a_plus_g_minus_kv
     assert got == pytest.approx(expected, abs=math.radians(0.2))
     # the drag adds several degrees: a tilt limit from the plan's own tilt clips the transfers
     assert got > plan_demands(plan).tilt + math.radians(5.0)
+
+
+class _Link:
+    """What Flight's constructor touches of a VehicleLink: its profile and the message hook."""
+
+    def __init__(self, profile) -> None:
+        self.profile = profile
+        self.on_message = None
+
+
+@pytest.mark.parametrize("autopilot, control, with_drag", [
+    ("px4", "attitude", True), ("px4", "position", True),
+    ("ardupilot", "attitude", False), ("ardupilot", "position", True),
+])
+def test_which_paths_take_the_tilt_of_the_thrust_that_carries_the_drag(plan, autopilot, control, with_drag):
+    from aerograsp.mavlink.autopilot.profiles import PROFILES
+    from aerograsp.mavlink.flight.progress import FlightProgress
+    from aerograsp.mavlink.flight.sequence import Flight, FlyConfig
+
+    traj = PlanTrajectory(plan)
+    config = FlyConfig(control=control, drag=PRESET_DRAG["px4_sih_quadx"])
+    flight = Flight(traj, config, _Link(PROFILES[autopilot]), None, FlightProgress(quiet=True),
+                    demands=plan_demands(plan))
+    mass, g = float(plan.vehicle["mass"]), float(plan.vehicle["gravity"])
+    expected = peak_drag_tilt(traj, config.drag, mass, g) if with_drag else plan_demands(plan).tilt
+    assert flight.thrust_tilt() == pytest.approx(expected)
