@@ -57,7 +57,7 @@ GRIPPER_BOUND = {"estimate": 0.4, "truth": 0.7}
 EXTERNAL_BOUND = {"estimate": 0.3, "truth": 0.3}
 #: The same on the attitude path (--control attitude, with the stand-in): this test's plan
 #: 0.062 / 0.120 m and 0.106 / 0.094 m in 2 runs, the paper's plans 0.040-0.128 / 0.085-0.154 m
-#: over 10 flights (docs/flying-px4.md, section 12): the stand-in's bound, more than twice the
+#: over 20 flights (docs/flying-px4.md, section 12): the stand-in's bound, more than twice the
 #: worst measured, which a broken loop (a frame, sign or thrust-scale error) exceeds by metres.
 ATTITUDE_BOUND = {"estimate": 0.3, "truth": 0.3}
 
