@@ -8,6 +8,7 @@ gripper column (trajectory.csv ``gripper_*``) as the point the gripper must be a
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -15,9 +16,10 @@ import pytest
 
 from aerograsp import cli
 from aerograsp.io.plan_files import load_plan_dir
-from aerograsp.mavlink.flight.attitude_loop import AttitudeLoop
+from aerograsp.mavlink.flight.attitude_loop import AttitudeLoop, LoopGains
 from aerograsp.mavlink.flight.drag import DragModel
 from aerograsp.mavlink.flight.grasp import grasp_reference
+from aerograsp.mavlink.flight.start_correction import StartCorrection
 from aerograsp.mavlink.setpoints.trajectory import PlanTrajectory
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -97,3 +99,79 @@ def test_without_a_gripper_or_drag_nothing_moves(plan, what):
     t_mid = 0.5 * (plan.summary["t_start"] + plan.summary["t_end"])
     shift, rate = loop.gripper_shift(t_mid)
     assert not shift.any() and not rate.any()
+
+
+def test_with_the_start_correction_a_vehicle_at_the_measured_offset_gets_no_feedback(plan):
+    # the correction starts at the measured state: a vehicle there is exactly on the corrected
+    # reference, so the command is the plan's own (no drag, so the velocity does not enter
+    # elsewhere); checked against the command for a vehicle exactly on the plan, no correction
+    traj = PlanTrajectory(plan)
+    mass, g = float(plan.vehicle["mass"]), float(plan.vehicle["gravity"])
+    t0 = traj.start_time
+    start = traj.world(np.array([t0]))
+    offset, velocity_offset = np.array([0.3, -0.25, 0.1]), np.array([0.2, 0.1, -0.15])
+    correction = StartCorrection.between(t0, traj.grasp_window()[0], offset, velocity_offset)
+    r_now = np.eye(3)
+    now = replace(LoopGains(), lead=0.0)  # the feed-forward at t0, where c'' = 0
+    plain = AttitudeLoop(traj, mass, g, 2.5 * mass * g, 0.7, gains=now)
+    corrected = AttitudeLoop(traj, mass, g, 2.5 * mass * g, 0.7, gains=now, correction=correction)
+    want = plain.command(t0, start.position[0], start.velocity[0], r_now)
+    got = corrected.command(t0, start.position[0] + offset, start.velocity[0] + velocity_offset, r_now)
+    np.testing.assert_allclose(got.attitude, want.attitude, atol=1e-9)
+    assert got.thrust_ratio == pytest.approx(want.thrust_ratio, abs=1e-9)
+    # the same vehicle without the correction is pushed back towards the plan
+    kicked = plain.command(t0, start.position[0] + offset, start.velocity[0] + velocity_offset, r_now)
+    assert np.degrees(np.arccos(np.clip(kicked.attitude[:, 2] @ want.attitude[:, 2], -1, 1))) > 5.0
+
+
+def test_the_start_correction_adds_its_acceleration_to_the_feed_forward(plan):
+    # a vehicle on the corrected reference mid-transfer: the thrust is m (a_plan + c'' + g e3)
+    traj = PlanTrajectory(plan)
+    mass, g = float(plan.vehicle["mass"]), float(plan.vehicle["gravity"])
+    t0, t1 = traj.start_time, traj.grasp_window()[0]
+    correction = StartCorrection.between(t0, t1, [0.4, 0.0, 0.0], [0.0, 0.3, 0.0])
+    loop = AttitudeLoop(traj, mass, g, 2.5 * mass * g, 1.2, correction=correction,
+                        gains=replace(LoopGains(), lead=0.0, ki=(0.0, 0.0, 0.0)))
+    t = t0 + 0.3 * (t1 - t0)
+    w = traj.world(np.array([t]))
+    c, dc, ddc = correction.at(t)
+    cmd = loop.command(t, w.position[0] + c, w.velocity[0] + dc, np.eye(3))
+    f = mass * (w.acceleration[0] + ddc + np.array([0.0, 0.0, g]))
+    assert np.linalg.norm(ddc) > 0.05
+    assert cmd.thrust_ratio * 2.5 * mass * g == pytest.approx(np.linalg.norm(f), rel=1e-9)
+    np.testing.assert_allclose(cmd.attitude[:, 2], f / np.linalg.norm(f), atol=1e-9)
+
+
+def loop_args(**kw):
+    import argparse
+    return argparse.Namespace(**{"loop_lead": None, "loop_gains": None, **kw})
+
+
+def test_loop_options_each_autopilots_lead_and_horizontal_and_vertical_gains():
+    from aerograsp.mavlink.autopilot.profiles import ARDUPILOT, PX4
+    from aerograsp.mavlink.flight.fly import loop_gains_from
+
+    assert loop_gains_from(loop_args(), ARDUPILOT, LoopGains()) == LoopGains()  # ArduPilot: the loop's own
+    px4 = loop_gains_from(loop_args(), PX4, LoopGains())
+    assert px4.lead == pytest.approx(0.12)
+    assert (px4.kp, px4.kd, px4.ki) == ((8, 8, 30), (6, 6, 11), (3, 3, 10))  # PX4's horizontal, the loop's vertical
+    assert loop_gains_from(loop_args(loop_lead=0.05), PX4, LoopGains()).lead == pytest.approx(0.05)
+    both = loop_gains_from(loop_args(loop_gains="10,7,1,30,11,10"), PX4, LoopGains())
+    assert (both.kp, both.kd, both.ki) == ((10, 10, 30), (7, 7, 11), (1, 1, 10))
+    every = loop_gains_from(loop_args(loop_gains="5,4,0"), ARDUPILOT, LoopGains())
+    assert (every.kp, every.kd, every.ki) == ((5, 5, 5), (4, 4, 4), (0, 0, 0))
+
+
+@pytest.mark.parametrize("kw, field", [
+    ({"loop_gains": "1,2"}, "--loop-gains"), ({"loop_gains": "1,2,3,4"}, "--loop-gains"),
+    ({"loop_gains": "6,6,1,0,11,10"}, "--loop-gains"), ({"loop_gains": "a,b,c"}, "--loop-gains"),
+    ({"loop_lead": 0.7}, "--loop-lead"), ({"loop_lead": float("nan")}, "--loop-lead"),
+])
+def test_bad_loop_options_are_typed_errors_naming_the_option(kw, field):
+    import aerograsp
+    from aerograsp.mavlink.autopilot.profiles import PX4
+    from aerograsp.mavlink.flight.fly import loop_gains_from
+
+    with pytest.raises(aerograsp.InvalidParameterError) as info:
+        loop_gains_from(loop_args(**kw), PX4, LoopGains())
+    assert info.value.field == field

@@ -45,6 +45,7 @@ from .track import TRUTH, FlightRecorder, TrackRow
 from .start_correction import StartCorrection
 from .external_position import ExternalPositionSource, make_source, odometry_message
 from .truth import LocalTruth, SimStateOfHil
+from .velocity_consistency import VelocityConsistency
 
 #: Modes a pilot (or a failsafe) may have chosen on purpose: we never override them with a hold.
 DELIBERATE_MODES = ("LAND", "RTL", "SMART_RTL", "AUTO_RTL", "BRAKE", "LOITER")
@@ -78,6 +79,7 @@ class FlyConfig:
     drag_tilt: bool = False            # shift the setpoints so the gripper stays on the plan's path (drag_tilt.py)
     learned: Optional[LearnedCorrection] = None  # --learn-from: earlier flights' error taken out (learned_correction.py)
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
+    velocity_window: float = 0.0       # s; > 0: the loop's velocity made consistent with the position (velocity_consistency.py)
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
     external_position: Optional[str] = None  # --external-position SOURCE (external_position.py)
     external_noise: float = 0.005      # m, 1 sigma: added to (sitl-truth) and declared with each fix
@@ -120,6 +122,9 @@ class Flight:
             config.external_position, self.truth, config.external_noise, config.external_delay)
         self.external_fix = None  # the last fix forwarded (NED)
         self.loop: Optional[AttitudeLoop] = None
+        self.velocity_consistency: Optional[VelocityConsistency] = (
+            VelocityConsistency(config.velocity_window)
+            if config.control == "attitude" and config.velocity_window > 0.0 else None)
         self.correction: Optional[StartCorrection] = None
         self.start_offset: Optional[dict] = None  # what flight.json reports about the start correction
         self.cfg = config
@@ -211,6 +216,8 @@ class Flight:
         _, ref, phase = seg.point(t)
         p = position_ned_to_w([msg.x, msg.y, msg.z], self.cfg.origin)
         v = vector_ned_to_w([msg.vx, msg.vy, msg.vz])
+        if self.velocity_consistency is not None:
+            self.velocity_consistency.observe(t, p, v)
         row = self.recorder.add(t, seg.stage, phase, p, v, ref)
         att = self.link.state.attitude
         if att is not None:
@@ -239,6 +246,8 @@ class Flight:
         latency = min(max(t - lp.time_boot_ms / 1000.0, 0.0), 0.1)
         p = position_ned_to_w([lp.x, lp.y, lp.z], self.cfg.origin)
         v = vector_ned_to_w([lp.vx, lp.vy, lp.vz])
+        if self.velocity_consistency is not None:  # the velocity of the position the loop is judged on
+            v = v + self.velocity_consistency.bias()
         cmd = self.loop.command(self.plan_time(t), p + v * latency, v, euler_ned_to_r(att.roll, att.pitch, att.yaw))
         return attitude_target_message(self.encoder, stamp_ms, cmd)
 
@@ -252,12 +261,17 @@ class Flight:
         hover = self.params.read([name])[name]
         if not 0.05 <= hover <= 0.95:
             raise VehicleAbortError(f"{name} is {hover:g}: not a hover throttle (0.05..0.95) to scale thrust by")
-        tilt = (self.demands.tilt if self.demands is not None else 0.5) + math.radians(8.0)
+        # the loop's own tilt limit: the thrust's largest tilt (with the drag fed forward) + 8 deg.
+        # From the plan's tilt alone it clipped PX4's transfers (18.7 deg planned, 29.6 with
+        # SIH's drag, docs/flying-px4.md)
+        tilt = (self.thrust_tilt() if self.demands is not None else 0.5) + math.radians(8.0)
         self.progress.milestone(f"attitude loop: full thrust {self.mass * self.gravity / hover:.1f} N "
-                                f"({name} {hover:.3f}), lead {self.cfg.gains.lead:g} s")
+                                f"({name} {hover:.3f}), lead {self.cfg.gains.lead:g} s, "
+                                f"tilt limit {math.degrees(tilt):.1f} deg")
         return AttitudeLoop(self.plan, self.mass, self.gravity, self.mass * self.gravity / hover, tilt,
                             self.cfg.drag, self.cfg.gains,
-                            gripper_offset=None if self.grasp is None else self.grasp.offset_body)
+                            gripper_offset=None if self.grasp is None else self.grasp.offset_body,
+                            correction=self.correction)
 
     def _segment_at(self, t: float) -> Segment:
         return next((s for s in reversed(self.segments) if s.t0 <= t), self.segments[0])
@@ -524,11 +538,11 @@ class Flight:
     def stream_plan(self) -> None:
         """Stream the plan in real time, then hold its final setpoint."""
         duration = self.plan.end_time - self.plan.start_time
+        if self.cfg.start_correction:  # both control paths fly the plan plus the same correction
+            self.correction = self._start_correction()
         self.loop = self._make_loop()
         self.progress.milestone(f"streaming the plan: {duration:.2f} s at {self.cfg.rate:g} Hz"
                                 + (" as attitude targets" if self.loop is not None else ""))
-        if self.cfg.start_correction and self.loop is None:
-            self.correction = self._start_correction()
         t0 = self.clock.now()
         self.begin("plan", self.plan_point(t0), t0=t0)
         self.plan_stream_start = t0
@@ -585,12 +599,7 @@ class Flight:
         table = self.profile.parameter_table
         if table is None or self.demands is None:
             return
-        demands = self.demands
-        if self.cfg.drag.active and self.cfg.control == "position":
-            # the thrust also carries the drag fed forward: the tilt limit must let that through
-            demands = replace(demands, tilt=max(demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass,
-                                                                             self.gravity)))
-        needs = table(demands, self.cfg.control)
+        needs = table(replace(self.demands, tilt=self.thrust_tilt()), self.cfg.control)
         if self.profile.sensor_table is not None and self.external is None:
             # (with an external position source the estimator is set up for that source by its own table)
             needs += self.profile.sensor_table(self.params.read_optional)
@@ -618,6 +627,16 @@ class Flight:
         for line in self.params.apply(needs, current):
             self.progress.milestone(f"set {line}")
         self.parameters["set"] = {name: self.link.state.params.get(name) for name in self.params.changed}
+
+    def thrust_tilt(self) -> float:
+        """The largest tilt of the thrust the plan needs, rad: the plan's own, or, with drag
+        fed forward, that of the thrust which also carries the drag (the autopilot's tilt limit
+        and the attitude loop's must let it through). On the attitude path only where the
+        profile says so (``attitude_tilt_with_drag``: PX4, whose SIH drag adds 11-12 deg; the
+        ArduCopter SITL's 3 deg stay within the loop's 8 deg margin, as it was measured)."""
+        if not self.cfg.drag.active or (self.cfg.control == "attitude" and not self.profile.attitude_tilt_with_drag):
+            return self.demands.tilt
+        return max(self.demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass, self.gravity))
 
     def _check_boot_parameters(self) -> None:
         """Warn (never set) about what the estimator reads at boot only for the external source."""
