@@ -104,6 +104,25 @@ def test_the_px4_table_makes_ekf2_fuse_the_source_instead_of_gnss():
     assert not unmet(boot, {"EKF2_DELAY_MAX": 100.0, "EKF2_EV_DELAY": 15.0})
 
 
+def test_a_velocity_noise_offers_the_velocity_to_ekf2():
+    # --external-velocity-noise: the fix's velocity carries its covariance, and EKF2 is told to
+    # fuse it (EKF2_EV_CTRL bit 2) with that noise floor, still switched on last
+    fix = ExternalFix(np.array([1.0, 2.0, -3.0]), np.array([1.0, 0.0, 0.5]), (1.0, 0.0, 0.0, 0.0))
+    msg = odometry_message(fix, 0, noise=0.005, velocity_noise=0.03)
+    assert msg.velocity_covariance[0] == msg.velocity_covariance[6] == msg.velocity_covariance[11] == pytest.approx(9e-4)
+    assert all(math.isnan(c) for i, c in enumerate(msg.velocity_covariance) if i not in (0, 6, 11))
+    assert all(math.isnan(c) for c in odometry_message(fix, 0, noise=0.005).velocity_covariance)
+    listed = external_position_needs(noise=0.005, delay=0.015, velocity_noise=0.03)
+    needs = {n.name: n for n in listed}
+    assert needs["EKF2_EV_CTRL"].target(0) == 0b111 and needs["EKF2_EVV_NOISE"].target(0.1) == pytest.approx(0.03)
+    assert listed[-1].name == "EKF2_EV_CTRL"
+    truth = LocalTruth()
+    truth.set_origin(LAT0, LON0, ALT0_MM)
+    noisy = SitlTruthSource(truth, noise=0.0, seed=3, velocity_noise=0.03)
+    v = np.array([noisy.on_message(hil_state(LAT0, LON0, ALT0_MM)).velocity_ned for _ in range(4000)])
+    np.testing.assert_allclose(v.std(axis=0), 0.03, rtol=0.05)
+
+
 def test_an_equal_need_is_met_only_by_its_value():
     need = ParameterNeed("EKF2_HGT_REF", EQUALS, 3, "test")
     assert need.met_by(3.0) and not need.met_by(1.0) and not need.met_by(4.0)
@@ -142,6 +161,8 @@ def plan_dir(tmp_path_factory) -> Path:
     (["--autopilot", "px4", "--external-position", "sitl-truth", "--external-position-delay", "nan"],
      "--external-position-delay"),
     (["--autopilot", "px4", "--accel-lead", "0.9"], "--accel-lead"),
+    (["--autopilot", "px4", "--external-position", "sitl-truth", "--external-velocity-noise", "-1"],
+     "--external-velocity-noise"),
     (["--autopilot", "px4", "--rate", "1e9"], "--rate"),               # a resampled plan beyond memory
     (["--autopilot", "px4", "--telemetry-rate", "5000"], "--telemetry-rate"),
 ])

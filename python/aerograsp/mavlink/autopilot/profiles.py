@@ -41,7 +41,7 @@ class AutopilotProfile:
     ``--settle-speed`` (m, m/s), from the hold noise measured on the stack's SITL;
     ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
     from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`);
-    ``external_position_table``: (declared noise m, latency s) -> the parameters that make the
+    ``external_position_table``: (declared noise m, latency s, velocity noise m/s or None) -> the parameters that make the
     estimator fuse an external position source (``--external-position``); None where
     aerograsp does not configure one yet; ``external_height_from_msl``: the estimator takes
     the external fix's z as down from mean sea level rather than from its origin
@@ -69,7 +69,7 @@ class AutopilotProfile:
     settle_tolerance: float = 0.1
     settle_speed: float = 0.1
     start_correction: bool = False
-    external_position_table: Optional[Callable[[float, float], List[ParameterNeed]]] = None
+    external_position_table: Optional[Callable[[float, float, Optional[float]], List[ParameterNeed]]] = None
     external_height_from_msl: bool = False
     external_boot_table: Optional[Callable[[float], List[ParameterNeed]]] = None
     accel_lead: float = 0.0

@@ -171,6 +171,8 @@ def px4_needs(demands: PlanDemands, control: str) -> List[ParameterNeed]:
 
 #: EKF2_EV_CTRL bits: horizontal (0) and vertical (1) position from external vision.
 EV_POSITION_BITS = 0b11
+#: EKF2_EV_CTRL bit 2: velocity from external vision.
+EV_VELOCITY_BIT = 0b100
 #: EKF2_HGT_REF 3: external vision is the height reference.
 HEIGHT_REF_VISION = 3
 #: EKF2 with vision as its height reference resets its altitude (above mean sea level) to
@@ -179,28 +181,37 @@ HEIGHT_REF_VISION = 3
 #: z put the SIH vehicle's LOCAL_POSITION_NED z at +488.7 m (the origin's altitude, 489.05 m,
 #: plus the fix's -0.35 m). So the fix's z is sent as local z minus the origin's altitude.
 EV_HEIGHT_FROM_MSL = True
-#: EKF2_EVP_NOISE's smallest accepted value, m.
+#: EKF2_EVP_NOISE's smallest accepted value, m; EKF2_EVV_NOISE's, m/s.
 EVP_NOISE_MIN = 0.01
+EVV_NOISE_MIN = 0.01
 
 
-def external_position_needs(noise: float, delay: float) -> List[ParameterNeed]:
+def external_position_needs(noise: float, delay: float, velocity_noise: Optional[float] = None) -> List[ParameterNeed]:
     """EKF2 set to fuse an external position source (motion capture, ``--external-position``)
     instead of GNSS: position from external vision (horizontal and vertical), vision as the
     height reference, GNSS not fused (with GNSS on, EKF2 fuses vision only as relative
     position), the source's declared noise ``noise`` (m, 1 sigma; EKF2_EVP_NOISE is the floor
     of the covariance each fix carries). The latency ``delay`` (s) is EKF2_EV_DELAY, read at
-    boot only: :func:`external_position_boot_needs`."""
+    boot only: :func:`external_position_boot_needs`. With ``velocity_noise`` (m/s) the source's
+    velocity is fused too (EKF2_EV_CTRL bit 2, EKF2_EVV_NOISE its floor)."""
     why = "external position (--external-position)"
     # Written in this order (and restored in the reverse one): GNSS off and vision the height
     # reference before vision fusion starts. Written the other way round, EKF2 sometimes
     # started fusing vision while GNSS was still on, i.e. as a relative position, and kept a
     # 0.2 m height offset from the fixes once GNSS was off (2 of ~45 flights; fly then aborts
     # before arming, "the estimator following the external position": docs/flying-px4.md).
-    return [
+    needs = [
         ParameterNeed("EKF2_GPS_CTRL", AT_MOST, 0, why + ": GNSS not fused"),
         ParameterNeed("EKF2_HGT_REF", EQUALS, HEIGHT_REF_VISION, why + ": it is the height reference"),
         ParameterNeed("EKF2_EVP_NOISE", EQUALS, max(noise, EVP_NOISE_MIN), why + ": its noise floor, m"),
-        ParameterNeed("EKF2_EV_CTRL", BITS_SET, EV_POSITION_BITS, why + ": fuse its horizontal and vertical position"),
+    ]
+    if velocity_noise is None:
+        return needs + [ParameterNeed("EKF2_EV_CTRL", BITS_SET, EV_POSITION_BITS,
+                                      why + ": fuse its horizontal and vertical position")]
+    return needs + [
+        ParameterNeed("EKF2_EVV_NOISE", EQUALS, max(velocity_noise, EVV_NOISE_MIN), why + ": its velocity noise floor, m/s"),
+        ParameterNeed("EKF2_EV_CTRL", BITS_SET, EV_POSITION_BITS | EV_VELOCITY_BIT,
+                      why + ": fuse its horizontal and vertical position and its velocity"),
     ]
 
 

@@ -61,7 +61,10 @@ class ExternalPositionSource:
 
     name = "external"
 
-    def __init__(self, noise: float, delay: float) -> None:
+    def __init__(self, noise: float, delay: float, velocity_noise: Optional[float] = None) -> None:
+        if velocity_noise is not None and not (math.isfinite(velocity_noise) and 0.0 <= velocity_noise <= 1.0):
+            raise _core.InvalidParameterError(f"--external-velocity-noise: must be in [0, 1] m/s, got {velocity_noise!r}",
+                                              "--external-velocity-noise")
         if not (math.isfinite(noise) and 0.0 <= noise <= 1.0):
             raise _core.InvalidParameterError(f"--external-position-noise: must be in [0, 1] m, got {noise!r}",
                                               "--external-position-noise")
@@ -70,6 +73,9 @@ class ExternalPositionSource:
                                               "--external-position-delay")
         self.noise = float(noise)
         self.delay = float(delay)
+        #: The declared 1-sigma velocity noise per axis, m/s; None: the fixes' velocity is not
+        #: offered to the estimator (it differentiates the positions itself).
+        self.velocity_noise = None if velocity_noise is None else float(velocity_noise)
         self.sent = 0
 
     def on_message(self, msg: object) -> Optional[ExternalFix]:
@@ -78,7 +84,8 @@ class ExternalPositionSource:
 
     def describe(self) -> dict:
         """What flight.json reports about the source."""
-        return {"source": self.name, "noise_m": self.noise, "delay_s": self.delay, "fixes_sent": self.sent}
+        return {"source": self.name, "noise_m": self.noise, "velocity_noise_m_s": self.velocity_noise,
+                "delay_s": self.delay, "fixes_sent": self.sent}
 
 
 class SitlTruthSource(ExternalPositionSource):
@@ -91,8 +98,8 @@ class SitlTruthSource(ExternalPositionSource):
     name = "sitl-truth"
 
     def __init__(self, truth: LocalTruth, noise: float = DEFAULT_NOISE, delay: float = 0.015,
-                 seed: Optional[int] = None) -> None:
-        super().__init__(noise, delay)
+                 seed: Optional[int] = None, velocity_noise: Optional[float] = None) -> None:
+        super().__init__(noise, delay, velocity_noise)
         self.truth = truth
         self._rng = np.random.default_rng(seed)
 
@@ -107,14 +114,18 @@ class SitlTruthSource(ExternalPositionSource):
             return None
         if self.noise > 0.0:
             p = p + self._rng.normal(0.0, self.noise, 3)
-        return ExternalFix(p, LocalTruth.velocity_ned(msg), LocalTruth.quaternion(msg))
+        v = LocalTruth.velocity_ned(msg)
+        if self.velocity_noise:
+            v = v + self._rng.normal(0.0, self.velocity_noise, 3)
+        return ExternalFix(p, v, LocalTruth.quaternion(msg))
 
 
-def odometry_message(fix: ExternalFix, time_usec: int, noise: float,
-                     down_offset: float = 0.0) -> "mavlink.MAVLink_odometry_message":
+def odometry_message(fix: ExternalFix, time_usec: int, noise: float, down_offset: float = 0.0,
+                     velocity_noise: Optional[float] = None) -> "mavlink.MAVLink_odometry_message":
     """MAVLink ODOMETRY of ``fix``: pose in MAV_FRAME_LOCAL_NED (``down_offset`` m added to z:
     the vertical datum the estimator expects), velocity in MAV_FRAME_BODY_FRD (as PX4
-    requires), pose covariance ``noise``^2 on position (attitude unknown: NaN)."""
+    requires), pose covariance ``noise``^2 on position (attitude unknown: NaN), velocity
+    covariance ``velocity_noise``^2 (None: NaN, the velocity is not offered)."""
     values = np.concatenate([fix.position_ned, fix.velocity_ned, fix.quaternion, [down_offset]])
     if not np.all(np.isfinite(values)):
         raise ValueError("external position fix is not finite")  # never put a NaN on the wire
@@ -124,6 +135,9 @@ def odometry_message(fix: ExternalFix, time_usec: int, noise: float,
     pose_cov = [math.nan] * 21  # upper triangle, row-major: x x, x y, ..., x yaw, y y, ...
     pose_cov[0], pose_cov[6], pose_cov[11] = var, var, var
     velocity_cov = [math.nan] * 21
+    if velocity_noise is not None:
+        v_var = max(velocity_noise, 1e-3) ** 2
+        velocity_cov[0], velocity_cov[6], velocity_cov[11] = v_var, v_var, v_var
     x, y, z = (float(c) for c in fix.position_ned + np.array([0.0, 0.0, down_offset]))
     return mavlink.MAVLink_odometry_message(
         int(time_usec), mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_FRAME_BODY_FRD, x, y, z,
@@ -132,12 +146,12 @@ def odometry_message(fix: ExternalFix, time_usec: int, noise: float,
 
 
 def make_source(name: Optional[str], truth: LocalTruth, noise: float, delay: float,
-                seed: Optional[int] = None) -> Optional[ExternalPositionSource]:
+                seed: Optional[int] = None, velocity_noise: Optional[float] = None) -> Optional[ExternalPositionSource]:
     """The source of ``--external-position NAME`` (None when not given)."""
     if name is None:
         return None
     if name == "sitl-truth":
-        return SitlTruthSource(truth, noise, delay, seed)
+        return SitlTruthSource(truth, noise, delay, seed, velocity_noise)
     raise _core.InvalidParameterError(f"--external-position: must be one of {', '.join(SOURCES)}, got {name!r}",
                                       "--external-position")
 

@@ -91,12 +91,14 @@ def _external_from(args: argparse.Namespace, profile: "AutopilotProfile | None")
     name = getattr(args, "external_position", None)
     noise = float(getattr(args, "external_position_noise", 0.005))
     delay = float(getattr(args, "external_position_delay", 0.015))
-    ExternalPositionSource(noise, delay)  # InvalidParameterError naming the option when out of range
+    velocity_noise = getattr(args, "external_velocity_noise", None)
+    ExternalPositionSource(noise, delay, velocity_noise)  # InvalidParameterError naming the option when out of range
     if name is not None and profile is not None and profile.external_position_table is None:
         raise _core.InvalidParameterError(f"--external-position: not available for {profile.name} (aerograsp "
                                           "configures an external position source on PX4 only)",
                                           "--external-position")
-    return {"external_position": name, "external_noise": noise, "external_delay": delay}
+    return {"external_position": name, "external_noise": noise, "external_delay": delay,
+            "external_velocity_noise": None if velocity_noise is None else float(velocity_noise)}
 
 
 def drag_from(args: argparse.Namespace, preset: "str | None") -> "DragModel":
@@ -281,6 +283,10 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
     p.add_argument("--external-position-delay", type=float, default=0.015, metavar="S",
                    help="latency of the external source, s: fly checks that EKF2_EV_DELAY (read at boot only) "
                         "matches it (default 0.015, sitl-truth's measured latency)")
+    p.add_argument("--external-velocity-noise", type=float, default=None, metavar="M_S",
+                   help="also fuse the external source's velocity, with this 1-sigma noise, m/s (added to "
+                        "sitl-truth's velocity and declared to the estimator: EKF2_EV_CTRL bit 2, EKF2_EVV_NOISE); "
+                        "default: velocity not fused")
     p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2, <= 1000; default 50)")
     p.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
     p.add_argument("--speedup", type=float, default=1.0, metavar="K",

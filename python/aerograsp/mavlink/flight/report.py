@@ -24,7 +24,10 @@ def dry_run(trajectory: PlanTrajectory, profile: AutopilotProfile, config: FlyCo
              f"MAV_CMD_SET_MESSAGE_INTERVAL: LOCAL_POSITION_NED and ATTITUDE at {config.telemetry_rate:g} Hz"]
     if config.external_position is not None:
         steps.append(f"external position ({config.external_position}): forward each fix as ODOMETRY "
-                     f"(MAV_FRAME_LOCAL_NED, noise {config.external_noise:g} m); the estimator is set to fuse it "
+                     f"(MAV_FRAME_LOCAL_NED, noise {config.external_noise:g} m"
+                     + ("" if config.external_velocity_noise is None
+                        else f", velocity too, noise {config.external_velocity_noise:g} m/s")
+                     + "); the estimator is set to fuse it "
                      "instead of GNSS (with the parameters below), and the flight waits until it follows it")
     if profile.parameter_table is not None:
         steps.append("read the parameters the plan depends on; " + (

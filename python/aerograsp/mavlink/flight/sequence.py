@@ -84,6 +84,7 @@ class FlyConfig:
     external_position: Optional[str] = None  # --external-position SOURCE (external_position.py)
     external_noise: float = 0.005      # m, 1 sigma: added to (sitl-truth) and declared with each fix
     external_delay: float = 0.015      # s, the source's latency (EKF2_EV_DELAY is checked against it)
+    external_velocity_noise: Optional[float] = None  # m/s, 1 sigma; None: the source's velocity not fused
     external_agreement: float = 0.1    # m: the estimate follows the source when this close for settle_time
 
 
@@ -119,7 +120,8 @@ class Flight:
         self.parameters: dict = {}  # what flight.json reports about the autopilot's parameters
         self.truth = LocalTruth()
         self.external: Optional[ExternalPositionSource] = make_source(
-            config.external_position, self.truth, config.external_noise, config.external_delay)
+            config.external_position, self.truth, config.external_noise, config.external_delay,
+            velocity_noise=config.external_velocity_noise)
         self.external_fix = None  # the last fix forwarded (NED)
         self.loop: Optional[AttitudeLoop] = None
         self.velocity_consistency: Optional[VelocityConsistency] = (
@@ -235,7 +237,8 @@ class Flight:
         down_offset = 0.0  # what is added to the fix's z on the wire
         if self.profile.external_height_from_msl and self.truth.origin is not None:
             down_offset = -self.truth.origin[2]  # z below mean sea level, not below the origin
-        self.link.send(odometry_message(fix, int(self.clock.now() * 1e6), self.external.noise, down_offset))
+        self.link.send(odometry_message(fix, int(self.clock.now() * 1e6), self.external.noise, down_offset,
+                                        self.external.velocity_noise))
         self.external.sent += 1
         self.external_fix = fix
 
@@ -604,7 +607,8 @@ class Flight:
             # (with an external position source the estimator is set up for that source by its own table)
             needs += self.profile.sensor_table(self.params.read_optional)
         if self.external is not None:
-            needs += self.profile.external_position_table(self.external.noise, self.external.delay)
+            needs += self.profile.external_position_table(self.external.noise, self.external.delay,
+                                                          self.external.velocity_noise)
         self.parameters = {"needs": [n.describe() for n in needs], "configure": self.cfg.configure_autopilot}
         if self.external is not None:
             self._check_boot_parameters()
