@@ -1,10 +1,17 @@
-"""The EKF's sensor lags and noise on an ArduPilot SITL (``fly --configure-autopilot``'s sensor table).
+"""What each autopilot's sensor table (``fly --configure-autopilot``) tells its estimator.
 
-The expected values are written out from the SITL's own parameters (SIM_GPS1_LAG_MS 100 ms,
-SIM_BARO_DELAY 0 ms, SIM_GPS1_VERR_X/Y 0, SIM_GPS1_ACC 0.3 m, SIM_BARO_RND 0 on
-../shared/sitl/ardupilot) plus the 15 ms a fix takes on top of that to reach the EKF
-(measured, docs/flying-ardupilot.md) and EKF3's noise floors (0.05 m/s, 0.1 m: it constrains
-EK3_VELNE_M_NSE and EK3_ALT_M_NSE to them), not recomputed with the table's code.
+ArduPilot: the EKF's sensor lags and noise on an ArduPilot SITL. The expected values are written
+out from the SITL's own parameters (SIM_GPS1_LAG_MS 100 ms, SIM_BARO_DELAY 0 ms,
+SIM_GPS1_VERR_X/Y 0, SIM_GPS1_ACC 0.3 m, SIM_BARO_RND 0 on ../shared/sitl/ardupilot) plus the
+15 ms a fix takes on top of that to reach the EKF (measured, docs/flying-ardupilot.md) and EKF3's
+noise floors (0.05 m/s, 0.1 m: it constrains EK3_VELNE_M_NSE and EK3_ALT_M_NSE to them), not
+recomputed with the table's code.
+
+PX4: EKF2 told the lag of SIH's simulated sensors. SIH's simulated receiver and barometer stamp
+each sample with the simulator's own time (PX4's ``sensor_gps_sim``, ``sensor_baro_sim``;
+measured in docs/flying-px4.md, section 13), so the lag EKF2 is told for each is 0, written out
+here, not recomputed with the table's code. Their noise is deliberately not told (told, the
+estimate got worse: the same page).
 """
 from __future__ import annotations
 
@@ -12,7 +19,8 @@ import pytest
 
 from aerograsp.mavlink.autopilot.ardupilot import ardupilot_sensor_needs
 from aerograsp.mavlink.autopilot.parameters import AT_MOST, EQUALS, ParameterNeed, unmet
-from aerograsp.mavlink.autopilot.profiles import ARDUPILOT
+from aerograsp.mavlink.autopilot.profiles import ARDUPILOT, PX4
+from aerograsp.mavlink.autopilot.px4 import px4_sensor_needs
 
 
 def reader(values):
@@ -81,3 +89,41 @@ def test_an_equality_need_is_met_only_by_its_value_and_writes_it():
 
 def test_the_ardupilot_profile_uses_the_table():
     assert ARDUPILOT.sensor_table is ardupilot_sensor_needs
+
+
+# --- PX4 SIH ---------------------------------------------------------------------------
+
+#: ../shared/sitl/px4's switches for its simulated sensors.
+SIH = {"SENS_EN_GPSSIM": 1.0, "SENS_EN_BAROSIM": 1.0}
+
+
+def test_sih_is_told_that_its_simulated_sensors_have_no_lag():
+    needs = px4_sensor_needs(reader(SIH))
+    assert [(n.name, n.relation, n.value) for n in needs] == [("EKF2_GPS_DELAY", EQUALS, 0.0),
+                                                             ("EKF2_BARO_DELAY", EQUALS, 0.0)]
+    assert all(n.advisory for n in needs)  # they describe sensors: reported, never refused
+    assert "SENS_EN_GPSSIM 1" in needs[0].why and "SENS_EN_BAROSIM 1" in needs[1].why
+
+
+def test_nothing_is_written_on_a_fresh_sih_but_a_real_receivers_lag_is_corrected():
+    needs = px4_sensor_needs(reader(SIH))
+    assert unmet(needs, {"EKF2_GPS_DELAY": 0.0, "EKF2_BARO_DELAY": 0.0}) == []  # SIH's airframe: 0 already
+    # PX4's default for real receivers, 110 ms, e.g. from a parameter file of a real vehicle
+    assert [(n.name, v) for n, v in unmet(needs, {"EKF2_GPS_DELAY": 110.0, "EKF2_BARO_DELAY": 0.0})] == [
+        ("EKF2_GPS_DELAY", 110.0)]
+
+
+def test_a_simulated_barometer_alone_is_checked_alone():
+    needs = px4_sensor_needs(reader({"SENS_EN_GPSSIM": 0.0, "SENS_EN_BAROSIM": 1.0}))
+    assert [n.name for n in needs] == ["EKF2_BARO_DELAY"]
+
+
+def test_a_vehicle_with_real_sensors_is_asked_nothing():
+    read = reader({})  # a PX4 build without the simulated sensors has neither switch
+    assert px4_sensor_needs(read) == []
+    assert read.asked == ["SENS_EN_GPSSIM", "SENS_EN_BAROSIM"]
+    assert px4_sensor_needs(reader({"SENS_EN_GPSSIM": 0.0, "SENS_EN_BAROSIM": 0.0})) == []
+
+
+def test_the_px4_profile_uses_the_table():
+    assert PX4.sensor_table is px4_sensor_needs
