@@ -77,7 +77,8 @@ def _apply_search_settings(settings, options: _core.PlannerOptions) -> None:
     if settings.global_strategy is not None:
         options.global_strategy = _core.global_strategy_from_string(settings.global_strategy)
     for key in ("global_max_evaluations", "global_time_budget_s", "polish_extra_control_points",
-                "polish_extra_yaw_control_points", "seed"):
+                "polish_extra_yaw_control_points", "polish_max_rotor_acceleration",
+                "polish_max_end_angular_acceleration_jump", "polish_bounded_extra_control_points", "seed"):
         value = getattr(settings, key)
         if value is not None:
             setattr(options, key, value)

@@ -92,6 +92,12 @@ class PlannerSettings:
     #: shorter of the two searches), "gradient" (SLSQP on a grid of rotor-speed
     #: constraints, docs/transfers.md) or "subplex".
     transfer_shape_search: Optional[str] = None
+    #: Certified bounds on the polished transfers, rad/s^2 (None: off; docs/transfers.md,
+    #: "Fourth pass"): every rotor's |dw_i/dt|, and the jump of the body angular acceleration
+    #: where a transfer meets the maneuver; and the gradient levels that must keep them.
+    polish_max_rotor_acceleration: Optional[float] = None
+    polish_max_end_angular_acceleration_jump: Optional[float] = None
+    polish_bounded_extra_control_points: Optional[int] = None
     seed: Optional[int] = None
 
 
@@ -137,7 +143,9 @@ _STATE_KEYS = ("position", "velocity", "acceleration", "jerk", "yaw", "yaw_rate"
 _TARGET_KEYS = ("position", "velocity", "timing", "time", "window")
 _PLANNER_KEYS = ("maneuvers", "sample_rate", "initial_guess", "max_evaluations", "rotor_speed_margin",
                  "local_algorithm", "global_strategy", "global_max_evaluations", "global_time_budget_s",
-                 "polish_extra_control_points", "polish_extra_yaw_control_points", "transfer_shape_search", "seed")
+                 "polish_extra_control_points", "polish_extra_yaw_control_points", "transfer_shape_search",
+                 "polish_max_rotor_acceleration", "polish_max_end_angular_acceleration_jump",
+                 "polish_bounded_extra_control_points", "seed")
 _LOCAL_ALGORITHMS = ("bobyqa", "cobyla", "subplex", "nelder_mead")
 _GLOBAL_STRATEGIES = ("none", "multistart", "direct_l")
 _TRANSFER_SHAPE_SEARCHES = ("both", "subplex", "gradient")
@@ -387,6 +395,12 @@ def _parse_search_settings(block: Mapping[str, Any], settings: PlannerSettings) 
     if "transfer_shape_search" in block:
         settings.transfer_shape_search = _choice(block["transfer_shape_search"], "planner.transfer_shape_search",
                                                  _TRANSFER_SHAPE_SEARCHES)
+    for key in ("polish_max_rotor_acceleration", "polish_max_end_angular_acceleration_jump"):
+        if block.get(key) is not None:  # null: off, as when absent
+            setattr(settings, key, _number(block[key], f"planner.{key}", positive=True))
+    if "polish_bounded_extra_control_points" in block:
+        settings.polish_bounded_extra_control_points = _integer(block["polish_bounded_extra_control_points"],
+                                                                "planner.polish_bounded_extra_control_points", 0, 8)
     if "seed" in block:
         settings.seed = _integer(block["seed"], "planner.seed", 0, 2**32 - 1)
 

@@ -145,6 +145,9 @@ def test_infeasible_requests_exit_3_with_a_reason(changes, reason, tmp_path):
     ({"planner__polish_extra_control_points": 9}, "planner.polish_extra_control_points"),
     ({"planner__polish_extra_yaw_control_points": -1}, "planner.polish_extra_yaw_control_points"),
     ({"planner__transfer_shape_search": "newton"}, "planner.transfer_shape_search"),
+    ({"planner__polish_max_rotor_acceleration": -1.0}, "planner.polish_max_rotor_acceleration"),
+    ({"planner__polish_max_end_angular_acceleration_jump": "8"}, "planner.polish_max_end_angular_acceleration_jump"),
+    ({"planner__polish_bounded_extra_control_points": 9}, "planner.polish_bounded_extra_control_points"),
     ("gripper: [1, 2\n", "scenario"),                 # not YAML at all
     ("- 1\n", "scenario"),                           # YAML, but a list, not the scenario's blocks
     ({"planner__sample_rate": 2.0e4}, "planner.sample_rate"),  # rows beyond memory on a long plan
@@ -209,6 +212,29 @@ def test_sample_rate_bound_holds_in_the_core_too():
     assert len(times) >= duration * _core.MAX_SAMPLE_RATE
     with pytest.raises(_core.InvalidParameterError, match="planner.sample_rate"):
         _core.plan_sample_times(result.plan, _core.MAX_SAMPLE_RATE * 1.5)
+
+
+def test_transfer_bounds_reach_the_planner(tmp_path):
+    # The scenario's keys for the certified transfer bounds (docs/transfers.md, "Fourth pass"):
+    # they reach the core's options, null is off, and bounded levels (kept only when shorter,
+    # after the unbounded polish) never lengthen the plan; the independent checker passes it.
+    from aerograsp.planning import planner_options
+    from aerograsp.scenario import parse_scenario
+    bounded = _example_with(planner__max_evaluations=60, planner__polish_max_end_angular_acceleration_jump=8.0,
+                            planner__polish_max_rotor_acceleration=None, planner__polish_bounded_extra_control_points=1)
+    options = planner_options(parse_scenario(bounded))
+    assert options.polish_max_end_angular_acceleration_jump == 8.0
+    assert math.isinf(options.polish_max_rotor_acceleration) and options.polish_bounded_extra_control_points == 1
+    default = _example_with(planner__max_evaluations=60)
+    times = {}
+    for name, scenario in (("bounded", bounded), ("default", default)):
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(yaml.safe_dump(scenario))
+        assert run_plan(path, tmp_path / name) == 0
+        csv, plan = load_outputs(tmp_path / name)
+        assert check_plan(csv, plan, scenario).failures == []
+        times[name] = plan["total_time"]
+    assert times["bounded"] <= times["default"] + 1e-9
 
 
 def test_json_scenario_is_accepted(tmp_path):
