@@ -44,6 +44,14 @@ def positive(value: Optional[float], option: str) -> Optional[float]:
     return value
 
 
+def in_range(value: float, option: str, low: float, high: float, unit: str) -> float:
+    """``value`` as a float if it is finite and in [low, high] (in ``unit``), else
+    InvalidParameterError(option)."""
+    if not (math.isfinite(value) and low <= value <= high):
+        raise _core.InvalidParameterError(f"{option}: must be in [{low:g}, {high:g}] {unit}, got {value!r}", option)
+    return float(value)
+
+
 def checked_rate(value: Optional[float], option: str) -> Optional[float]:
     """``value`` if it is None or a rate in (0, MAX_RATE] Hz, else InvalidParameterError(option)."""
     positive(value, option)
@@ -67,4 +75,4 @@ def encoder_from(args: argparse.Namespace, target_system: Optional[int] = None) 
     return SetpointEncoder(system, args.target_component, YawMode(args.yaw_mode))
 
 
-__all__ = ["add_setpoint_options", "positive", "checked_rate", "MAX_RATE", "origin_from", "encoder_from", "YAW_MODES"]
+__all__ = ["add_setpoint_options", "positive", "in_range", "checked_rate", "MAX_RATE", "origin_from", "encoder_from", "YAW_MODES"]

@@ -41,6 +41,7 @@ class AutopilotProfile:
     ``--settle-speed`` (m, m/s), from the hold noise measured on the stack's SITL;
     ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
     from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`);
+    ``drag_tilt``: the default of ``--drag-tilt`` (:mod:`aerograsp.mavlink.flight.drag_tilt`);
     ``external_position_table``: (declared noise m, latency s, velocity noise m/s or None) -> the parameters that make the
     estimator fuse an external position source (``--external-position``); None where
     aerograsp does not configure one yet; ``external_height_from_msl``: the estimator takes
@@ -69,6 +70,7 @@ class AutopilotProfile:
     settle_tolerance: float = 0.1
     settle_speed: float = 0.1
     start_correction: bool = False
+    drag_tilt: bool = False
     external_position_table: Optional[Callable[[float, float, Optional[float]], List[ParameterNeed]]] = None
     external_height_from_msl: bool = False
     external_boot_table: Optional[Callable[[float], List[ParameterNeed]]] = None
@@ -108,7 +110,7 @@ PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD
                        takeoff_command=False, prestream=True, parameter_table=px4_needs,
                        sensor_table=px4_sensor_needs,
                        hover_throttle_parameter=PX4_HOVER_THRUST, settle_tolerance=PX4_SETTLE_TOLERANCE,
-                       settle_speed=PX4_SETTLE_SPEED, start_correction=True,
+                       settle_speed=PX4_SETTLE_SPEED, start_correction=True, drag_tilt=True,
                        external_position_table=external_position_needs,
                        external_height_from_msl=EV_HEIGHT_FROM_MSL,
                        external_boot_table=external_position_boot_needs, accel_lead=PX4_ACCEL_LEAD,

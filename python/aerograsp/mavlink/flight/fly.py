@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 from ... import _core
 from ...io.plan_files import load_plan_dir
 from ..errors import EXIT_LINK_LOST, EXIT_REFUSED, EXIT_VEHICLE_ABORT, MavlinkToolError
-from ..options import add_setpoint_options, checked_rate, encoder_from, positive
+from ..options import add_setpoint_options, checked_rate, encoder_from, in_range, positive
 from ..setpoints import gate
 
 if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
@@ -59,18 +59,13 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
         if values[key] is None:
             values[key] = getattr(profile, key) if profile is not None else getattr(FlyConfig, key)
     choice = getattr(args, "start_correction", "auto")
-    if not (math.isfinite(args.lead) and 0.0 <= args.lead <= 0.5):
-        raise _core.InvalidParameterError(f"--lead: must be in [0, 0.5] s, got {args.lead!r}", "--lead")
-    values["lead"] = float(args.lead)
+    values["lead"] = in_range(args.lead, "--lead", 0.0, 0.5, "s")
     accel_lead = getattr(args, "accel_lead", None)
     if accel_lead is None:
         accel_lead = profile.accel_lead if profile is not None else 0.0
-    if not (math.isfinite(accel_lead) and 0.0 <= accel_lead <= 0.5):
-        raise _core.InvalidParameterError(f"--accel-lead: must be in [0, 0.5] s, got {accel_lead!r}",
-                                          "--accel-lead")
-    values["accel_lead"] = float(accel_lead)
+    values["accel_lead"] = in_range(accel_lead, "--accel-lead", 0.0, 0.5, "s")
     tilt = getattr(args, "drag_tilt", "auto")
-    values["drag_tilt"] = tilt == "on" or (tilt == "auto" and profile is not None and profile.name == "px4")
+    values["drag_tilt"] = tilt == "on" or (tilt == "auto" and profile is not None and profile.drag_tilt)
     values["start_correction"] = (choice == "on" or (choice == "auto" and profile is not None
                                                      and profile.start_correction))
     if values["rate"] <= 2.0:  # PX4 leaves OFFBOARD below 2 Hz; no autopilot flies a plan well that slowly
@@ -126,9 +121,7 @@ def loop_gains_from(args: argparse.Namespace, profile: "AutopilotProfile", gains
     vertical axes apart (the defaults differ: a vertical correction needs no tilt)."""
     lead = args.loop_lead if args.loop_lead is not None else profile.loop_lead
     if lead is not None:
-        if not (math.isfinite(lead) and 0.0 <= lead <= 0.5):
-            raise _core.InvalidParameterError(f"--loop-lead: must be in [0, 0.5] s, got {lead!r}", "--loop-lead")
-        gains = replace(gains, lead=float(lead))
+        gains = replace(gains, lead=in_range(lead, "--loop-lead", 0.0, 0.5, "s"))
     if args.loop_gains is None:
         if profile.loop_horizontal_gains is None:
             return gains
@@ -183,10 +176,7 @@ def run(args: argparse.Namespace) -> int:
                                           "(no hover-throttle parameter to scale thrust by)", "--control")
     config.gains = loop_gains_from(args, profile, config.gains)
     window = args.loop_velocity_window if args.loop_velocity_window is not None else profile.loop_velocity_window
-    if not (math.isfinite(window) and 0.0 <= window <= 5.0):
-        raise _core.InvalidParameterError(f"--loop-velocity-window: must be in [0, 5] s, got {window!r}",
-                                          "--loop-velocity-window")
-    config.velocity_window = float(window)
+    config.velocity_window = in_range(window, "--loop-velocity-window", 0.0, 5.0, "s")
     try:
         gate.check_plan(plan)  # before any connection: a refused plan sends nothing
     except MavlinkToolError as exc:
