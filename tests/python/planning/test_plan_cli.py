@@ -172,21 +172,23 @@ def test_missing_required_key_and_missing_file(tmp_path):
     assert cli.main(["plan", str(tmp_path / "nope.yaml"), "-o", str(tmp_path / "o"), "-q"]) == 2
 
 
+def checked_total_time(scenario: dict, outdir: Path) -> float:
+    """Plan ``scenario`` with the CLI into ``outdir``; its total time, once the independent checker passes it."""
+    path = outdir.with_suffix(".yaml")
+    path.write_text(yaml.safe_dump(scenario))
+    assert run_plan(path, outdir) == 0
+    csv, plan = load_outputs(outdir)
+    assert check_plan(csv, plan, scenario).failures == []
+    return plan["total_time"]
+
+
 def test_search_settings_reach_the_planner(tmp_path):
     # The paper's configuration (local search from the guess, minimal splines) is never
     # faster than the default global search with richer transfers.
     paper = _example_with(planner__global_strategy="none", planner__polish_extra_control_points=0,
                           planner__max_evaluations=60)
     default = _example_with(planner__max_evaluations=60)
-    times = {}
-    for name, scenario in (("paper", paper), ("default", default)):
-        path = tmp_path / f"{name}.yaml"
-        path.write_text(yaml.safe_dump(scenario))
-        assert run_plan(path, tmp_path / name) == 0
-        csv, plan = load_outputs(tmp_path / name)
-        assert check_plan(csv, plan, scenario).failures == []
-        times[name] = plan["total_time"]
-    assert times["default"] <= times["paper"] + 1e-9
+    assert checked_total_time(default, tmp_path / "default") <= checked_total_time(paper, tmp_path / "paper") + 1e-9
 
 
 def test_exponent_numbers_are_numbers(tmp_path):
@@ -226,15 +228,7 @@ def test_transfer_bounds_reach_the_planner(tmp_path):
     assert options.polish_max_end_angular_acceleration_jump == 8.0
     assert math.isinf(options.polish_max_rotor_acceleration) and options.polish_bounded_extra_control_points == 1
     default = _example_with(planner__max_evaluations=60)
-    times = {}
-    for name, scenario in (("bounded", bounded), ("default", default)):
-        path = tmp_path / f"{name}.yaml"
-        path.write_text(yaml.safe_dump(scenario))
-        assert run_plan(path, tmp_path / name) == 0
-        csv, plan = load_outputs(tmp_path / name)
-        assert check_plan(csv, plan, scenario).failures == []
-        times[name] = plan["total_time"]
-    assert times["bounded"] <= times["default"] + 1e-9
+    assert checked_total_time(bounded, tmp_path / "bounded") <= checked_total_time(default, tmp_path / "default") + 1e-9
 
 
 def test_json_scenario_is_accepted(tmp_path):
