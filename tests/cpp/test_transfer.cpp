@@ -76,6 +76,20 @@ void check_boundary(const FlatState& expected, const FlatState& got, double tol)
     CHECK(std::abs(got.yaw_rate - expected.yaw_rate) < tol);
 }
 
+// What every certified transfer from a to b must be, whatever search made it: on both
+// boundary states, within 0.5 % of every bound by the independent 1 kHz check (`mismatch` as
+// for independent_violation_1khz), and continuous where the controller needs it at every
+// knot: position up to jerk, yaw up to its rate.
+void check_certified_transfer(const FlatState& a, const FlatState& b, const TransferResult& r,
+                              const VehicleParams& v, double mismatch = 1e-8) {
+    REQUIRE(r.trajectory.has_value());
+    CHECK(independent_violation_1khz(*r.trajectory, v, mismatch) <= 0.005);
+    check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
+    check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+    CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
+    CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+}
+
 // The properties every feasible Algorithm 2 answer must have.
 void check_minimal_and_feasible(const FlatState& a, const FlatState& b, const VehicleParams& v,
                                 const TransferResult& r) {
@@ -463,12 +477,7 @@ TEST_CASE("Gradient shape search: certified, continuous at every knot, never lon
             previous = r.duration;
             CHECK(r.shape.position_control_points <= kMinPositionControlPoints + extra);
             // Certified: an independent 1 kHz re-derivation of the rotor speeds.
-            CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
-            check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
-            check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
-            // What the controller needs continuous: position to jerk, yaw and its rate.
-            CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
-            CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+            check_certified_transfer(a, b, r, v);
             ++checked;
         }
     }
@@ -517,11 +526,7 @@ TEST_CASE("Both shape searches: never longer than the gradient, Subplex with an 
             const TransferResult yawed = plan_transfer(a, b, v, o);
             REQUIRE(yawed.feasible());
             CHECK(yawed.duration <= both.duration);
-            CHECK(independent_violation_1khz(*yawed.trajectory, v) <= 0.005);
-            check_boundary(a, yawed.trajectory->evaluate(0.0), 1e-6);
-            check_boundary(b, yawed.trajectory->evaluate(yawed.duration), 1e-6);
-            CHECK(worst_break_jump(yawed.trajectory->position_polynomial(), 3) < 1e-8);
-            CHECK(worst_break_jump(yawed.trajectory->yaw_polynomial(), 1) < 1e-8);
+            check_certified_transfer(a, b, yawed, v);
             ++compared;
         }
     }
@@ -544,11 +549,7 @@ TEST_CASE("Free knot placement: certified, continuous at every knot, never longe
         REQUIRE(uniform_knots.feasible());
         REQUIRE(r.feasible());
         CHECK(r.duration <= uniform_knots.duration);  // more freedom: never longer
-        CHECK(independent_violation_1khz(*r.trajectory, v, 1e-6) <= 0.005);
-        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
-        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
-        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
-        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+        check_certified_transfer(a, b, r, v, 1e-6);
         if (r.shape.position_breaks.size() > 0) {
             ++moved;
             // The plan's reconstruction from the shape (build_plan) gives the same trajectory.
@@ -613,11 +614,7 @@ TEST_CASE("Rotor acceleration bound: certified against an independent 1 kHz diff
                       << " at t = " << at << " of " << r.duration << " s (unbounded " << unbounded.duration << " s)");
         CHECK(found <= o.max_rotor_acceleration * 1.005);
         CHECK(r.duration > unbounded.duration);  // it binds: the bounded transfer is slower
-        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
-        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
-        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
-        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
-        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+        check_certified_transfer(a, b, r, v);
     }
 }
 
@@ -642,11 +639,7 @@ TEST_CASE("Bounded levels: never longer, and a transfer they shorten keeps the r
         REQUIRE(plain.feasible());
         REQUIRE(r.feasible());
         CHECK(r.duration <= plain.duration);  // more freedom: never longer
-        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
-        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
-        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
-        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
-        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
+        check_certified_transfer(a, b, r, v);
         if (r.duration < plain.duration) {  // the bounded level's transfer: it keeps the bound
             ++shortened;
             CHECK(r.shape.position_control_points == kMinPositionControlPoints + 3);
@@ -684,11 +677,7 @@ TEST_CASE("End angular-acceleration jump bound: certified against an independent
         const double found = independent::end_angular_acceleration_jump(*r.trajectory, a, b, v);
         INFO("bound " << o.max_end_angular_acceleration_jump << " rad/s^2, unbounded " << step << ", found " << found);
         CHECK(found <= o.max_end_angular_acceleration_jump * 1.005 + 1e-3);
-        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
-        check_boundary(a, r.trajectory->evaluate(0.0), 1e-6);
-        check_boundary(b, r.trajectory->evaluate(r.duration), 1e-6);
-        CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
-        CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+        check_certified_transfer(a, b, r, v);
         ++checked;
     }
     CHECK(checked >= 2);
@@ -735,7 +724,5 @@ TEST_CASE("Gradient shape search shortens the paper's hover-to-hover transfer", 
     const TransferResult r = plan_transfer(a, b, v, o);
     REQUIRE(r.feasible());
     CHECK(r.duration < minimal.duration);
-    CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
-    CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
-    CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
+    check_certified_transfer(a, b, r, v);
 }
