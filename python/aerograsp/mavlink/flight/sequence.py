@@ -128,6 +128,7 @@ class Flight:
             VelocityConsistency(config.velocity_window)
             if config.control == "attitude" and config.velocity_window > 0.0 else None)
         self.correction: Optional[StartCorrection] = None
+        self._thrust_tilt: Optional[float] = None  # thrust_tilt()'s answer: it samples the whole plan
         self.start_offset: Optional[dict] = None  # what flight.json reports about the start correction
         self.cfg = config
         self.link = link
@@ -637,10 +638,13 @@ class Flight:
         fed forward, that of the thrust which also carries the drag (the autopilot's tilt limit
         and the attitude loop's must let it through). On the attitude path only where the
         profile says so (``attitude_tilt_with_drag``: PX4, whose SIH drag adds 11-12 deg; the
-        ArduCopter SITL's 3 deg stay within the loop's 8 deg margin, as it was measured)."""
-        if not self.cfg.drag.active or (self.cfg.control == "attitude" and not self.profile.attitude_tilt_with_drag):
-            return self.demands.tilt
-        return max(self.demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass, self.gravity))
+        ArduCopter SITL's 3 deg stay within the loop's 8 deg margin, as it was measured).
+        Computed once: the parameter table and the attitude loop both ask for it before arming."""
+        if self._thrust_tilt is None:
+            with_drag = self.cfg.drag.active and (self.cfg.control != "attitude" or self.profile.attitude_tilt_with_drag)
+            self._thrust_tilt = (max(self.demands.tilt, peak_drag_tilt(self.plan, self.cfg.drag, self.mass, self.gravity))
+                                 if with_drag else self.demands.tilt)
+        return self._thrust_tilt
 
     def _check_boot_parameters(self) -> None:
         """Warn (never set) about what the estimator reads at boot only for the external source."""
