@@ -889,6 +889,7 @@ class TransferShape:
     position_breaks: FloatArray
     position_control_points: int
     position_offsets: FloatArray
+    snap_continuous_ends: bool
     def validate(self) -> None: ...
     yaw_control_points: int
     yaw_offsets: FloatArray
@@ -931,6 +932,7 @@ class TransferOptions:
     max_shape_evaluations: int
     search_samples_per_piece: int
     shape_search: TransferShapeSearch
+    snap_continuous_ends: bool
     def validate(self) -> None: ...
 
 class TransferShapeSearch:

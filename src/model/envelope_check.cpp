@@ -15,6 +15,7 @@ namespace aerograsp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kMaxHullDegree = 8;          // the Bernstein hull below takes degrees up to this
 constexpr double kSliver = 1e-12;          // relative: merged pieces shorter than this are skipped
 constexpr double kFreeFall = 1e-6;         // m/s^2: no thrust direction below this specific thrust
 constexpr double kSingularRate = 1e6;      // rad/s: the body rate scored where it is undefined
@@ -177,6 +178,37 @@ private:
 
 thread_local std::vector<Checker::Sample> Checker::samples_;
 
+// The bounding box of piece k of `position` (dimension 3) on [a, b] (within the piece) by the
+// convex hull property of its Bernstein form: every value lies between the smallest and the
+// largest Bernstein coefficient. Monomial coefficients in s = (t - a) / (b - a) are the Taylor
+// coefficients at a times (b - a)^k; then b_j = sum_{k <= j} C(j, k) / C(n, k) a_k.
+void bernstein_bounds(const PiecewisePolynomial& position, int k, double a, double b, Eigen::Vector3d& lo,
+                      Eigen::Vector3d& hi) {
+    const int n = position.degree();
+    const double h = b - a, tau = a - position.breaks()(k);
+    double taylor[3][kMaxHullDegree + 1];
+    const double* c = position.coefficients().data() + static_cast<std::ptrdiff_t>(k) * (n + 1) * 3;
+    for (int d = 0; d < 3; ++d) {
+        polynomial_taylor(c + d, 3, n, tau, taylor[d], n + 1);  // Taylor coefficients at a
+        double scale = 1.0;
+        for (int j = 0; j <= n; ++j, scale *= h) taylor[d][j] *= scale;
+    }
+    double binomial_n[kMaxHullDegree + 1];  // C(n, j)
+    binomial_n[0] = 1.0;
+    for (int j = 1; j <= n; ++j) binomial_n[j] = binomial_n[j - 1] * (n - j + 1) / j;
+    for (int j = 0; j <= n; ++j) {
+        Eigen::Vector3d coefficient = Eigen::Vector3d::Zero();
+        double binomial_j = 1.0;  // C(j, i)
+        for (int i = 0; i <= j; ++i) {
+            for (int d = 0; d < 3; ++d) coefficient(d) += binomial_j / binomial_n[i] * taylor[d][i];
+            binomial_j = binomial_j * (j - i) / (i + 1);
+        }
+        if (j == 0) lo = hi = coefficient;
+        lo = lo.cwiseMin(coefficient);
+        hi = hi.cwiseMax(coefficient);
+    }
+}
+
 }  // namespace
 
 std::string limit_name(EnvelopeQuantity q) {
@@ -315,9 +347,19 @@ EnvelopeReport check_flight_envelope(const PiecewisePolynomial& position, const 
     // is the convex hull property of the Bernstein form on the piece (every value lies
     // between the smallest and largest Bernstein coefficient), with O_G within rho of O_B.
     // The searches' checks are mostly such pieces.
-    const bool only_positions = !limits.limits_motion() && !options.exact_peaks && position.degree() == 4;
+    const bool only_positions =
+        !limits.limits_motion() && !options.exact_peaks && position.degree() >= 1 && position.degree() <= kMaxHullDegree;
     const double reach = o.check_gripper ? gripper_offset->norm() : 0.0;
+    const auto inside = [&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+        if (lo.z() < limits.lowest_body_height() || lo.z() - reach < limits.ground) return false;
+        return (lo.array() >= limits.geofence_min.array()).all() && (hi.array() <= limits.geofence_max.array()).all();
+    };
     const std::function<bool(int)> clear = [&](int p) {
+        if (position.degree() != 4) {  // any other degree (the snap-continuous transfers' 5)
+            Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+            bernstein_bounds(position, piece_of[p].first, breaks[p], breaks[p + 1], lo, hi);
+            return inside(lo, hi);
+        }
         const FlatState s = flat_state_on_pieces(position, piece_of[p].first, yaw, piece_of[p].second, breaks[p]);
         const double h = breaks[p + 1] - breaks[p];
         // Monomial coefficients in s = (t - a) / h in [0, 1], then Bernstein (degree 4):
@@ -328,8 +370,7 @@ EnvelopeReport check_flight_envelope(const PiecewisePolynomial& position, const 
                                       a0 + 3.0 * a1 / 4.0 + a2 / 2.0 + a3 / 4.0, a0 + a1 + a2 + a3 + a4};
         Eigen::Vector3d lo = b[0], hi = b[0];
         for (const Eigen::Vector3d& c : b) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
-        if (lo.z() < limits.lowest_body_height() || lo.z() - reach < limits.ground) return false;
-        return (lo.array() >= limits.geofence_min.array()).all() && (hi.array() <= limits.geofence_max.array()).all();
+        return inside(lo, hi);
     };
     options.validate();
     return Checker(breaks, values, limits, o, only_positions ? &clear : nullptr).run();

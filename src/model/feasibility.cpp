@@ -395,6 +395,23 @@ FlatState flat_state_on_pieces(const PiecewisePolynomial& position, int kr, cons
         s.yaw_acc = 2.0 * y[2];
         return s;
     }
+    if (position.degree() == 5 && position.dimension() == 3 && yaw.degree() == 3) {
+        // The snap-continuous transfer's degrees (TransferShape::snap_continuous_ends), likewise.
+        const double* c = position.coefficients().data() + 18 * static_cast<std::ptrdiff_t>(kr);
+        for (int d = 0; d < 3; ++d) {
+            const double c0 = c[d], c1 = c[3 + d], c2 = c[6 + d], c3 = c[9 + d], c4 = c[12 + d], c5 = c[15 + d];
+            s.position(d) = ((((c5 * tau_r + c4) * tau_r + c3) * tau_r + c2) * tau_r + c1) * tau_r + c0;
+            s.velocity(d) = (((5.0 * c5 * tau_r + 4.0 * c4) * tau_r + 3.0 * c3) * tau_r + 2.0 * c2) * tau_r + c1;
+            s.acceleration(d) = ((20.0 * c5 * tau_r + 12.0 * c4) * tau_r + 6.0 * c3) * tau_r + 2.0 * c2;
+            s.jerk(d) = (60.0 * c5 * tau_r + 24.0 * c4) * tau_r + 6.0 * c3;
+            s.snap(d) = 120.0 * c5 * tau_r + 24.0 * c4;
+        }
+        const double* y = yaw.coefficients().data() + 4 * static_cast<std::ptrdiff_t>(ky);
+        s.yaw = ((y[3] * tau_y + y[2]) * tau_y + y[1]) * tau_y + y[0];
+        s.yaw_rate = (3.0 * y[3] * tau_y + 2.0 * y[2]) * tau_y + y[1];
+        s.yaw_acc = 6.0 * y[3] * tau_y + 2.0 * y[2];
+        return s;
+    }
     for (int d = 0; d < 3; ++d) {
         double jet[5];
         piece_jet(position, kr, d, tau_r, jet);

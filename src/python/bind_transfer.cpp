@@ -149,6 +149,9 @@ void bind_trajectory(py::module_& m) {
                        "(m_psi - 4,) offsets (rad) of the free yaw control points; empty = 0")
         .def_readwrite("position_breaks", &TransferShape::position_breaks,
                        "(m_r - 5,) interior knots of the position spline, fractions of T; empty = uniform")
+        .def_readwrite("snap_continuous_ends", &TransferShape::snap_continuous_ends,
+                       "also meet the boundary states' snap and yaw_acc (then m_r >= 10, m_psi >= 6 and the "
+                       "offsets are those of the m_r - 10 and m_psi - 6 free points)")
         .def("validate", &TransferShape::validate);
 
     py::class_<TransferTrajectory>(m, "TransferTrajectory",
@@ -196,6 +199,9 @@ void bind_planning(py::module_& m) {
         .def_readwrite("shape_search", &TransferOptions::shape_search, "TransferShapeSearch of the extra points")
         .def_readwrite("free_knots", &TransferOptions::free_knots,
                        "also place the position spline's interior knots (one more gradient level; never longer)")
+        .def_readwrite("snap_continuous_ends", &TransferOptions::snap_continuous_ends,
+                       "every transfer also meets the boundary states' snap and yaw_acc (minimal 10 and 6 "
+                       "control points): no step of the angular acceleration where it meets a maneuver")
         .def_readwrite("max_rotor_acceleration", &TransferOptions::max_rotor_acceleration,
                        "rad/s^2, |dw_i/dt| within every smooth piece, certified (inf: off)")
         .def_readwrite("bounded_extra_position_control_points", &TransferOptions::bounded_extra_position_control_points,

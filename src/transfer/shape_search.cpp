@@ -58,10 +58,9 @@ public:
         : ends_(ends), shape_(shape), v_(v), counters_(counters), T0_(T0),
           rate_bound_(max_rotor_acceleration), stride_(std::isfinite(max_rotor_acceleration) ? 8 : 4),
           jump_bound_(max_end_jump), end_constraints_(std::isfinite(max_end_jump) ? 2 : 0),
-          num_offsets_(3 * (shape.position_control_points - kMinPositionControlPoints) +
-                       (shape.yaw_control_points - kMinYawControlPoints)),
-          position_values_(3 * (shape.position_control_points - kMinPositionControlPoints)),
-          num_knots_(free_knots ? shape.position_control_points - kTransferPositionDegree - 1 : 0) {
+          num_offsets_(3 * shape.free_position_points() + shape.free_yaw_points()),
+          position_values_(3 * shape.free_position_points()),
+          num_knots_(free_knots ? shape.position_control_points - shape.position_degree() - 1 : 0) {
         if (num_knots_ > 0 && shape_.position_breaks.size() == 0) shape_.position_breaks = uniform_breaks();
         ev_.emplace(ends_, shape_);
         ev_->set_duration(1.0);
@@ -147,7 +146,7 @@ private:
     }
 
     Eigen::VectorXd uniform_breaks() const {
-        const int spans = shape_.position_control_points - kTransferPositionDegree;
+        const int spans = shape_.position_control_points - shape_.position_degree();
         Eigen::VectorXd b(spans - 1);
         for (int i = 0; i < spans - 1; ++i) b(i) = static_cast<double>(i + 1) / spans;
         return b;
@@ -260,12 +259,12 @@ private:
         if (j >= num_offsets_) return true;  // the knots and T move every piece
         const Piece& piece = pieces_[static_cast<size_t>(grid_[q].piece)];
         if (j < position_values_) {
-            const int point = j / 3 + 4;  // the free points follow the 4 fixed at the start
-            return piece.kr >= point - kTransferPositionDegree && piece.kr <= point;
+            const int point = j / 3 + shape_.position_end_conditions();  // the free points follow the fixed ones
+            return piece.kr >= point - shape_.position_degree() && piece.kr <= point;
         }
         if (num_knots_ > 0) return true;  // the yaw piece of a point is not fixed
-        const int point = j - position_values_ + 2;
-        return piece.ky >= point - kTransferYawDegree && piece.ky <= point;
+        const int point = j - position_values_ + shape_.yaw_end_conditions();
+        return piece.ky >= point - shape_.yaw_degree() && piece.ky <= point;
     }
 
     void gradient(const double* z, const double* c, double* grad) {
@@ -360,8 +359,8 @@ std::optional<ShapedTransfer> certified_minimum(TransferEvaluator& ev, const Tra
 
 TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& from, TransferShape shape) {
     const double T = from.duration();
-    const int free_r = shape.position_control_points - kMinPositionControlPoints;
-    const int free_y = shape.yaw_control_points - kMinYawControlPoints;
+    const int free_r = shape.free_position_points();
+    const int free_y = shape.free_yaw_points();
     shape.position_offsets = Eigen::Matrix3Xd::Zero(3, free_r);
     shape.yaw_offsets = Eigen::VectorXd::Zero(free_y);
     TransferEvaluator reference(ends, shape);  // zero offsets: the reference points
@@ -385,11 +384,11 @@ TransferShape fitted_shape(const TransferEnds& ends, const TransferTrajectory& f
         const Eigen::MatrixXd points = a.colPivHouseholderQr().solve(rhs);  // free x dim
         return (points - spline.control_points().middleCols(c, free).transpose()).transpose();
     };
-    shape.position_offsets = fit(position, kTransferPositionDegree, 4, free_r, shape.position_breaks,
+    shape.position_offsets = fit(position, shape.position_degree(), shape.position_end_conditions(), free_r, shape.position_breaks,
                                  [&](double t) -> Eigen::VectorXd {
         return from.position_polynomial().evaluate(std::min(t, from.duration()));
     });
-    shape.yaw_offsets = fit(yaw, kTransferYawDegree, 2, free_y, Eigen::VectorXd(), [&](double t) -> Eigen::VectorXd {
+    shape.yaw_offsets = fit(yaw, shape.yaw_degree(), shape.yaw_end_conditions(), free_y, Eigen::VectorXd(), [&](double t) -> Eigen::VectorXd {
         return from.yaw_polynomial().evaluate(std::min(t, from.duration()));
     }).transpose();
     return shape;

@@ -83,9 +83,9 @@ double shape_objective(unsigned n, const double* x, double*, void* data) {
 std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double reference_T, const VehicleParams& v,
                                                 const TransferOptions& o, Counters& counters, int extra_yaw,
                                                 int evaluations, const TransferShape* initial = nullptr) {
-    TransferShape shape;
-    shape.position_control_points = kMinPositionControlPoints + o.extra_position_control_points;
-    shape.yaw_control_points = kMinYawControlPoints + extra_yaw;
+    TransferShape shape = minimal_transfer_shape(o.snap_continuous_ends);
+    shape.position_control_points += o.extra_position_control_points;
+    shape.yaw_control_points += extra_yaw;
     shape.position_offsets = Eigen::Matrix3Xd::Zero(3, o.extra_position_control_points);
     shape.yaw_offsets = Eigen::VectorXd::Zero(extra_yaw);
     if (initial && initial->position_offsets.cols() == o.extra_position_control_points)
@@ -168,20 +168,34 @@ double unwrap_yaw_near(double yaw, double reference) {
     return reference + std::remainder(yaw - reference, kTwoPi);
 }
 
+TransferShape minimal_transfer_shape(bool snap_continuous_ends) {
+    TransferShape shape;
+    shape.snap_continuous_ends = snap_continuous_ends;
+    shape.position_control_points = shape.min_position_control_points();
+    shape.yaw_control_points = shape.min_yaw_control_points();
+    return shape;
+}
+
 void TransferShape::validate() const {
-    if (position_control_points < kMinPositionControlPoints)
-        throw InvalidParameter("shape.position_control_points", "must be >= 8");
-    if (yaw_control_points < kMinYawControlPoints)
-        throw InvalidParameter("shape.yaw_control_points", "must be >= 4");
-    if (position_offsets.size() != 0 && position_offsets.cols() != position_control_points - 8)
-        throw InvalidParameter("shape.position_offsets", "need one column per free control point (m_r - 8)");
-    if (yaw_offsets.size() != 0 && yaw_offsets.size() != yaw_control_points - 4)
-        throw InvalidParameter("shape.yaw_offsets", "need one entry per free control point (m_psi - 4)");
+    const std::string ends = snap_continuous_ends ? " with snap-continuous ends" : "";
+    if (position_control_points < min_position_control_points())
+        throw InvalidParameter("shape.position_control_points",
+                               "must be >= " + std::to_string(min_position_control_points()) + ends);
+    if (yaw_control_points < min_yaw_control_points())
+        throw InvalidParameter("shape.yaw_control_points", "must be >= " + std::to_string(min_yaw_control_points()) + ends);
+    if (position_offsets.size() != 0 && position_offsets.cols() != free_position_points())
+        throw InvalidParameter("shape.position_offsets",
+                               "need one column per free control point (m_r - " +
+                                   std::to_string(min_position_control_points()) + ")");
+    if (yaw_offsets.size() != 0 && yaw_offsets.size() != free_yaw_points())
+        throw InvalidParameter("shape.yaw_offsets", "need one entry per free control point (m_psi - " +
+                                                        std::to_string(min_yaw_control_points()) + ")");
     if (!position_offsets.allFinite() || !yaw_offsets.allFinite())
         throw InvalidParameter("shape", "offsets must be finite");
     if (position_breaks.size() != 0) {
-        if (position_breaks.size() != position_control_points - kTransferPositionDegree - 1)
-            throw InvalidParameter("shape.position_breaks", "need m_r - 5 interior knots (or none: uniform)");
+        if (position_breaks.size() != position_control_points - position_degree() - 1)
+            throw InvalidParameter("shape.position_breaks", "need m_r - " + std::to_string(position_degree() + 1) +
+                                                                " interior knots (or none: uniform)");
         for (int i = 0; i < position_breaks.size(); ++i)
             if (!std::isfinite(position_breaks(i)) || !(position_breaks(i) > (i == 0 ? 0.0 : position_breaks(i - 1))) ||
                 !(position_breaks(i) < 1.0))
@@ -294,6 +308,23 @@ std::string boundary_state_infeasibility(const FlatState& state, const VehiclePa
 
 namespace {
 
+// With snap-continuous ends the transfer starts and ends with the state's own snap and yaw_acc,
+// hence its torque: the state's rotor speeds themselves must be within the bounds.
+std::string snap_continuous_infeasibility(const FlatState& state, const VehicleParams& v, const std::string& name) {
+    Eigen::Vector4d w;
+    try {
+        w = flat_to_rotor_speeds(state, v);
+    } catch (const SingularConfiguration& e) {
+        return name + " state is singular: " + e.what();
+    }
+    if (!w.allFinite() || w.maxCoeff() > v.rotor_speed_max || w.minCoeff() < v.rotor_speed_min)
+        return name + format(" state violates rotor bounds with its snap and yaw_acc (snap-continuous ends): "
+                             "rotor speeds %.1f to %.1f rad/s outside [%.1f, ",
+                             w.minCoeff(), w.maxCoeff(), v.rotor_speed_min) +
+               format("%.1f] rad/s", v.rotor_speed_max);
+    return {};
+}
+
 // Steps 2-4 of plan_transfer (transfer.hpp) for any TransferEnds: the minimal spline's
 // certified minimum duration.
 TransferResult solve_minimal(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
@@ -302,8 +333,14 @@ TransferResult solve_minimal(const TransferEnds& ends, const VehicleParams& vehi
     if (result.reason.empty()) result.reason = boundary_state_infeasibility(ends.goal, vehicle, "goal");
     if (!result.reason.empty()) return result;
 
+    if (options.snap_continuous_ends) {  // the ends' torques are fixed too: their rotor speeds
+        result.reason = snap_continuous_infeasibility(ends.start, vehicle, "start");
+        if (result.reason.empty()) result.reason = snap_continuous_infeasibility(ends.goal, vehicle, "goal");
+        if (!result.reason.empty()) return result;
+    }
+
     Counters counters;
-    TransferShape shape;  // minimal: 8 and 4 control points
+    TransferShape shape = minimal_transfer_shape(options.snap_continuous_ends);  // 8 and 4 (10 and 6) points
     TransferEvaluator ev(ends, shape);
     MinimumDuration minimal = DurationSearch(ev, vehicle, options, counters, 0, true).minimum();
     const auto finish = [&](TransferResult& r) -> TransferResult& {
@@ -386,15 +423,15 @@ void gradient_position_levels(const TransferEnds& ends, const VehicleParams& veh
     Counters counters = counters_of(result);
     const double minimal_duration = result.duration;
     for (int level = 1; level <= options.extra_position_control_points; ++level) {
-        TransferShape counts;
-        counts.position_control_points = kMinPositionControlPoints + level;
+        TransferShape counts = minimal_transfer_shape(options.snap_continuous_ends);
+        counts.position_control_points += level;
         // Two starts: the best trajectory so far (the warm start that makes more points never
         // longer), and from the second level on the level's reference points (zero offsets:
         // the minimal spline as this knot vector fits it), whose basin the warm start often
         // does not reach (at the first level the two nearly coincide).
         const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
         TransferShape plain = counts;
-        plain.position_offsets = Eigen::Matrix3Xd::Zero(3, level);
+        plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.free_position_points());
         if (level == 1)
             gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
         else
@@ -411,7 +448,7 @@ void gradient_knot_level(const TransferEnds& ends, const VehicleParams& vehicle,
                          TransferResult& result) {
     if (!options.free_knots || options.extra_position_control_points <= 0) return;
     Counters counters = counters_of(result);
-    TransferShape counts;
+    TransferShape counts = minimal_transfer_shape(result.shape.snap_continuous_ends);
     counts.position_control_points = result.shape.position_control_points;
     counts.yaw_control_points = result.shape.yaw_control_points;
     counts.position_breaks = result.shape.position_breaks;
@@ -422,8 +459,8 @@ void gradient_knot_level(const TransferEnds& ends, const VehicleParams& vehicle,
     // (reference set, b2k: median 1.539 with the first start alone, 1.395 with both).
     const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
     TransferShape plain = counts;
-    plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.position_control_points - kMinPositionControlPoints);
-    plain.yaw_offsets = Eigen::VectorXd::Zero(counts.yaw_control_points - kMinYawControlPoints);
+    plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.free_position_points());
+    plain.yaw_offsets = Eigen::VectorXd::Zero(counts.free_yaw_points());
     const double duration = result.duration;
     gradient_starts(ends, vehicle, options, {{&warm, duration}, {&plain, duration}}, counters, result, true);
     store(counters, result);
@@ -438,10 +475,10 @@ void gradient_yaw_level(const TransferEnds& ends, const VehicleParams& vehicle, 
                         TransferResult& result) {
     if (options.extra_yaw_control_points <= 0) return;
     Counters counters = counters_of(result);
-    TransferShape counts;
+    TransferShape counts = minimal_transfer_shape(result.shape.snap_continuous_ends);
     counts.position_control_points = result.shape.position_control_points;
     counts.position_breaks = result.shape.position_breaks;
-    counts.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
+    counts.yaw_control_points += options.extra_yaw_control_points;
     const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
     gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
     store(counters, result);
@@ -464,8 +501,8 @@ TransferResult solve_with_bounded_levels(const TransferEnds& ends, const Vehicle
     if (!result.feasible()) return result;
     Counters counters = counters_of(result);
     for (int level = 1; level <= options.bounded_extra_position_control_points; ++level) {
-        TransferShape counts;
-        counts.position_control_points = kMinPositionControlPoints + options.extra_position_control_points + level;
+        TransferShape counts = minimal_transfer_shape(options.snap_continuous_ends);
+        counts.position_control_points += options.extra_position_control_points + level;
         const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
         gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
     }
@@ -508,8 +545,7 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
         const bool motion_limits = (options.envelope && options.envelope->limits.limits_motion()) ||
                                    std::isfinite(options.max_rotor_acceleration) ||
                                    std::isfinite(options.max_end_angular_acceleration_jump);
-        const bool full = gradient.shape.position_control_points ==
-                          kMinPositionControlPoints + options.extra_position_control_points;
+        const bool full = gradient.shape.free_position_points() == options.extra_position_control_points;
         if (full && !motion_limits)
             subplex_stage(ends, vehicle, options, 0, std::max(1, options.max_shape_evaluations / 2), result,
                           &gradient);

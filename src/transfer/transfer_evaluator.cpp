@@ -86,18 +86,20 @@ SplineFamily::SplineFamily(int degree_, int n_, int c_, const Eigen::VectorXd& i
     }
 }
 
-const SplineFamily& position_family(int n) { return spline_family(kTransferPositionDegree, n, 4); }
-const SplineFamily& yaw_family(int n) { return spline_family(kTransferYawDegree, n, 2); }
+const SplineFamily& position_family(int n, int c, int degree) { return spline_family(degree, n, c); }
+const SplineFamily& yaw_family(int n, int c, int degree) { return spline_family(degree, n, c); }
 
-Eigen::MatrixXd position_jet(const FlatState& s) {
-    Eigen::MatrixXd jet(4, 3);
-    jet << s.position.transpose(), s.velocity.transpose(), s.acceleration.transpose(), s.jerk.transpose();
+Eigen::MatrixXd position_jet(const FlatState& s, int orders) {
+    Eigen::MatrixXd jet(orders, 3);
+    jet.topRows(4) << s.position.transpose(), s.velocity.transpose(), s.acceleration.transpose(), s.jerk.transpose();
+    if (orders > 4) jet.row(4) = s.snap.transpose();
     return jet;
 }
 
-Eigen::MatrixXd yaw_jet(const FlatState& s) {
-    Eigen::MatrixXd jet(2, 1);
-    jet << s.yaw, s.yaw_rate;
+Eigen::MatrixXd yaw_jet(const FlatState& s, int orders) {
+    Eigen::MatrixXd jet(orders, 1);
+    jet.topRows(2) << s.yaw, s.yaw_rate;
+    if (orders > 2) jet(2, 0) = s.yaw_acc;
     return jet;
 }
 

@@ -41,14 +41,16 @@ struct SplineFamily {
     int num_spans() const { return n - degree; }
 };
 
-/// Boundary jets in t: rows r, r', r'', r''' (4 x 3) and psi, psi' (2 x 1).
-Eigen::MatrixXd position_jet(const FlatState& s);
-Eigen::MatrixXd yaw_jet(const FlatState& s);
+/// Boundary jets in t: rows r, r', r'', r''' (4 x 3) and psi, psi' (2 x 1); with `orders`
+/// 5 (position) or 3 (yaw) the snap or yaw_acc row too (snap-continuous ends).
+Eigen::MatrixXd position_jet(const FlatState& s, int orders = 4);
+Eigen::MatrixXd yaw_jet(const FlatState& s, int orders = 2);
 
-/// The families of the transfer's position (degree 4, r..r''' at both ends) and yaw (degree 2,
-/// psi and psi' at both ends) with n control points; built once per thread and n.
-const SplineFamily& position_family(int n);
-const SplineFamily& yaw_family(int n);
+/// The families of the transfer's position (degree 4, r..r''' at both ends, or degree 5 and
+/// r..r'''' with c = 5) and yaw (degree 2, psi and psi' at both ends, or degree 3 and psi'' too
+/// with c = 3) with n control points; built once per thread, n, c and degree.
+const SplineFamily& position_family(int n, int c = 4, int degree = kTransferPositionDegree);
+const SplineFamily& yaw_family(int n, int c = 2, int degree = kTransferYawDegree);
 
 // One curve of a transfer (position or yaw) for any T. The jets in normalized time scale
 // as T^k (row k), so each monomial coefficient in s of each span is a polynomial of degree
@@ -146,14 +148,21 @@ class TransferEvaluator {
 public:
     TransferEvaluator(const TransferEnds& ends, const TransferShape& shape)
         : breaks_(shape.position_breaks),
-          family_(breaks_.size() > 0 ? std::make_shared<const SplineFamily>(kTransferPositionDegree,
-                                                                            shape.position_control_points, 4, breaks_)
+          family_(breaks_.size() > 0 ? std::make_shared<const SplineFamily>(shape.position_degree(),
+                                                                            shape.position_control_points,
+                                                                            shape.position_end_conditions(), breaks_)
                                      : nullptr),
-          pos_(family_ ? *family_ : position_family(shape.position_control_points), position_jet(ends.start),
-               position_jet(ends.goal), shape.position_offsets, ends.goal_drift.transpose()),
-          yaw_(yaw_family(shape.yaw_control_points), yaw_jet(ends.start), yaw_jet(ends.goal),
+          pos_(family_ ? *family_
+                       : position_family(shape.position_control_points, shape.position_end_conditions(),
+                                         shape.position_degree()),
+               position_jet(ends.start, shape.position_end_conditions()),
+               position_jet(ends.goal, shape.position_end_conditions()), shape.position_offsets,
+               ends.goal_drift.transpose()),
+          yaw_(yaw_family(shape.yaw_control_points, shape.yaw_end_conditions(), shape.yaw_degree()),
+               yaw_jet(ends.start, shape.yaw_end_conditions()), yaw_jet(ends.goal, shape.yaw_end_conditions()),
                shape.yaw_offsets.transpose()),
-          pos_pp_(pos_.polynomial()), yaw_pp_(yaw_.polynomial()), ends_(ends) {}
+          pos_pp_(pos_.polynomial()), yaw_pp_(yaw_.polynomial()), ends_(ends),
+          position_degree_(shape.position_degree()), yaw_degree_(shape.yaw_degree()) {}
 
     const TransferEnds& ends() const { return ends_; }
 
@@ -174,8 +183,8 @@ public:
     const PiecewisePolynomial& yaw() const { return yaw_pp_; }
     // The splines of the last set_duration: only a returned trajectory needs them.
     std::pair<BSpline, BSpline> splines() const {
-        return {BSpline(kTransferPositionDegree, T_, pos_.control_points(T_).transpose(), breaks_),
-                BSpline(kTransferYawDegree, T_, yaw_.control_points(T_).transpose())};
+        return {BSpline(position_degree_, T_, pos_.control_points(T_).transpose(), breaks_),
+                BSpline(yaw_degree_, T_, yaw_.control_points(T_).transpose())};
     }
 
 private:
@@ -184,6 +193,7 @@ private:
     ScaledCurve pos_, yaw_;
     PiecewisePolynomial pos_pp_, yaw_pp_;
     TransferEnds ends_;
+    int position_degree_, yaw_degree_;
     double T_ = 0.0;
 };
 

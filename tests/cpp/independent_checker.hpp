@@ -176,15 +176,16 @@ struct TransferSplines {
     std::vector<double> breaks;  ///< interior knots of either spline, s (snap / yaw_acc jump)
 
     explicit TransferSplines(const TransferTrajectory& tr)
-        : position(kTransferPositionDegree, position_knots(tr), tr.position_spline().control_points(), 4),
-          yaw(kTransferYawDegree,
-              clamped_uniform_knots(kTransferYawDegree, tr.yaw_spline().num_control_points(), tr.duration()),
+        : position(tr.position_spline().degree(), position_knots(tr), tr.position_spline().control_points(), 4),
+          yaw(tr.yaw_spline().degree(),
+              clamped_uniform_knots(tr.yaw_spline().degree(), tr.yaw_spline().num_control_points(), tr.duration()),
               tr.yaw_spline().control_points(), 2) {
         const double T = tr.duration();
         const std::vector<double> U = position_knots(tr);
-        const int np = tr.position_spline().num_control_points() - kTransferPositionDegree;
-        const int ny = tr.yaw_spline().num_control_points() - kTransferYawDegree;
-        for (int j = 1; j < np; ++j) breaks.push_back(U[static_cast<size_t>(kTransferPositionDegree + j)]);
+        const int p = tr.position_spline().degree();
+        const int np = tr.position_spline().num_control_points() - p;
+        const int ny = tr.yaw_spline().num_control_points() - tr.yaw_spline().degree();
+        for (int j = 1; j < np; ++j) breaks.push_back(U[static_cast<size_t>(p + j)]);
         for (int j = 1; j < ny; ++j) breaks.push_back(uniform_knot(T, j, ny));
     }
 
@@ -192,7 +193,7 @@ struct TransferSplines {
     /// vector) are data of the trajectory like its control points, taken as they are once
     /// checked to be a clamped knot vector on [0, T].
     static std::vector<double> position_knots(const TransferTrajectory& tr) {
-        const int p = kTransferPositionDegree, n = tr.position_spline().num_control_points();
+        const int p = tr.position_spline().degree(), n = tr.position_spline().num_control_points();
         const double T = tr.duration();
         std::vector<double> U = clamped_uniform_knots(p, n, T);
         const Eigen::VectorXd& given = tr.position_spline().knots();

@@ -142,6 +142,42 @@ TEST_CASE("envelope check: its peaks are the true extrema (vs 100 kHz independen
     }
 }
 
+TEST_CASE("envelope check of degree-5 (snap-continuous) transfers: what it passes stays above ground (vs 100 kHz)",
+          "[envelope][snap_continuous]") {
+    // Without motion limits the check clears whole pieces by the Bernstein hull of their
+    // position; the snap-continuous transfers' degree 5 takes the general hull.
+    std::mt19937 rng(23);
+    const VehicleParams v = default_vehicle();
+    const Eigen::Vector3d rg = GripperParams{}.offset_body();
+    int passed = 0, refused = 0;
+    for (int trial = 0; trial < 30; ++trial) {
+        FlatState a = random_state(rng, 2.0, 3.0, 3.0), b = random_state(rng, 2.0, 3.0, 3.0);
+        a.snap = Eigen::Vector3d(uniform(rng, -8, 8), uniform(rng, -8, 8), uniform(rng, -4, 4));
+        const TransferTrajectory tr(a, b, uniform(rng, 1.0, 4.0), minimal_transfer_shape(true));
+        REQUIRE(tr.position_spline().degree() == 5);
+        double low_body = 1e9, low_gripper = 1e9;
+        const int n = static_cast<int>(tr.duration() * 100000);
+        for (int i = 0; i <= n; ++i) {
+            const Independent q = independent_values(tr.evaluate(tr.duration() * i / n), v, rg);
+            low_body = std::min(low_body, q.body_z);
+            low_gripper = std::min(low_gripper, q.gripper_z);
+        }
+        FlightLimits l;
+        l.ground = std::min(low_body - l.ground_clearance, low_gripper) + uniform(rng, -0.2, 0.2);
+        const bool below = low_body < l.lowest_body_height() - 1e-9 || low_gripper < l.ground - 1e-9;
+        const EnvelopeReport r = check_flight_envelope(tr.position_polynomial(), tr.yaw_polynomial(), v, l, rg, {});
+        INFO("trial " << trial << ": ground " << l.ground << ", lowest body " << low_body << ", gripper " << low_gripper);
+        if (below) {
+            CHECK_FALSE(r.feasible);
+            ++refused;
+        } else if (r.feasible) {
+            ++passed;
+        }
+    }
+    CHECK(passed >= 5);
+    CHECK(refused >= 5);
+}
+
 TEST_CASE("Algorithm 2 with an envelope: an independent 1 kHz check finds no limit exceeded", "[envelope][algorithm2]") {
     std::mt19937 rng(5);
     const VehicleParams v = default_vehicle();

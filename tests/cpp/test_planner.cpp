@@ -256,3 +256,36 @@ TEST_CASE("planner: with fixed timing the whole grasp lies inside the target win
         }
     }
 }
+
+TEST_CASE("planner: snap-continuous transfers leave no step of the angular acceleration at the junctions",
+          "[planner][shape][snap_continuous]") {
+    // omega_dot just left and right of where a transfer meets the maneuver, from the plan's
+    // sampled flat outputs by the independent finite differences of R (independent_checker):
+    // the default plan steps there (the transfer ends at jerk), the snap-continuous one does not.
+    const GraspProblem p = paper_example_a();
+    const auto steps = [&](const GraspPlan& plan) {
+        const double eps = 1e-7;  // s
+        const auto step = [&](double t) {
+            return (independent::body_rates(plan.flat_state(t + eps), p.vehicle).omega_dot -
+                    independent::body_rates(plan.flat_state(t - eps), p.vehicle).omega_dot)
+                .norm();
+        };
+        return std::max(step(plan.grasp_start_time()), step(plan.grasp_end_time()));
+    };
+    PlannerOptions o = quick_options();
+    const PlanResult plain = plan_grasp(p, o);
+    o.transfer.snap_continuous_ends = true;
+    const PlanResult smooth = plan_grasp(p, o);
+    REQUIRE(plain.feasible);
+    REQUIRE(smooth.feasible);
+    CHECK(steps(*plain.plan) > 1.0);  // rad/s^2: the default's step (about 7, docs/transfers.md)
+    CHECK(steps(*smooth.plan) < 1e-2);
+    for (const TransferTrajectory* t : {&smooth.plan->transfer_in(), &smooth.plan->transfer_out()}) {
+        CHECK(t->position_spline().degree() == 5);
+        const independent::TransferCheck c = independent::check_transfer(*t, p.vehicle);
+        CHECK(c.state_mismatch < 1e-8);
+        CHECK(c.worst_violation <= 0.005);  // certified
+        CHECK(test::worst_break_jump(t->position_polynomial(), 4) < 1e-8);  // position to snap
+        CHECK(test::worst_break_jump(t->yaw_polynomial(), 2) < 1e-8);       // yaw to yaw_acc
+    }
+}

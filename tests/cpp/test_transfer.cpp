@@ -739,3 +739,129 @@ TEST_CASE("Gradient shape search shortens the paper's hover-to-hover transfer", 
     CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
     CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
 }
+
+namespace {
+
+// A boundary state with its own snap and yaw_acc (as a maneuver's), moderate enough that its
+// rotor speeds stay inside the bounds.
+FlatState with_snap(FlatState s, std::mt19937& rng) {
+    s.snap = Eigen::Vector3d(uniform(rng, -8, 8), uniform(rng, -8, 8), uniform(rng, -4, 4));
+    s.yaw_acc = uniform(rng, -0.5, 0.5);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("Snap-continuous ends: meet the boundary snap and yaw_acc, C4 / C2 at every knot, certified, never longer",
+          "[transfer][algorithm2][shape][snap_continuous]") {
+    // The transfer must meet both boundary states up to snap and yaw_acc (so omega_dot does not
+    // step where it meets a maneuver) and stay continuous to snap / yaw_acc at every knot; all of
+    // it checked on splines rebuilt from the control points by Cox-de Boor (independent_checker).
+    std::mt19937 rng(2024);
+    const VehicleParams v = default_vehicle();
+    int checked = 0;
+    for (int trial = 0; trial < 4; ++trial) {
+        const FlatState a = with_snap(random_state(rng, 1.5, 2.0, 2.0), rng);
+        const FlatState b = with_snap(random_state(rng, 1.5, 2.0, 2.0), rng);
+        double previous = std::numeric_limits<double>::infinity();
+        for (int extra = 0; extra <= 3; ++extra) {
+            TransferOptions o;
+            o.snap_continuous_ends = true;
+            o.extra_position_control_points = extra;
+            o.shape_search = TransferShapeSearch::Gradient;
+            const TransferResult r = plan_transfer(a, b, v, o);
+            INFO("trial " << trial << ", extra " << extra << ": " << r.reason);
+            REQUIRE(r.feasible());
+            CHECK(r.duration <= previous);  // more freedom: never longer
+            previous = r.duration;
+            const TransferTrajectory& tr = *r.trajectory;
+            CHECK(r.shape.snap_continuous_ends);
+            CHECK(tr.position_spline().num_control_points() <= 10 + extra);
+            CHECK(independent_violation_1khz(tr, v) <= 0.005);  // certified
+            // Position to snap and yaw to yaw_acc, each relative (independent::state_difference).
+            const independent::TransferSplines ref(tr);
+            FlatState goal = b;
+            goal.yaw = unwrap_yaw_near(b.yaw, a.yaw);
+            CHECK(independent::state_difference(ref.state(0.0), a) < 1e-8);
+            CHECK(independent::state_difference(ref.state(tr.duration(), true), goal) < 1e-8);
+            for (const double t : ref.breaks)  // both sides of every knot of either spline
+                CHECK(independent::state_difference(ref.state(t, true), ref.state(t, false)) < 1e-8);
+            // So the body angular acceleration (finite differences of R along each side's own
+            // expansion) meets the boundary states' own: no step at the junctions.
+            CHECK(independent::end_angular_acceleration_jump(tr, a, goal, v) < 1e-3);
+            ++checked;
+        }
+    }
+    CHECK(checked == 16);
+}
+
+TEST_CASE("Snap-continuous ends: the Both search and free knots never give a longer transfer, and keep the ends",
+          "[transfer][algorithm2][shape][snap_continuous]") {
+    std::mt19937 rng(77);
+    const VehicleParams v = default_vehicle();
+    for (int trial = 0; trial < 2; ++trial) {
+        const FlatState a = with_snap(random_state(rng, 1.5, 2.0, 2.0), rng);
+        const FlatState b = with_snap(random_state(rng, 1.5, 2.0, 2.0), rng);
+        TransferOptions o;
+        o.snap_continuous_ends = true;
+        const TransferResult minimal = plan_transfer(a, b, v, o);
+        o.extra_position_control_points = 2;
+        o.shape_search = TransferShapeSearch::Gradient;
+        const TransferResult gradient = plan_transfer(a, b, v, o);
+        o.shape_search = TransferShapeSearch::Both;
+        const TransferResult both = plan_transfer(a, b, v, o);
+        o.free_knots = true;
+        const TransferResult knots = plan_transfer(a, b, v, o);
+        REQUIRE(minimal.feasible());
+        REQUIRE(gradient.feasible());
+        REQUIRE(both.feasible());
+        REQUIRE(knots.feasible());
+        CHECK(gradient.duration <= minimal.duration);
+        CHECK(both.duration <= gradient.duration);
+        CHECK(knots.duration <= both.duration);
+        for (const TransferResult* r : {&both, &knots}) {
+            // Free knots' short pieces: the two evaluations' round-off grows as the inverse fifth
+            // power of the piece at degree 5 (see independent_violation_1khz).
+            const double shortest = (r->trajectory->position_polynomial().breaks().tail(
+                                         r->trajectory->position_polynomial().num_pieces()) -
+                                     r->trajectory->position_polynomial().breaks().head(
+                                         r->trajectory->position_polynomial().num_pieces()))
+                                        .minCoeff();
+            INFO("shortest piece " << shortest << " s");
+            CHECK(independent_violation_1khz(*r->trajectory, v, r == &both ? 1e-8 : 1e-4) <= 0.005);
+            CHECK(independent::end_angular_acceleration_jump(*r->trajectory, a, b, v) < 1e-3);
+            // The plan rebuilds a transfer from its shape: the same trajectory.
+            const TransferTrajectory rebuilt(a, b, r->duration, r->shape);
+            CHECK(independent::state_difference(rebuilt.evaluate(0.5 * r->duration),
+                                                r->trajectory->evaluate(0.5 * r->duration)) < 1e-9);
+        }
+    }
+}
+
+TEST_CASE("Snap-continuous ends: a shape too small for them and a boundary state whose snap needs more than "
+          "the rotors give are refused by name",
+          "[transfer][snap_continuous]") {
+    const VehicleParams v = default_vehicle();
+    TransferShape shape;
+    shape.snap_continuous_ends = true;  // 8 / 4 points: the paper's counts, too few for 5 / 3 end conditions
+    const FlatState a = hover(0, 0, 2, 0), b = hover(2, 0, 2, 0);
+    try {
+        TransferTrajectory(a, b, 1.0, shape);
+        FAIL("no exception");
+    } catch (const InvalidParameter& e) {
+        CHECK(e.field() == "shape.position_control_points");
+    }
+    shape = minimal_transfer_shape(true);
+    CHECK(shape.position_control_points == 10);
+    CHECK(shape.yaw_control_points == 6);
+    CHECK_NOTHROW(TransferTrajectory(a, b, 1.0, shape));
+    FlatState spinning = a;
+    spinning.yaw_acc = 200.0;  // rad/s^2: a yaw torque far beyond k_m w_max^2
+    TransferOptions o;
+    o.snap_continuous_ends = true;
+    const TransferResult r = plan_transfer(spinning, b, v, o);
+    CHECK_FALSE(r.feasible());
+    CHECK(r.reason.find("snap-continuous") != std::string::npos);
+    o.snap_continuous_ends = false;  // the paper's transfer ignores the yaw_acc: feasible
+    CHECK(plan_transfer(spinning, b, v, o).feasible());
+}

@@ -7,7 +7,8 @@
 // l<N> (N bounded levels, PlannerOptions::polish_bounded_extra_control_points) and r<A>
 // (PlannerOptions::polish_max_rotor_acceleration A rad/s^2) and j<A>
 // (PlannerOptions::polish_max_end_angular_acceleration_jump A rad/s^2), e.g. g3r4500, b2l1r4500,
-// g3j8 (each suffix read up to the next letter).
+// g3j8 (each suffix read up to the next letter), and c (snap-continuous ends,
+// TransferOptions::snap_continuous_ends, on every transfer of the plan: e.g. b2c, g4c, g2kc).
 #pragma once
 
 #include <cstdlib>
@@ -23,6 +24,7 @@ struct Configuration {
     int extra = 0;
     int yaw_extra = 0;  // "y<N>" suffix: N extra yaw control points
     bool free_knots = false;  // "k" suffix: TransferOptions::free_knots
+    bool snap_continuous = false;  // "c" suffix: TransferOptions::snap_continuous_ends
     // "r<A>" suffix: PlannerOptions::polish_max_rotor_acceleration A rad/s^2 (e.g. g3r4500)
     double max_rotor_acceleration = std::numeric_limits<double>::infinity();
     // "j<A>" suffix: PlannerOptions::polish_max_end_angular_acceleration_jump A rad/s^2 (e.g. g3j8)
@@ -45,6 +47,7 @@ inline Configuration parse_configuration(const std::string& text) {
     const std::size_t y = text.find('y');
     if (y != std::string::npos) c.yaw_extra = std::atoi(text.c_str() + y + 1);
     c.free_knots = text.find('k') != std::string::npos;
+    c.snap_continuous = text.find('c') != std::string::npos;
     const std::size_t l = text.find('l');
     if (l != std::string::npos) c.bounded = std::atoi(text.c_str() + l + 1);
     const std::size_t j = text.find('j');
@@ -59,6 +62,7 @@ inline PlannerOptions options_of(const Configuration& c) {
     o.polish_extra_control_points = c.extra;
     o.polish_extra_yaw_control_points = c.yaw_extra;
     o.transfer.free_knots = c.free_knots;
+    o.transfer.snap_continuous_ends = c.snap_continuous;
     o.polish_max_rotor_acceleration = c.max_rotor_acceleration;
     o.polish_bounded_extra_control_points = c.bounded;
     o.polish_max_end_angular_acceleration_jump = c.max_end_jump;

@@ -305,7 +305,8 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     and by "k" for free knot placement (e.g. "b2k", "b2y2k"), then optionally "l" and a number of
     bounded levels, "j" and their bound on the angular acceleration's jump at the ends and "r"
     and their rotor-acceleration bound, both in rad/s^2 (e.g. "b2l1j8", "b2l1r4500"; without
-    "l" they bound the whole transfer, e.g. "g3j8", "g3r4500"), in that order."""
+    "l" they bound the whole transfer, e.g. "g3j8", "g3r4500"), in that order; a "c" anywhere
+    after the prefix: snap-continuous ends (TransferOptions.snap_continuous_ends, e.g. "g4c")."""
     options = ag.PlannerOptions().transfer
     text = str(extra)
     searches = {"g": ag.TransferShapeSearch.gradient, "s": ag.TransferShapeSearch.subplex,
@@ -313,6 +314,9 @@ def planner_transfer(start: ag.FlatState, goal: ag.FlatState, vehicle: ag.Vehicl
     if text[:1] in searches:
         options.shape_search = searches[text[0]]
         text = text[1:]
+    if "c" in text:  # snap-continuous ends: the transfer meets the boundary snap and yaw_acc too
+        options.snap_continuous_ends = True
+        text = text.replace("c", "")
     text, _, rate = text.partition("r")  # "r<A>": TransferOptions.max_rotor_acceleration A rad/s^2
     if rate:
         options.max_rotor_acceleration = float(rate)

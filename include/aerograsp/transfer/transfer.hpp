@@ -42,30 +42,59 @@ double unwrap_yaw_near(double yaw, double reference);
 
 /// Control points beyond the minimal ones and the values of the free ones.
 struct TransferShape {
-    int position_control_points = kMinPositionControlPoints;  ///< m_r >= 8
-    int yaw_control_points = kMinYawControlPoints;            ///< m_psi >= 4
-    /// Offsets (m) of the m_r - 8 free position control points from their reference
+    int position_control_points = kMinPositionControlPoints;  ///< m_r >= 8 (10)
+    int yaw_control_points = kMinYawControlPoints;            ///< m_psi >= 4 (6)
+    /// Offsets (m) of the m_r - 8 (m_r - 10) free position control points from their reference
     /// values, one column each; empty means zero. The reference is the least-squares fit
-    /// of the minimal (8-point) spline of the same T, so zero offsets give nearly the
+    /// of the minimal (8- or 10-point) spline of the same T, so zero offsets give nearly the
     /// minimal trajectory.
     Eigen::Matrix3Xd position_offsets;
-    /// Offsets (rad) of the m_psi - 4 free yaw control points, likewise; empty = zero.
+    /// Offsets (rad) of the m_psi - 4 (m_psi - 6) free yaw control points, likewise; empty = zero.
     Eigen::VectorXd yaw_offsets;
-    /// Interior knots of the position spline as fractions of T: m_r - 5 strictly increasing
+    /// Interior knots of the position spline as fractions of T: m_r - 5 (m_r - 6 with
+    /// snap-continuous ends: m_r - degree - 1) strictly increasing
     /// values in (0, 1); empty = uniform (the paper's). Free knots (TransferOptions::free_knots)
     /// give short pieces where the thrust changes fast. The reference points of the offsets
     /// are fitted on these knots.
     Eigen::VectorXd position_breaks;
+    /// The transfer also meets the boundary states' snap and yaw_acc (position: r..r'''' at
+    /// both ends, 5 fixed control points per end; yaw: psi, psi', psi'', 3 per end), so the
+    /// body angular acceleration, hence the torque and the rotor speeds, are continuous where
+    /// it meets a maneuver (TransferOptions::snap_continuous_ends). The splines are then one
+    /// degree higher, position 5 and yaw 3, so that the snap and yaw_acc stay continuous inside
+    /// too and the new end condition fixes only their value at the end, not a whole span (a
+    /// degree-4 spline's snap is constant on each span: matching it would hold the maneuver's
+    /// snap over the last span, a sixth of the transfer). Then m_r >= 10, m_psi >= 6 and the
+    /// offsets are those of the m_r - 10 and m_psi - 6 free points.
+    bool snap_continuous_ends = false;
+
+    /// Spline degrees: 4 and 2 (the paper's), or 5 and 3 with snap-continuous ends.
+    int position_degree() const { return snap_continuous_ends ? 5 : kTransferPositionDegree; }
+    int yaw_degree() const { return snap_continuous_ends ? 3 : kTransferYawDegree; }
+    /// Derivative orders each end fixes: 4 or 5 (position), 2 or 3 (yaw).
+    int position_end_conditions() const { return snap_continuous_ends ? 5 : 4; }
+    int yaw_end_conditions() const { return snap_continuous_ends ? 3 : 2; }
+    /// The fewest control points of this kind of shape (8 / 4, or 10 / 6).
+    int min_position_control_points() const { return 2 * position_end_conditions(); }
+    int min_yaw_control_points() const { return 2 * yaw_end_conditions(); }
+    /// The free points beyond them (offset columns / entries).
+    int free_position_points() const { return position_control_points - min_position_control_points(); }
+    int free_yaw_points() const { return yaw_control_points - min_yaw_control_points(); }
     /// Throws InvalidParameter ("shape.<name>") on bad counts or offset sizes.
     void validate() const;
 };
+
+/// The minimal shape of a kind (the paper's 8 and 4 points, or 10 and 6 with snap-continuous
+/// ends), all points fixed by the end conditions.
+TransferShape minimal_transfer_shape(bool snap_continuous_ends);
 
 /// A transfer trajectory sigma(t) = (r(t), psi(t)), t in [0, T] (local time, s).
 class TransferTrajectory {
 public:
     /// The interpolating transfer of duration T (s) from `start` to `goal`: meets r, r',
     /// r'', r''' and psi, psi' of both states exactly (up to round-off); snap and yaw_acc of
-    /// the states are ignored (the spline chooses them). The goal yaw is replaced by
+    /// the states are ignored (the spline chooses them) unless shape.snap_continuous_ends,
+    /// which meets them too. The goal yaw is replaced by
     /// unwrap_yaw_near(goal.yaw, start.yaw). Throws InvalidParameter on non-finite
     /// states, T <= 0 or a bad shape.
     TransferTrajectory(const FlatState& start, const FlatState& goal, double duration,
@@ -130,7 +159,8 @@ struct TransferEnvelope {
 
 /// Knobs of the minimum-duration search (plan_transfer).
 struct TransferOptions {
-    /// Control points beyond the minimal 8 (position) and 4 (yaw). When > 0 their
+    /// Control points beyond the minimal 8 (position) and 4 (yaw), or 10 and 6 with
+    /// snap_continuous_ends. When > 0 their
     /// values are optimized with T (shape_search); the result is never slower than the
     /// minimal spline's.
     int extra_position_control_points = 0;
@@ -155,6 +185,13 @@ struct TransferOptions {
     /// maneuver, which a 20 ms motor turns into a grasp velocity error (docs/transfers.md; a
     /// minimum piece duration does not help).
     bool free_knots = false;
+    /// Snap-continuous junctions: every transfer of the search (the minimal spline and the
+    /// richer levels) also meets the boundary states' snap and yaw_acc (TransferShape::
+    /// snap_continuous_ends), so the body angular acceleration does not step where the
+    /// transfer meets a maneuver, by construction. The minimal shape is then 10 position and 6
+    /// yaw control points, and extra_position_control_points / extra_yaw_control_points count
+    /// beyond those. Off by default (the paper's transfers end at jerk and yaw rate).
+    bool snap_continuous_ends = false;
     /// rad/s^2, > 0 (+inf: off, the default): |dw_i/dt| of every rotor within every smooth
     /// piece of the transfer, checked and certified as the flight envelope is (dense samples,
     /// refined maxima; an envelope limit of every duration search), and a constraint of the
