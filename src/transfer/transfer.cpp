@@ -418,10 +418,18 @@ void gradient_starts(const TransferEnds& ends, const VehicleParams& vehicle, con
 
 // The gradient search's position levels (step 5), yaw minimal: from the certified minimal
 // spline in `result`, m_r = 9, 10, ..., 8 + extra in turn, each warm-started from the best so far.
+// `seed` (snap-continuous ends: the paper's minimal transfer, which ignores the boundary snap) is
+// one more start of the first level, fitted to its points; when no snap-continuous minimal spline
+// is feasible (`result` infeasible) it is the only one.
 void gradient_position_levels(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options,
-                              TransferResult& result) {
+                              TransferResult& result, const TransferResult* seed = nullptr) {
     Counters counters = counters_of(result);
-    const double minimal_duration = result.duration;
+    const TransferResult unsolved = result;
+    if (!result.feasible()) {
+        if (!seed) return;
+        result.duration = std::numeric_limits<double>::infinity();  // any certified level is shorter
+    }
+    const double minimal_duration = unsolved.feasible() ? result.duration : seed->duration;
     for (int level = 1; level <= options.extra_position_control_points; ++level) {
         TransferShape counts = minimal_transfer_shape(options.snap_continuous_ends);
         counts.position_control_points += level;
@@ -429,16 +437,45 @@ void gradient_position_levels(const TransferEnds& ends, const VehicleParams& veh
         // longer), and from the second level on the level's reference points (zero offsets:
         // the minimal spline as this knot vector fits it), whose basin the warm start often
         // does not reach (at the first level the two nearly coincide).
-        const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
-        TransferShape plain = counts;
-        plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.free_position_points());
-        if (level == 1)
+        if (result.feasible()) {
+            const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
             gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
-        else
-            gradient_starts(ends, vehicle, options, {{&warm, result.duration}, {&plain, minimal_duration}}, counters,
-                            result);
+        }
+        if (level == 1 && seed) {
+            const TransferShape from_seed = detail::fitted_shape(ends, *seed->trajectory, counts);
+            gradient_starts(ends, vehicle, options, {{&from_seed, seed->duration}}, counters, result);
+        }
+        if (level > 1) {
+            TransferShape plain = counts;
+            plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.free_position_points());
+            gradient_starts(ends, vehicle, options, {{&plain, minimal_duration}}, counters, result);
+        }
     }
+    if (!result.feasible()) result = unsolved;  // no level found a certified transfer either
     store(counters, result);
+}
+
+// Snap-continuous ends with extra position points and the gradient search: the paper's minimal
+// transfer of the same ends (it ends at jerk and yaw rate), the seed of gradient_position_levels.
+// The snap-continuous minimal spline is often far slower, and with a boundary snap that it can
+// only meet by swinging wide (a maneuver's end) no duration of it is feasible at all, while a
+// richer snap-continuous shape fitted to the paper's transfer is. Empty otherwise, and when a
+// boundary state itself rules every transfer out.
+std::optional<TransferResult> snap_continuous_seed(const TransferEnds& ends, const VehicleParams& vehicle,
+                                                   const TransferOptions& options, const TransferResult& minimal) {
+    if (!options.snap_continuous_ends || options.extra_position_control_points <= 0 ||
+        options.shape_search == TransferShapeSearch::Subplex)
+        return std::nullopt;
+    if (!minimal.feasible() && (!snap_continuous_infeasibility(ends.start, vehicle, "start").empty() ||
+                                !snap_continuous_infeasibility(ends.goal, vehicle, "goal").empty() ||
+                                !boundary_state_infeasibility(ends.start, vehicle, "start").empty() ||
+                                !boundary_state_infeasibility(ends.goal, vehicle, "goal").empty()))
+        return std::nullopt;
+    TransferOptions paper = options;
+    paper.snap_continuous_ends = false;
+    TransferResult seed = solve_minimal(ends, vehicle, paper);
+    if (!seed.feasible()) return std::nullopt;
+    return seed;
 }
 
 // The knot level (step 5, TransferOptions::free_knots): the best trajectory so far with its
@@ -516,14 +553,22 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
     if (options.bounded_extra_position_control_points > 0) return solve_with_bounded_levels(ends, vehicle, options);
     TransferResult result = solve_minimal(ends, vehicle, options);
     const bool richer = options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0;
-    if (!result.feasible() || !richer) return result;
+    if (!richer) return result;
+    std::optional<TransferResult> seed = snap_continuous_seed(ends, vehicle, options, result);
+    if (!result.feasible() && !seed) return result;
+    if (seed) {  // its work is part of this transfer's
+        result.duration_evaluations += seed->duration_evaluations;
+        result.rotor_speed_evaluations += seed->rotor_speed_evaluations;
+    }
+    const TransferResult* from = seed ? &*seed : nullptr;
     switch (options.shape_search) {
         case TransferShapeSearch::Subplex:
             subplex_stage(ends, vehicle, options, options.extra_yaw_control_points, options.max_shape_evaluations,
                           result);
             return result;
         case TransferShapeSearch::Gradient:
-            gradient_position_levels(ends, vehicle, options, result);
+            gradient_position_levels(ends, vehicle, options, result, from);
+            if (!result.feasible()) return result;
             gradient_knot_level(ends, vehicle, options, result);
             gradient_yaw_level(ends, vehicle, options, result);
             return result;
@@ -533,9 +578,12 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
     // Both: the gradient levels, then Subplex over the same free points, the shorter kept
     // (the gradient's on a tie), the work of both counted; then the yaw level on the winner.
     TransferResult gradient = result;
-    gradient_position_levels(ends, vehicle, options, gradient);
+    gradient_position_levels(ends, vehicle, options, gradient, from);
+    if (!gradient.feasible()) return gradient;
     gradient_knot_level(ends, vehicle, options, gradient);
     if (options.extra_position_control_points > 0) {
+        // No feasible minimal spline (snap-continuous ends): Subplex improves on the gradient's.
+        if (!result.feasible()) result = gradient;
         store(counters_of(gradient), result);  // Subplex's work is counted after the gradient's
         // Subplex from the gradient's shape, a local search around it, when only the rotor
         // speeds (and the ground or geofence) bind: it then shortens most transfers further, in
