@@ -865,3 +865,44 @@ TEST_CASE("Snap-continuous ends: a shape too small for them and a boundary state
     o.snap_continuous_ends = false;  // the paper's transfer ignores the yaw_acc: feasible
     CHECK(plan_transfer(spinning, b, v, o).feasible());
 }
+
+TEST_CASE("Snap-continuous ends: a boundary snap no minimal spline meets at any duration is met with extra points",
+          "[transfer][algorithm2][shape][snap_continuous]") {
+    // The end of paper (a)'s maneuver in the default plan (rounded): jerk 7 m/s^3 and snap 37 m/s^4,
+    // which the minimal degree-5 spline to a hover meets only by swinging wide, infeasible at
+    // every duration; the gradient levels, started from the paper's minimal transfer fitted to
+    // their points, find certified transfers that meet it.
+    const VehicleParams v = default_vehicle();
+    FlatState a;
+    a.position << -0.1423, 0.5078, 0.7977;
+    a.velocity << 0.2191, 0.9882, 0.0978;
+    a.acceleration << 1.2509, -0.0672, 0.3778;
+    a.jerk << 7.1177, -0.3824, 0.2511;
+    a.snap << 37.485, -2.0138, -19.209;
+    a.yaw = -0.8428;
+    a.yaw_rate = -0.0422;
+    a.yaw_acc = -0.4670;
+    const FlatState b = hover(3, -4, 3, kPi / 2);
+    TransferOptions o;
+    o.snap_continuous_ends = true;
+    const TransferResult minimal = plan_transfer(a, b, v, o);
+    CHECK_FALSE(minimal.feasible());
+    for (const TransferShapeSearch search : {TransferShapeSearch::Gradient, TransferShapeSearch::Both}) {
+        o.shape_search = search;
+        o.extra_position_control_points = 2;
+        const TransferResult r = plan_transfer(a, b, v, o);
+        REQUIRE(r.feasible());
+        CHECK(r.shape.snap_continuous_ends);
+        CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
+        CHECK(independent::end_angular_acceleration_jump(*r.trajectory, a, b, v) < 1e-3);
+        const independent::TransferSplines ref(*r.trajectory);
+        CHECK(independent::state_difference(ref.state(0.0), a) < 1e-8);
+        if (search == TransferShapeSearch::Gradient) {  // never longer with more points (Both: than its gradient)
+            o.extra_position_control_points = 3;
+            CHECK(plan_transfer(a, b, v, o).duration <= r.duration);
+        } else {
+            o.shape_search = TransferShapeSearch::Gradient;
+            CHECK(r.duration <= plan_transfer(a, b, v, o).duration);
+        }
+    }
+}
