@@ -300,7 +300,10 @@ struct TransferResult {
 ///    the minimal spline's only when strictly shorter and certified. With Both: the
 ///    Gradient position (and knot) levels, then Subplex over the position points from the
 ///    gradient's shape with half the evaluations (from the minimal spline with all of them
-///    when the envelope limits motion), the shorter kept, then the yaw level.
+///    when the envelope limits motion), the shorter kept, then the yaw level. With
+///    snap_continuous_ends the first gradient level has one more start, the paper's minimal
+///    transfer of the same ends (which ignores their snap) fitted to its points; when no
+///    snap-continuous minimal spline is feasible it is the only start (Subplex alone: infeasible).
 /// Never returns a trajectory violating the bounds as feasible. Throws InvalidParameter
 /// on invalid vehicle, options or non-finite states.
 TransferResult plan_transfer(const FlatState& start, const FlatState& goal, const VehicleParams& vehicle,
