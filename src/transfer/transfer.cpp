@@ -83,9 +83,9 @@ double shape_objective(unsigned n, const double* x, double*, void* data) {
 std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double reference_T, const VehicleParams& v,
                                                 const TransferOptions& o, Counters& counters, int extra_yaw,
                                                 int evaluations, const TransferShape* initial = nullptr) {
-    TransferShape shape;
-    shape.position_control_points = kMinPositionControlPoints + o.extra_position_control_points;
-    shape.yaw_control_points = kMinYawControlPoints + extra_yaw;
+    TransferShape shape = minimal_transfer_shape(o.snap_continuous_ends);
+    shape.position_control_points += o.extra_position_control_points;
+    shape.yaw_control_points += extra_yaw;
     shape.position_offsets = Eigen::Matrix3Xd::Zero(3, o.extra_position_control_points);
     shape.yaw_offsets = Eigen::VectorXd::Zero(extra_yaw);
     if (initial && initial->position_offsets.cols() == o.extra_position_control_points)
@@ -168,20 +168,34 @@ double unwrap_yaw_near(double yaw, double reference) {
     return reference + std::remainder(yaw - reference, kTwoPi);
 }
 
+TransferShape minimal_transfer_shape(bool snap_continuous_ends) {
+    TransferShape shape;
+    shape.snap_continuous_ends = snap_continuous_ends;
+    shape.position_control_points = shape.min_position_control_points();
+    shape.yaw_control_points = shape.min_yaw_control_points();
+    return shape;
+}
+
 void TransferShape::validate() const {
-    if (position_control_points < kMinPositionControlPoints)
-        throw InvalidParameter("shape.position_control_points", "must be >= 8");
-    if (yaw_control_points < kMinYawControlPoints)
-        throw InvalidParameter("shape.yaw_control_points", "must be >= 4");
-    if (position_offsets.size() != 0 && position_offsets.cols() != position_control_points - 8)
-        throw InvalidParameter("shape.position_offsets", "need one column per free control point (m_r - 8)");
-    if (yaw_offsets.size() != 0 && yaw_offsets.size() != yaw_control_points - 4)
-        throw InvalidParameter("shape.yaw_offsets", "need one entry per free control point (m_psi - 4)");
+    const std::string ends = snap_continuous_ends ? " with snap-continuous ends" : "";
+    if (position_control_points < min_position_control_points())
+        throw InvalidParameter("shape.position_control_points",
+                               "must be >= " + std::to_string(min_position_control_points()) + ends);
+    if (yaw_control_points < min_yaw_control_points())
+        throw InvalidParameter("shape.yaw_control_points", "must be >= " + std::to_string(min_yaw_control_points()) + ends);
+    if (position_offsets.size() != 0 && position_offsets.cols() != free_position_points())
+        throw InvalidParameter("shape.position_offsets",
+                               "need one column per free control point (m_r - " +
+                                   std::to_string(min_position_control_points()) + ")");
+    if (yaw_offsets.size() != 0 && yaw_offsets.size() != free_yaw_points())
+        throw InvalidParameter("shape.yaw_offsets", "need one entry per free control point (m_psi - " +
+                                                        std::to_string(min_yaw_control_points()) + ")");
     if (!position_offsets.allFinite() || !yaw_offsets.allFinite())
         throw InvalidParameter("shape", "offsets must be finite");
     if (position_breaks.size() != 0) {
-        if (position_breaks.size() != position_control_points - kTransferPositionDegree - 1)
-            throw InvalidParameter("shape.position_breaks", "need m_r - 5 interior knots (or none: uniform)");
+        if (position_breaks.size() != position_control_points - position_degree() - 1)
+            throw InvalidParameter("shape.position_breaks", "need m_r - " + std::to_string(position_degree() + 1) +
+                                                                " interior knots (or none: uniform)");
         for (int i = 0; i < position_breaks.size(); ++i)
             if (!std::isfinite(position_breaks(i)) || !(position_breaks(i) > (i == 0 ? 0.0 : position_breaks(i - 1))) ||
                 !(position_breaks(i) < 1.0))
@@ -294,6 +308,23 @@ std::string boundary_state_infeasibility(const FlatState& state, const VehiclePa
 
 namespace {
 
+// With snap-continuous ends the transfer starts and ends with the state's own snap and yaw_acc,
+// hence its torque: the state's rotor speeds themselves must be within the bounds.
+std::string snap_continuous_infeasibility(const FlatState& state, const VehicleParams& v, const std::string& name) {
+    Eigen::Vector4d w;
+    try {
+        w = flat_to_rotor_speeds(state, v);
+    } catch (const SingularConfiguration& e) {
+        return name + " state is singular: " + e.what();
+    }
+    if (!w.allFinite() || w.maxCoeff() > v.rotor_speed_max || w.minCoeff() < v.rotor_speed_min)
+        return name + format(" state violates rotor bounds with its snap and yaw_acc (snap-continuous ends): "
+                             "rotor speeds %.1f to %.1f rad/s outside [%.1f, ",
+                             w.minCoeff(), w.maxCoeff(), v.rotor_speed_min) +
+               format("%.1f] rad/s", v.rotor_speed_max);
+    return {};
+}
+
 // Steps 2-4 of plan_transfer (transfer.hpp) for any TransferEnds: the minimal spline's
 // certified minimum duration.
 TransferResult solve_minimal(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options) {
@@ -302,8 +333,14 @@ TransferResult solve_minimal(const TransferEnds& ends, const VehicleParams& vehi
     if (result.reason.empty()) result.reason = boundary_state_infeasibility(ends.goal, vehicle, "goal");
     if (!result.reason.empty()) return result;
 
+    if (options.snap_continuous_ends) {  // the ends' torques are fixed too: their rotor speeds
+        result.reason = snap_continuous_infeasibility(ends.start, vehicle, "start");
+        if (result.reason.empty()) result.reason = snap_continuous_infeasibility(ends.goal, vehicle, "goal");
+        if (!result.reason.empty()) return result;
+    }
+
     Counters counters;
-    TransferShape shape;  // minimal: 8 and 4 control points
+    TransferShape shape = minimal_transfer_shape(options.snap_continuous_ends);  // 8 and 4 (10 and 6) points
     TransferEvaluator ev(ends, shape);
     MinimumDuration minimal = DurationSearch(ev, vehicle, options, counters, 0, true).minimum();
     const auto finish = [&](TransferResult& r) -> TransferResult& {
@@ -381,27 +418,64 @@ void gradient_starts(const TransferEnds& ends, const VehicleParams& vehicle, con
 
 // The gradient search's position levels (step 5), yaw minimal: from the certified minimal
 // spline in `result`, m_r = 9, 10, ..., 8 + extra in turn, each warm-started from the best so far.
+// `seed` (snap-continuous ends: the paper's minimal transfer, which ignores the boundary snap) is
+// one more start of the first level, fitted to its points; when no snap-continuous minimal spline
+// is feasible (`result` infeasible) it is the only one.
 void gradient_position_levels(const TransferEnds& ends, const VehicleParams& vehicle, const TransferOptions& options,
-                              TransferResult& result) {
+                              TransferResult& result, const TransferResult* seed = nullptr) {
     Counters counters = counters_of(result);
-    const double minimal_duration = result.duration;
+    const TransferResult unsolved = result;
+    if (!result.feasible()) {
+        if (!seed) return;
+        result.duration = std::numeric_limits<double>::infinity();  // any certified level is shorter
+    }
+    const double minimal_duration = unsolved.feasible() ? result.duration : seed->duration;
     for (int level = 1; level <= options.extra_position_control_points; ++level) {
-        TransferShape counts;
-        counts.position_control_points = kMinPositionControlPoints + level;
+        TransferShape counts = minimal_transfer_shape(options.snap_continuous_ends);
+        counts.position_control_points += level;
         // Two starts: the best trajectory so far (the warm start that makes more points never
         // longer), and from the second level on the level's reference points (zero offsets:
         // the minimal spline as this knot vector fits it), whose basin the warm start often
         // does not reach (at the first level the two nearly coincide).
-        const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
-        TransferShape plain = counts;
-        plain.position_offsets = Eigen::Matrix3Xd::Zero(3, level);
-        if (level == 1)
+        if (result.feasible()) {
+            const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
             gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
-        else
-            gradient_starts(ends, vehicle, options, {{&warm, result.duration}, {&plain, minimal_duration}}, counters,
-                            result);
+        }
+        if (level == 1 && seed) {
+            const TransferShape from_seed = detail::fitted_shape(ends, *seed->trajectory, counts);
+            gradient_starts(ends, vehicle, options, {{&from_seed, seed->duration}}, counters, result);
+        }
+        if (level > 1) {
+            TransferShape plain = counts;
+            plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.free_position_points());
+            gradient_starts(ends, vehicle, options, {{&plain, minimal_duration}}, counters, result);
+        }
     }
+    if (!result.feasible()) result = unsolved;  // no level found a certified transfer either
     store(counters, result);
+}
+
+// Snap-continuous ends with extra position points and the gradient search: the paper's minimal
+// transfer of the same ends (it ends at jerk and yaw rate), the seed of gradient_position_levels.
+// The snap-continuous minimal spline is often far slower, and with a boundary snap that it can
+// only meet by swinging wide (a maneuver's end) no duration of it is feasible at all, while a
+// richer snap-continuous shape fitted to the paper's transfer is. Empty otherwise, and when a
+// boundary state itself rules every transfer out.
+std::optional<TransferResult> snap_continuous_seed(const TransferEnds& ends, const VehicleParams& vehicle,
+                                                   const TransferOptions& options, const TransferResult& minimal) {
+    if (!options.snap_continuous_ends || options.extra_position_control_points <= 0 ||
+        options.shape_search == TransferShapeSearch::Subplex)
+        return std::nullopt;
+    if (!minimal.feasible() && (!snap_continuous_infeasibility(ends.start, vehicle, "start").empty() ||
+                                !snap_continuous_infeasibility(ends.goal, vehicle, "goal").empty() ||
+                                !boundary_state_infeasibility(ends.start, vehicle, "start").empty() ||
+                                !boundary_state_infeasibility(ends.goal, vehicle, "goal").empty()))
+        return std::nullopt;
+    TransferOptions paper = options;
+    paper.snap_continuous_ends = false;
+    TransferResult seed = solve_minimal(ends, vehicle, paper);
+    if (!seed.feasible()) return std::nullopt;
+    return seed;
 }
 
 // The knot level (step 5, TransferOptions::free_knots): the best trajectory so far with its
@@ -411,7 +485,7 @@ void gradient_knot_level(const TransferEnds& ends, const VehicleParams& vehicle,
                          TransferResult& result) {
     if (!options.free_knots || options.extra_position_control_points <= 0) return;
     Counters counters = counters_of(result);
-    TransferShape counts;
+    TransferShape counts = minimal_transfer_shape(result.shape.snap_continuous_ends);
     counts.position_control_points = result.shape.position_control_points;
     counts.yaw_control_points = result.shape.yaw_control_points;
     counts.position_breaks = result.shape.position_breaks;
@@ -422,8 +496,8 @@ void gradient_knot_level(const TransferEnds& ends, const VehicleParams& vehicle,
     // (reference set, b2k: median 1.539 with the first start alone, 1.395 with both).
     const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
     TransferShape plain = counts;
-    plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.position_control_points - kMinPositionControlPoints);
-    plain.yaw_offsets = Eigen::VectorXd::Zero(counts.yaw_control_points - kMinYawControlPoints);
+    plain.position_offsets = Eigen::Matrix3Xd::Zero(3, counts.free_position_points());
+    plain.yaw_offsets = Eigen::VectorXd::Zero(counts.free_yaw_points());
     const double duration = result.duration;
     gradient_starts(ends, vehicle, options, {{&warm, duration}, {&plain, duration}}, counters, result, true);
     store(counters, result);
@@ -438,10 +512,10 @@ void gradient_yaw_level(const TransferEnds& ends, const VehicleParams& vehicle, 
                         TransferResult& result) {
     if (options.extra_yaw_control_points <= 0) return;
     Counters counters = counters_of(result);
-    TransferShape counts;
+    TransferShape counts = minimal_transfer_shape(result.shape.snap_continuous_ends);
     counts.position_control_points = result.shape.position_control_points;
     counts.position_breaks = result.shape.position_breaks;
-    counts.yaw_control_points = kMinYawControlPoints + options.extra_yaw_control_points;
+    counts.yaw_control_points += options.extra_yaw_control_points;
     const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
     gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
     store(counters, result);
@@ -464,8 +538,8 @@ TransferResult solve_with_bounded_levels(const TransferEnds& ends, const Vehicle
     if (!result.feasible()) return result;
     Counters counters = counters_of(result);
     for (int level = 1; level <= options.bounded_extra_position_control_points; ++level) {
-        TransferShape counts;
-        counts.position_control_points = kMinPositionControlPoints + options.extra_position_control_points + level;
+        TransferShape counts = minimal_transfer_shape(options.snap_continuous_ends);
+        counts.position_control_points += options.extra_position_control_points + level;
         const TransferShape warm = detail::fitted_shape(ends, *result.trajectory, counts);
         gradient_starts(ends, vehicle, options, {{&warm, result.duration}}, counters, result);
     }
@@ -479,14 +553,22 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
     if (options.bounded_extra_position_control_points > 0) return solve_with_bounded_levels(ends, vehicle, options);
     TransferResult result = solve_minimal(ends, vehicle, options);
     const bool richer = options.extra_position_control_points > 0 || options.extra_yaw_control_points > 0;
-    if (!result.feasible() || !richer) return result;
+    if (!richer) return result;
+    std::optional<TransferResult> seed = snap_continuous_seed(ends, vehicle, options, result);
+    if (!result.feasible() && !seed) return result;
+    if (seed) {  // its work is part of this transfer's
+        result.duration_evaluations += seed->duration_evaluations;
+        result.rotor_speed_evaluations += seed->rotor_speed_evaluations;
+    }
+    const TransferResult* from = seed ? &*seed : nullptr;
     switch (options.shape_search) {
         case TransferShapeSearch::Subplex:
             subplex_stage(ends, vehicle, options, options.extra_yaw_control_points, options.max_shape_evaluations,
                           result);
             return result;
         case TransferShapeSearch::Gradient:
-            gradient_position_levels(ends, vehicle, options, result);
+            gradient_position_levels(ends, vehicle, options, result, from);
+            if (!result.feasible()) return result;
             gradient_knot_level(ends, vehicle, options, result);
             gradient_yaw_level(ends, vehicle, options, result);
             return result;
@@ -496,9 +578,12 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
     // Both: the gradient levels, then Subplex over the same free points, the shorter kept
     // (the gradient's on a tie), the work of both counted; then the yaw level on the winner.
     TransferResult gradient = result;
-    gradient_position_levels(ends, vehicle, options, gradient);
+    gradient_position_levels(ends, vehicle, options, gradient, from);
+    if (!gradient.feasible()) return gradient;
     gradient_knot_level(ends, vehicle, options, gradient);
     if (options.extra_position_control_points > 0) {
+        // No feasible minimal spline (snap-continuous ends): Subplex improves on the gradient's.
+        if (!result.feasible()) result = gradient;
         store(counters_of(gradient), result);  // Subplex's work is counted after the gradient's
         // Subplex from the gradient's shape, a local search around it, when only the rotor
         // speeds (and the ground or geofence) bind: it then shortens most transfers further, in
@@ -508,8 +593,7 @@ TransferResult solve_transfer(const TransferEnds& ends, const VehicleParams& veh
         const bool motion_limits = (options.envelope && options.envelope->limits.limits_motion()) ||
                                    std::isfinite(options.max_rotor_acceleration) ||
                                    std::isfinite(options.max_end_angular_acceleration_jump);
-        const bool full = gradient.shape.position_control_points ==
-                          kMinPositionControlPoints + options.extra_position_control_points;
+        const bool full = gradient.shape.free_position_points() == options.extra_position_control_points;
         if (full && !motion_limits)
             subplex_stage(ends, vehicle, options, 0, std::max(1, options.max_shape_evaluations / 2), result,
                           &gradient);
