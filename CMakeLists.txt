@@ -133,6 +133,8 @@ if(AEROGRASP_BUILD_TESTS)
     add_executable(aerograsp_tests tests/cpp/main.cpp ${AEROGRASP_TEST_SOURCES})
     target_link_libraries(aerograsp_tests PRIVATE aerograsp::aerograsp aerograsp::nlopt
                           Boost::headers Catch2::Catch2)
+    # The library's private headers too: a few tests check internals against the public API.
+    target_include_directories(aerograsp_tests PRIVATE "${PROJECT_SOURCE_DIR}/src")
     set_target_properties(aerograsp_tests PROPERTIES CXX_EXTENSIONS OFF)
     aerograsp_set_warnings(aerograsp_tests)
     # --warn NoTests: an entry whose name matches no test case fails instead of passing

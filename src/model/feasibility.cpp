@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "aerograsp/errors.hpp"
+#include "model/attitude_jet.hpp"
 
 namespace aerograsp {
 namespace {
@@ -35,6 +36,29 @@ Eigen::Vector4d scored_rotor_speeds(const PiecewisePolynomial& pos, int kr, cons
         *singular = true;  // z_B parallel to y_C: no attitude, certainly not flyable
         return Eigen::Vector4d::Zero();
     }
+}
+
+// scored_rotor_speeds at two times, the flatness map of both in one pass (attitude_jet.hpp:
+// each result bit for bit the scalar one); near free fall or at a singular point, the scalar
+// scoring of each.
+void scored_rotor_speeds_pair(const PiecewisePolynomial& pos, int kr_a, int kr_b, const PiecewisePolynomial& yaw,
+                              int ky_a, int ky_b, double t_a, double t_b, const VehicleParams& v, bool* singular_a,
+                              bool* singular_b, Eigen::Vector4d& w_a, Eigen::Vector4d& w_b) {
+    const FlatState a = flat_state_on_pieces(pos, kr_a, yaw, ky_a, t_a);
+    const FlatState b = flat_state_on_pieces(pos, kr_b, yaw, ky_b, t_b);
+    const double floor = kThrustFloorFraction * 4.0 * v.k_f * v.rotor_speed_min * v.rotor_speed_min;
+    const auto thrust = [&](const FlatState& s) {
+        return v.mass * (s.acceleration + v.gravity * Eigen::Vector3d::UnitZ()).norm();
+    };
+    if (thrust(a) > floor && thrust(b) > floor) {
+        try {
+            detail::flat_to_rotor_speeds_pair(a, b, v, w_a, w_b);
+            return;
+        } catch (const SingularConfiguration&) {
+        }
+    }
+    w_a = scored_rotor_speeds(pos, kr_a, yaw, ky_a, t_a, v, singular_a);
+    w_b = scored_rotor_speeds(pos, kr_b, yaw, ky_b, t_b, v, singular_b);
 }
 
 struct Sample {
@@ -131,6 +155,7 @@ public:
 private:
     Eigen::Vector4d rotor_speeds(int kr, int ky, double t);
     Eigen::Vector4d evaluate(int kr, int ky, double t);  // rotor speeds + bookkeeping
+    void record(int kr, int ky, double t, const Eigen::Vector4d& w);  // the bookkeeping
     void collect_pieces();
     void sample_pieces();
     void refine_extrema();
@@ -159,13 +184,17 @@ Eigen::Vector4d Checker::rotor_speeds(int kr, int ky, double t) {
 
 Eigen::Vector4d Checker::evaluate(int kr, int ky, double t) {
     const Eigen::Vector4d w = rotor_speeds(kr, ky, t);
+    record(kr, ky, t, w);
+    return w;
+}
+
+void Checker::record(int kr, int ky, double t, const Eigen::Vector4d& w) {
     ++rep_.evaluations;
     int lo = 0, hi = 0;
     const double w_lo = w.minCoeff(&lo), w_hi = w.maxCoeff(&hi);
     if (w_lo < rep_.lowest.speed) rep_.lowest = {w_lo, t, lo, kr, ky};
     if (w_hi > rep_.highest.speed) rep_.highest = {w_hi, t, hi, kr, ky};
     rep_.max_violation = rotor_speed_violation(rep_.lowest.speed, rep_.highest.speed, v_);
-    return w;
 }
 
 void Checker::collect_pieces() {
@@ -193,9 +222,26 @@ void Checker::sample_pieces() {
         Piece& piece = pieces_[p];
         piece.first_sample = static_cast<int>(p) * (n + 1);
         const double h = (piece.b - piece.a) / n;
-        for (int k = 0; k <= n && !stop(); ++k) {
-            const double t = (k == n) ? piece.b : piece.a + k * h;  // left limit at b
-            samples_[piece.first_sample + k] = {t, evaluate(piece.kr, piece.ky, t)};
+        const auto time = [&](int k) { return (k == n) ? piece.b : piece.a + k * h; };  // left limit at b
+        // Two samples per pass of the flatness map, recorded in order: the check stops where
+        // one sample at a time would have stopped, with the same report.
+        for (int k = 0; k <= n && !stop(); k += 2) {
+            Sample& first = samples_[piece.first_sample + k];
+            first.t = time(k);
+            if (k == n) {
+                first.w = evaluate(piece.kr, piece.ky, first.t);
+                break;
+            }
+            Sample& second = samples_[piece.first_sample + k + 1];
+            second.t = time(k + 1);
+            bool singular[2] = {false, false};
+            scored_rotor_speeds_pair(pos_, piece.kr, piece.kr, yaw_, piece.ky, piece.ky, first.t, second.t, v_,
+                                     &singular[0], &singular[1], first.w, second.w);
+            rep_.singular = rep_.singular || singular[0];
+            record(piece.kr, piece.ky, first.t, first.w);
+            if (stop()) break;
+            rep_.singular = rep_.singular || singular[1];
+            record(piece.kr, piece.ky, second.t, second.w);
         }
     }
 }
@@ -309,6 +355,18 @@ Eigen::Vector4d rotor_speeds_on_pieces(const PiecewisePolynomial& position, int 
     bool singular = false;
     return scored_rotor_speeds(position, kr, yaw, ky, t, vehicle, &singular);
 }
+
+namespace detail {
+
+void rotor_speeds_on_pieces_pair(const PiecewisePolynomial& position, int kr_a, int kr_b,
+                                 const PiecewisePolynomial& yaw, int ky_a, int ky_b, double t_a, double t_b,
+                                 const VehicleParams& vehicle, Eigen::Vector4d& w_a, Eigen::Vector4d& w_b) {
+    bool singular_a = false, singular_b = false;
+    scored_rotor_speeds_pair(position, kr_a, kr_b, yaw, ky_a, ky_b, t_a, t_b, vehicle, &singular_a, &singular_b, w_a,
+                             w_b);
+}
+
+}  // namespace detail
 
 // Vertex of the parabola through (x0, f0), (x1, f1), (x2, f2), x0 < x1 < x2; `curvature`
 // gets its second derivative (its sign says maximum or minimum).

@@ -80,26 +80,6 @@ Eigen::Vector4d wrench_from_rotor_speeds(const VehicleParams& v, const Eigen::Ve
     return allocation_matrix(v) * w.cwiseProduct(w.cwiseAbs());
 }
 
-// A^{-1} in closed form: the structure of eq. (1) decouples into sum/difference pairs,
-// so no matrix factorization is needed on this hot path.
-Eigen::Vector4d squared_rotor_speeds(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque) {
-    const double a = thrust / (4.0 * v.k_f);
-    const double b = torque.x() / (2.0 * v.k_f * v.arm_length);
-    const double c = torque.y() / (2.0 * v.k_f * v.arm_length);
-    const double d = torque.z() / (4.0 * v.k_m);
-    return {a - c + d, a + b - d, a + c + d, a - b - d};
-}
-
-Eigen::Vector4d signed_sqrt(const Eigen::Vector4d& s) {
-    Eigen::Vector4d w;
-    for (int i = 0; i < 4; ++i) w[i] = std::copysign(std::sqrt(std::abs(s[i])), s[i]);
-    return w;
-}
-
-Eigen::Vector4d rotor_speeds_from_wrench(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque) {
-    return signed_sqrt(squared_rotor_speeds(v, thrust, torque));
-}
-
 RigidBodyStateDot dynamics(const VehicleParams& v, const RigidBodyState& x, double thrust,
                            const Eigen::Vector3d& torque) {
     RigidBodyStateDot d;

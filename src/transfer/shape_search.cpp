@@ -12,6 +12,7 @@
 
 #include "aerograsp/errors.hpp"
 #include "aerograsp/model/flatness.hpp"
+#include "model/attitude_jet.hpp"
 
 namespace aerograsp::detail {
 namespace {
@@ -197,10 +198,12 @@ private:
     // subproblem, not the flatness map, is the larger cost).
     void evaluate(double* c, bool all) {
         ++counters_.durations;
+        // Where each point to evaluate lies, then the rotor speeds of two points per pass of
+        // the flatness map (attitude_jet.hpp), then the values.
+        points_.clear();
         for (size_t q = 0; q < grid_.size(); ++q) {
             if (!all && !active_[q]) continue;
             const Piece& piece = pieces_[static_cast<size_t>(grid_[q].piece)];
-            ++counters_.rotor_speeds;
             int ky = piece.ky;
             double t = grid_[q].s * T_;
             if (num_knots_ > 0) {  // the piece moves with the knots; its end points stay on it
@@ -210,28 +213,40 @@ private:
                 const double side_of_break = (f >= 1.0 ? -1e-12 : 1e-12) * T_;
                 ky = ev_->yaw().piece_index(std::clamp(t + side_of_break, 0.0, T_));
             }
-            const Eigen::Vector4d w = rotor_speeds_on_pieces(ev_->position(), piece.kr, ev_->yaw(), ky, t, v_);
+            points_.push_back({q, piece.kr, ky, t, Eigen::Vector4d::Zero()});
+        }
+        for (size_t i = 0; i < points_.size(); i += 2) {
+            EvaluatedPoint& a = points_[i];
+            if (i + 1 == points_.size()) {
+                a.w = rotor_speeds_on_pieces(ev_->position(), a.kr, ev_->yaw(), a.ky, a.t, v_);
+                break;
+            }
+            EvaluatedPoint& b = points_[i + 1];
+            rotor_speeds_on_pieces_pair(ev_->position(), a.kr, b.kr, ev_->yaw(), a.ky, b.ky, a.t, b.t, v_, a.w, b.w);
+        }
+        counters_.rotor_speeds += static_cast<int>(points_.size());
+        for (const EvaluatedPoint& p : points_) {
             double largest = -std::numeric_limits<double>::infinity();
-            const size_t at = q * static_cast<size_t>(stride_);
+            const size_t at = p.q * static_cast<size_t>(stride_);
             for (int rotor = 0; rotor < 4; ++rotor) {
-                const double x = std::max(side(w(rotor), true), side(w(rotor), false));
+                const double x = std::max(side(p.w(rotor), true), side(p.w(rotor), false));
                 c[at + static_cast<size_t>(rotor)] = x;
                 largest = std::max(largest, x);
             }
             bool rate_active = false;
             if (stride_ == 8) {  // |dw_i/dt| / bound - 1 by a central difference on these pieces
-                const double h = kRateStep * (ev_->position().breaks()(piece.kr + 1) - ev_->position().breaks()(piece.kr));
+                const double h = kRateStep * (ev_->position().breaks()(p.kr + 1) - ev_->position().breaks()(p.kr));
                 counters_.rotor_speeds += 2;
                 const Eigen::Vector4d rate =
-                    (rotor_speeds_on_pieces(ev_->position(), piece.kr, ev_->yaw(), ky, t + h, v_) -
-                     rotor_speeds_on_pieces(ev_->position(), piece.kr, ev_->yaw(), ky, t - h, v_)) / (2.0 * h);
+                    (rotor_speeds_on_pieces(ev_->position(), p.kr, ev_->yaw(), p.ky, p.t + h, v_) -
+                     rotor_speeds_on_pieces(ev_->position(), p.kr, ev_->yaw(), p.ky, p.t - h, v_)) / (2.0 * h);
                 for (int rotor = 0; rotor < 4; ++rotor) {
                     const double x = std::abs(rate(rotor)) / rate_bound_ - 1.0;
                     c[at + 4 + static_cast<size_t>(rotor)] = std::isnan(x) ? 1.0 : x;
                     rate_active = rate_active || x > kRateInactive;
                 }
             }
-            if (all) active_[q] = largest > kInactive || rate_active;
+            if (all) active_[p.q] = largest > kInactive || rate_active;
         }
         if (end_constraints_ > 0) end_jumps(c + grid_.size() * static_cast<size_t>(stride_));
     }
@@ -305,6 +320,14 @@ private:
     std::vector<GridPoint> grid_;
     std::vector<bool> active_;
     std::vector<double> scale_, offsets_;
+    // A grid point of the current evaluation: where it lies and its rotor speeds.
+    struct EvaluatedPoint {
+        size_t q;
+        int kr, ky;
+        double t;
+        Eigen::Vector4d w;
+    };
+    std::vector<EvaluatedPoint> points_;  // reused: no allocation per evaluation
 };
 
 struct Solve {

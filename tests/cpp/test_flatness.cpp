@@ -1,11 +1,13 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <random>
 
 #include <boost/numeric/odeint.hpp>
 
 #include "aerograsp/errors.hpp"
 #include "aerograsp/model/flatness.hpp"
+#include "model/attitude_jet.hpp"  // internal: the two-lane map
 #include "test_support.hpp"
 
 using namespace aerograsp;
@@ -127,4 +129,33 @@ TEST_CASE("singular flat states raise instead of returning NaN", "[flatness]") {
     b.thrust = 5.0;
     b.attitude(0, 0) = 2.0;
     REQUIRE_THROWS_AS(flat_state_from_boundary(b, v), InvalidParameter);
+}
+
+TEST_CASE("two-lane flatness map: each lane is the scalar map bit for bit, singular lanes raise", "[flatness]") {
+    // The checks and the shape search evaluate two points per pass of the map; that must not
+    // change a single result, also with an inertia that couples the axes.
+    VehicleParams v = default_vehicle();
+    v.inertia(0, 1) = v.inertia(1, 0) = 1e-3;
+    v.inertia(0, 2) = v.inertia(2, 0) = -7e-4;
+    std::mt19937 rng(41);
+    for (int i = 0; i < 2000; ++i) {
+        FlatState a = test::random_flat_state(rng, 3.0, 8.0, 30.0, 0.0, 5.0);
+        FlatState b = test::random_flat_state(rng, 3.0, 8.0, 30.0, 0.0, 5.0);
+        a.snap = test::random_matrix(rng, 3, 1, 200.0);
+        b.snap = test::random_matrix(rng, 3, 1, 200.0);
+        a.yaw_acc = test::uniform(rng, -20.0, 20.0);
+        b.yaw_acc = test::uniform(rng, -20.0, 20.0);
+        Eigen::Vector4d wa, wb;
+        detail::flat_to_rotor_speeds_pair(a, b, v, wa, wb);
+        const Eigen::Vector4d sa = flat_to_rotor_speeds(a, v), sb = flat_to_rotor_speeds(b, v);
+        for (int rotor = 0; rotor < 4; ++rotor) {
+            REQUIRE(wa(rotor) == sa(rotor));  // exact: the same IEEE operations in the same order
+            REQUIRE(wb(rotor) == sb(rotor));
+        }
+    }
+    FlatState fine, falling;
+    falling.acceleration = {0, 0, -v.gravity};
+    Eigen::Vector4d wa, wb;
+    REQUIRE_THROWS_AS(detail::flat_to_rotor_speeds_pair(fine, falling, v, wa, wb), SingularConfiguration);
+    REQUIRE_THROWS_AS(detail::flat_to_rotor_speeds_pair(falling, fine, v, wa, wb), SingularConfiguration);
 }

@@ -2,6 +2,8 @@
 // dynamics of eq. (2)-(3).
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Dense>
 
 namespace aerograsp {
@@ -38,16 +40,33 @@ Eigen::Matrix4d allocation_matrix(const VehicleParams& v);
 /// Thrust u1 (N) and body torques (u2, u3, u4) (N m) produced by the rotor speeds w (rad/s).
 Eigen::Vector4d wrench_from_rotor_speeds(const VehicleParams& v, const Eigen::Vector4d& w);
 
+// The next three are defined here, inline: they end every rotor-speed evaluation of the
+// feasibility checks and shape searches, where a call into another translation unit and
+// the Vector4d returned through memory cost about a tenth of the flatness map.
+
 /// Squared rotor speeds A^{-1} u needed for the wrench u = (u1, tau); entries can be
-/// negative when the wrench is not producible.
-Eigen::Vector4d squared_rotor_speeds(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque);
+/// negative when the wrench is not producible. A^{-1} in closed form: the structure of
+/// eq. (1) decouples into sum/difference pairs, so no matrix factorization is needed.
+inline Eigen::Vector4d squared_rotor_speeds(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque) {
+    const double a = thrust / (4.0 * v.k_f);
+    const double b = torque.x() / (2.0 * v.k_f * v.arm_length);
+    const double c = torque.y() / (2.0 * v.k_f * v.arm_length);
+    const double d = torque.z() / (4.0 * v.k_m);
+    return {a - c + d, a + b - d, a + c + d, a - b - d};
+}
 
 /// Signed rotor speeds sign(s) sqrt(|s|) of the squared speeds s: monotonic in s, so a
 /// negative entry (an unproducible wrench) is reported below w_min rather than as NaN.
-Eigen::Vector4d signed_sqrt(const Eigen::Vector4d& squared);
+inline Eigen::Vector4d signed_sqrt(const Eigen::Vector4d& s) {
+    Eigen::Vector4d w;
+    for (int i = 0; i < 4; ++i) w[i] = std::copysign(std::sqrt(std::abs(s[i])), s[i]);
+    return w;
+}
 
 /// Rotor speeds (rad/s, signed as in signed_sqrt) for the wrench (u1, tau).
-Eigen::Vector4d rotor_speeds_from_wrench(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque);
+inline Eigen::Vector4d rotor_speeds_from_wrench(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque) {
+    return signed_sqrt(squared_rotor_speeds(v, thrust, torque));
+}
 
 /// Full rigid-body state of eq. (2)-(3), in W except omega (body frame B).
 struct RigidBodyState {
