@@ -398,6 +398,14 @@ RotorSpeedExtremum local_rotor_speed_extremum(const PiecewisePolynomial& positio
         ++count;
         return sign * scored_rotor_speeds(position, kr, yaw, ky, t, vehicle, &singular)(rotor);
     };
+    // f at two points in one pass of the flatness map (the same values as two calls).
+    auto f_pair = [&](double ta, double tb, double& fa, double& fb) {
+        count += 2;
+        Eigen::Vector4d wa, wb;
+        scored_rotor_speeds_pair(position, kr, kr, yaw, ky, ky, ta, tb, vehicle, &singular, &singular, wa, wb);
+        fa = sign * wa(rotor);
+        fb = sign * wb(rotor);
+    };
     // Parabolic steps: three points `delta` apart around the current one, then its
     // vertex. An extremum that moved a little since `near` was found is reached in one or
     // two steps; a maximum at an end of the window stays there.
@@ -406,7 +414,17 @@ RotorSpeedExtremum local_rotor_speed_extremum(const PiecewisePolynomial& positio
     for (int step = 0; step < kMaxSteps && delta > 0.0; ++step) {
         const double x0 = std::clamp(x - delta, a, b - 2.0 * delta);  // keep three distinct points
         const double x1 = x0 + delta, x2 = x0 + 2.0 * delta;
-        const double f0 = x0 == x ? fx : f(x0), f1 = x1 == x ? fx : f(x1), f2 = x2 == x ? fx : f(x2);
+        double f0 = fx, f1 = fx, f2 = fx;
+        if (x1 == x) {  // the usual case: the outer two are new
+            f_pair(x0, x2, f0, f2);
+        } else if (x0 == x) {
+            f_pair(x1, x2, f1, f2);
+        } else if (x2 == x) {
+            f_pair(x0, x1, f0, f1);
+        } else {
+            f_pair(x0, x1, f0, f1);
+            f2 = f(x2);
+        }
         for (const auto& [xi, fi] : {std::pair{x0, f0}, std::pair{x1, f1}, std::pair{x2, f2}})
             if (fi > best_f) best_x = xi, best_f = fi;
         double curvature = 0.0;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -57,12 +58,15 @@ const SplineFamily& yaw_family(int n);
 // rescaling to t (the tau^k coefficient gets T^-k), instead of products per span.
 class ScaledCurve {
 public:
+    static constexpr int kMaxOrder = 16;  // degree + 1 of the families (the transfer's: 5 and 3)
+
     // `end_drift` (1 x dim, or empty): the end value moves by end_drift * T, which adds to
     // the T^1 term (c >= 2 here).
     ScaledCurve(const SplineFamily& f, const Eigen::MatrixXd& start_jet, const Eigen::MatrixXd& end_jet,
                 const Eigen::MatrixXd& offsets, const Eigen::MatrixXd& end_drift = {})
         : f_(f), start_(start_jet), end_(end_jet), offsets_(offsets), drift_(end_drift) {
         const int dim = static_cast<int>(start_jet.cols()), columns = f.num_spans() * (f.degree + 1);
+        if (f.degree + 1 > kMaxOrder) throw std::logic_error("ScaledCurve: degree above kMaxOrder - 1");
         powers_.resize(f.c);
         for (int k = 0; k < f.c; ++k)  // outer products: jet row k meets map rows k and c + k
             powers_[k] = start_.row(k).transpose() * f.coefficients_from_jets.row(k) +
@@ -85,17 +89,28 @@ public:
 
     // Monomial coefficients in t of every span of duration T, into a polynomial made by
     // polynomial() (same sizes: no allocation).
+    // One pass over the coefficients (this runs at every duration a search tries): per entry
+    // the Horner steps in T, the offsets' share, then the factor T^-k of its power, in the
+    // order of separate passes, so the bits are theirs.
     void fill(double T, PiecewisePolynomial& pp) const {
         pp.mutable_breaks() = T * f_.breaks;
         Eigen::MatrixXd& c = pp.mutable_coefficients();
-        c = powers_[f_.c - 1];
-        for (int k = f_.c - 2; k >= 0; --k) c = c * T + powers_[k];
-        c += constant_;
-        const int order = f_.degree + 1;
-        double scale = 1.0;
-        for (int k = 1; k < order; ++k) {
-            scale /= T;
-            for (int j = 0; j < f_.num_spans(); ++j) c.col(j * order + k) *= scale;
+        const int order = f_.degree + 1, rows = static_cast<int>(c.rows());
+        double scales[kMaxOrder];
+        scales[0] = 1.0;
+        for (int k = 1; k < order; ++k) scales[k] = scales[k - 1] / T;
+        const double* top = powers_[f_.c - 1].data();
+        const double* constant = constant_.data();
+        double* out = c.data();
+        for (int col = 0; col < static_cast<int>(c.cols()); ++col) {
+            const int k = col % order;
+            for (int r = 0; r < rows; ++r) {
+                const Eigen::Index at = static_cast<Eigen::Index>(col) * rows + r;
+                double x = top[at];
+                for (int m = f_.c - 2; m >= 0; --m) x = x * T + powers_[m].data()[at];
+                x += constant[at];
+                out[at] = k == 0 ? x : x * scales[k];
+            }
         }
     }
 
