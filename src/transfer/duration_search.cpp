@@ -1,6 +1,7 @@
 // The minimum duration of one transfer shape (see duration_search.hpp).
 #include "transfer/duration_search.hpp"
 #include "transfer/rotor_acceleration.hpp"
+#include "model/attitude_jet.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -127,10 +128,12 @@ FeasibilityReport DurationSearch::confirm(double T) {
     return r;
 }
 
+// At most this many extrema are tracked: each costs a few evaluations per refinement step.
+constexpr size_t kMaxTracked = 8;
+
 // Follows the extrema of a full check from now on: its worst point (a failed check stops
 // there), or both sides' extrema (a completed check has them).
 void DurationSearch::track(const FeasibilityReport& r, double T, bool both_sides) {
-    constexpr size_t kMaxTracked = 8;  // each costs a few evaluations per refinement step
     const auto add = [&](const RotorSpeedExtremum& e, bool upper) {
         if (e.rotor < 0 || tracked_.size() >= kMaxTracked) return;
         TrackedExtremum k{e, upper, 0.0};
@@ -175,14 +178,33 @@ SideValues DurationSearch::local_values(double T) {
     ++counters_.durations;
     SideValues c;
     c.upper = c.lower = -std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < tracked_.size(); ++i) {
+    // The extrema far from their bound (where they were is good enough) take one evaluation
+    // each: two per pass of the flatness map, before the loop.
+    double far_speed[kMaxTracked];
+    size_t far[kMaxTracked], num_far = 0;
+    for (size_t i = 0; i < tracked_.size(); ++i)
+        if (tracked_[i].value < kInactive) far[num_far++] = i;
+    for (size_t j = 0; j < num_far; j += 2) {
+        const RotorSpeedExtremum& a = tracked_[far[j]].at;
+        if (j + 1 == num_far) {
+            far_speed[j] = rotor_speeds_on_pieces(ev_.position(), a.position_piece, ev_.yaw(), a.yaw_piece, a.time * T,
+                                                  v_)(a.rotor);
+            break;
+        }
+        const RotorSpeedExtremum& b = tracked_[far[j + 1]].at;
+        Eigen::Vector4d wa, wb;
+        rotor_speeds_on_pieces_pair(ev_.position(), a.position_piece, b.position_piece, ev_.yaw(), a.yaw_piece,
+                                    b.yaw_piece, a.time * T, b.time * T, v_, wa, wb);
+        far_speed[j] = wa(a.rotor);
+        far_speed[j + 1] = wb(b.rotor);
+    }
+    counters_.rotor_speeds += static_cast<int>(num_far);
+    for (size_t i = 0, j = 0; i < tracked_.size(); ++i) {
         TrackedExtremum& k = tracked_[i];
         RotorSpeedExtremum near = k.at;
         near.time *= T;
-        if (k.value < kInactive) {  // far from its bound: where it was is good enough
-            near.speed = rotor_speeds_on_pieces(ev_.position(), near.position_piece, ev_.yaw(), near.yaw_piece,
-                                                near.time, v_)(near.rotor);
-            ++counters_.rotor_speeds;
+        if (k.value < kInactive) {
+            near.speed = far_speed[j++];
         } else {
             near = local_rotor_speed_extremum(ev_.position(), ev_.yaw(), v_, near, k.upper,
                                               1.0 / fast_.samples_per_piece, kSpacing, &counters_.rotor_speeds);
@@ -211,13 +233,27 @@ void DurationSearch::local_slopes(double T, const SideValues& c, double* grad) {
     ev_.set_duration(T + h);
     const int index[2] = {c.upper_index, c.lower_index};
     const double value[2] = {c.upper, c.lower};
+    grad[0] = grad[1] = 0.0;
+    RotorSpeedExtremum moved[2];
+    for (int side = 0; side < 2; ++side)
+        if (index[side] >= 0) moved[side] = tracked_[index[side]].at;
+    if (index[0] >= 0 && index[1] >= 0) {  // both sides: one pass of the flatness map
+        Eigen::Vector4d w0, w1;
+        rotor_speeds_on_pieces_pair(ev_.position(), moved[0].position_piece, moved[1].position_piece, ev_.yaw(),
+                                    moved[0].yaw_piece, moved[1].yaw_piece, moved[0].time * (T + h),
+                                    moved[1].time * (T + h), v_, w0, w1);
+        moved[0].speed = w0(moved[0].rotor);
+        moved[1].speed = w1(moved[1].rotor);
+    } else {
+        for (int side = 0; side < 2; ++side)
+            if (index[side] >= 0)
+                moved[side].speed = rotor_speeds_on_pieces(ev_.position(), moved[side].position_piece, ev_.yaw(),
+                                                           moved[side].yaw_piece, moved[side].time * (T + h),
+                                                           v_)(moved[side].rotor);
+    }
     for (int side = 0; side < 2; ++side) {
-        grad[side] = 0.0;
         if (index[side] < 0) continue;
-        RotorSpeedExtremum moved = tracked_[index[side]].at;
-        moved.speed = rotor_speeds_on_pieces(ev_.position(), moved.position_piece, ev_.yaw(), moved.yaw_piece,
-                                             moved.time * (T + h), v_)(moved.rotor);
-        grad[side] = (side_value(moved, side == 0) - value[side]) / h;
+        grad[side] = (side_value(moved[side], side == 0) - value[side]) / h;
         ++counters_.rotor_speeds;
     }
 }
