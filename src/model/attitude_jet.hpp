@@ -157,13 +157,6 @@ Vector3<S> euler_torque(const Eigen::Matrix3d& inertia, const Vector3<S>& w, con
 void flat_to_rotor_speeds_pair(const FlatState& a, const FlatState& b, const VehicleParams& v, Eigen::Vector4d& wa,
                                Eigen::Vector4d& wb);
 
-/// The rotor speeds of a flat state scored as check_rotor_speeds scores them (feasibility.hpp:
-/// near free fall the rms speed, z_B parallel to y_C zeros and `singular` set), and the same
-/// for two states in one pass of the map.
-Eigen::Vector4d scored_rotor_speeds_of(const FlatState& s, const VehicleParams& v, bool* singular);
-void scored_rotor_speeds_of_pair(const FlatState& a, const FlatState& b, const VehicleParams& v, bool* singular_a,
-                                 bool* singular_b, Eigen::Vector4d& w_a, Eigen::Vector4d& w_b);
-
 /// rotor_speeds_on_pieces (feasibility.hpp) at two points, (kr_a, ky_a, t_a) and (kr_b, ky_b,
 /// t_b), the flatness map of both in one pass; each result bit for bit the scalar one.
 void rotor_speeds_on_pieces_pair(const PiecewisePolynomial& position, int kr_a, int kr_b,

@@ -25,16 +25,40 @@ constexpr double kThrustFloorFraction = 0.25;
 // Rotor speeds with the singular cases scored instead of thrown (see feasibility.hpp).
 Eigen::Vector4d scored_rotor_speeds(const PiecewisePolynomial& pos, int kr, const PiecewisePolynomial& yaw, int ky,
                                     double t, const VehicleParams& v, bool* singular) {
-    return detail::scored_rotor_speeds_of(flat_state_on_pieces(pos, kr, yaw, ky, t), v, singular);
+    const FlatState s = flat_state_on_pieces(pos, kr, yaw, ky, t);
+    const double thrust = v.mass * (s.acceleration + v.gravity * Eigen::Vector3d::UnitZ()).norm();
+    const double floor = kThrustFloorFraction * 4.0 * v.k_f * v.rotor_speed_min * v.rotor_speed_min;
+    if (!(thrust > floor))  // near free fall: bounded without the singular map
+        return Eigen::Vector4d::Constant(std::sqrt(std::max(thrust, 0.0) / (4.0 * v.k_f)));
+    try {
+        return flat_to_rotor_speeds(s, v);
+    } catch (const SingularConfiguration&) {
+        *singular = true;  // z_B parallel to y_C: no attitude, certainly not flyable
+        return Eigen::Vector4d::Zero();
+    }
 }
 
-// scored_rotor_speeds at two times, the flatness map of both in one pass.
+// scored_rotor_speeds at two times, the flatness map of both in one pass (attitude_jet.hpp:
+// each result bit for bit the scalar one); near free fall or at a singular point, the scalar
+// scoring of each.
 void scored_rotor_speeds_pair(const PiecewisePolynomial& pos, int kr_a, int kr_b, const PiecewisePolynomial& yaw,
                               int ky_a, int ky_b, double t_a, double t_b, const VehicleParams& v, bool* singular_a,
                               bool* singular_b, Eigen::Vector4d& w_a, Eigen::Vector4d& w_b) {
-    detail::scored_rotor_speeds_of_pair(flat_state_on_pieces(pos, kr_a, yaw, ky_a, t_a),
-                                        flat_state_on_pieces(pos, kr_b, yaw, ky_b, t_b), v, singular_a, singular_b,
-                                        w_a, w_b);
+    const FlatState a = flat_state_on_pieces(pos, kr_a, yaw, ky_a, t_a);
+    const FlatState b = flat_state_on_pieces(pos, kr_b, yaw, ky_b, t_b);
+    const double floor = kThrustFloorFraction * 4.0 * v.k_f * v.rotor_speed_min * v.rotor_speed_min;
+    const auto thrust = [&](const FlatState& s) {
+        return v.mass * (s.acceleration + v.gravity * Eigen::Vector3d::UnitZ()).norm();
+    };
+    if (thrust(a) > floor && thrust(b) > floor) {
+        try {
+            detail::flat_to_rotor_speeds_pair(a, b, v, w_a, w_b);
+            return;
+        } catch (const SingularConfiguration&) {
+        }
+    }
+    w_a = scored_rotor_speeds(pos, kr_a, yaw, ky_a, t_a, v, singular_a);
+    w_b = scored_rotor_speeds(pos, kr_b, yaw, ky_b, t_b, v, singular_b);
 }
 
 struct Sample {
@@ -333,36 +357,6 @@ Eigen::Vector4d rotor_speeds_on_pieces(const PiecewisePolynomial& position, int 
 }
 
 namespace detail {
-
-Eigen::Vector4d scored_rotor_speeds_of(const FlatState& s, const VehicleParams& v, bool* singular) {
-    const double thrust = v.mass * (s.acceleration + v.gravity * Eigen::Vector3d::UnitZ()).norm();
-    const double floor = kThrustFloorFraction * 4.0 * v.k_f * v.rotor_speed_min * v.rotor_speed_min;
-    if (!(thrust > floor))  // near free fall: bounded without the singular map
-        return Eigen::Vector4d::Constant(std::sqrt(std::max(thrust, 0.0) / (4.0 * v.k_f)));
-    try {
-        return flat_to_rotor_speeds(s, v);
-    } catch (const SingularConfiguration&) {
-        *singular = true;  // z_B parallel to y_C: no attitude, certainly not flyable
-        return Eigen::Vector4d::Zero();
-    }
-}
-
-void scored_rotor_speeds_of_pair(const FlatState& a, const FlatState& b, const VehicleParams& v, bool* singular_a,
-                                 bool* singular_b, Eigen::Vector4d& w_a, Eigen::Vector4d& w_b) {
-    const double floor = kThrustFloorFraction * 4.0 * v.k_f * v.rotor_speed_min * v.rotor_speed_min;
-    const auto thrust = [&](const FlatState& s) {
-        return v.mass * (s.acceleration + v.gravity * Eigen::Vector3d::UnitZ()).norm();
-    };
-    if (thrust(a) > floor && thrust(b) > floor) {
-        try {
-            flat_to_rotor_speeds_pair(a, b, v, w_a, w_b);
-            return;
-        } catch (const SingularConfiguration&) {
-        }
-    }
-    w_a = scored_rotor_speeds_of(a, v, singular_a);
-    w_b = scored_rotor_speeds_of(b, v, singular_b);
-}
 
 void rotor_speeds_on_pieces_pair(const PiecewisePolynomial& position, int kr_a, int kr_b,
                                  const PiecewisePolynomial& yaw, int ky_a, int ky_b, double t_a, double t_b,

@@ -51,15 +51,6 @@ struct GridPoint {
     double fraction;  // of the piece, from its start: free knots move the piece, not this
 };
 
-// A grid point of one evaluation: where it lies, its flat state and its rotor speeds.
-struct EvaluatedPoint {
-    size_t q;
-    int kr, ky;
-    double t;
-    FlatState state;
-    Eigen::Vector4d w;
-};
-
 class ShapeProblem {
 public:
     ShapeProblem(const TransferEnds& ends, const TransferShape& shape, double T0, const VehicleParams& v,
@@ -71,10 +62,7 @@ public:
           num_offsets_(3 * (shape.position_control_points - kMinPositionControlPoints) +
                        (shape.yaw_control_points - kMinYawControlPoints)),
           position_values_(3 * (shape.position_control_points - kMinPositionControlPoints)),
-          num_knots_(free_knots ? shape.position_control_points - kTransferPositionDegree - 1 : 0),
-          fast_offsets_(num_knots_ == 0 && stride_ == 4 && end_constraints_ == 0),
-          free_position_(shape.position_control_points - kMinPositionControlPoints),
-          free_yaw_(shape.yaw_control_points - kMinYawControlPoints) {
+          num_knots_(free_knots ? shape.position_control_points - kTransferPositionDegree - 1 : 0) {
         if (num_knots_ > 0 && shape_.position_breaks.size() == 0) shape_.position_breaks = uniform_breaks();
         ev_.emplace(ends_, shape_);
         ev_->set_duration(1.0);
@@ -87,7 +75,6 @@ public:
                                  f});
             }
         active_.assign(grid_.size(), true);
-        if (fast_offsets_) offset_tables();
         if (end_constraints_ > 0) {  // the boundary states' own angular accelerations
             try {
                 start_omega_dot_ = flat_to_full_state(ends.start, v).omega_dot;
@@ -226,13 +213,18 @@ private:
                 const double side_of_break = (f >= 1.0 ? -1e-12 : 1e-12) * T_;
                 ky = ev_->yaw().piece_index(std::clamp(t + side_of_break, 0.0, T_));
             }
-            points_.push_back({q, piece.kr, ky, t, FlatState{}, Eigen::Vector4d::Zero()});
+            points_.push_back({q, piece.kr, ky, t, Eigen::Vector4d::Zero()});
         }
-        for (EvaluatedPoint& p : points_) {
-            p.state = flat_state_on_pieces(ev_->position(), p.kr, ev_->yaw(), p.ky, p.t);
-            if (all && fast_offsets_) states_[p.q] = p.state;  // where the offsets' differences start
+        for (size_t i = 0; i < points_.size(); i += 2) {
+            EvaluatedPoint& a = points_[i];
+            if (i + 1 == points_.size()) {
+                a.w = rotor_speeds_on_pieces(ev_->position(), a.kr, ev_->yaw(), a.ky, a.t, v_);
+                break;
+            }
+            EvaluatedPoint& b = points_[i + 1];
+            rotor_speeds_on_pieces_pair(ev_->position(), a.kr, b.kr, ev_->yaw(), a.ky, b.ky, a.t, b.t, v_, a.w, b.w);
         }
-        rotor_speeds_of(points_);
+        counters_.rotor_speeds += static_cast<int>(points_.size());
         for (const EvaluatedPoint& p : points_) {
             double largest = -std::numeric_limits<double>::infinity();
             const size_t at = p.q * static_cast<size_t>(stride_);
@@ -257,83 +249,6 @@ private:
             if (all) active_[p.q] = largest > kInactive || rate_active;
         }
         if (end_constraints_ > 0) end_jumps(c + grid_.size() * static_cast<size_t>(stride_));
-    }
-
-    // The rotor speeds of each point's state, two per pass of the flatness map (counted).
-    void rotor_speeds_of(std::vector<EvaluatedPoint>& points) {
-        bool singular[2];  // scored as the checks score them; the values say it
-        for (size_t i = 0; i < points.size(); i += 2) {
-            EvaluatedPoint& a = points[i];
-            if (i + 1 == points.size()) {
-                a.w = scored_rotor_speeds_of(a.state, v_, &singular[0]);
-                break;
-            }
-            EvaluatedPoint& b = points[i + 1];
-            scored_rotor_speeds_of_pair(a.state, b.state, v_, &singular[0], &singular[1], a.w, b.w);
-        }
-        counters_.rotor_speeds += static_cast<int>(points.size());
-    }
-
-    // The derivatives, in normalized time, of the curves a unit offset of each free point
-    // moves, at every grid point (the pieces and knots are fixed: built once per problem):
-    // position orders 2-4 (what the rotor speeds depend on), yaw orders 0-2.
-    void offset_tables() {
-        states_.assign(grid_.size(), FlatState{});
-        position_table_.assign(grid_.size() * static_cast<size_t>(free_position_) * 3, 0.0);
-        yaw_table_.assign(grid_.size() * static_cast<size_t>(free_yaw_) * 3, 0.0);
-        double d[5];
-        for (size_t q = 0; q < grid_.size(); ++q) {
-            const Piece& piece = pieces_[static_cast<size_t>(grid_[q].piece)];
-            for (int f = 0; f < free_position_; ++f) {
-                ev_->position_spline_family().offset_derivatives(f, piece.kr, grid_[q].s, 5, d);
-                std::copy(d + 2, d + 5, &position_table_[(q * static_cast<size_t>(free_position_) + f) * 3]);
-            }
-            for (int f = 0; f < free_yaw_; ++f) {
-                ev_->yaw_spline_family().offset_derivatives(f, piece.ky, grid_[q].s, 3, d);
-                std::copy(d, d + 3, &yaw_table_[(q * static_cast<size_t>(free_yaw_) + f) * 3]);
-            }
-        }
-    }
-
-    // Column j (an offset) of the forward differences without rebuilding the curves: the
-    // offset moves the flat outputs at a grid point linearly, by the tables times T^-k, so
-    // the shifted state is the point's state plus that step (the same difference quotient
-    // as from rebuilt curves, up to round-off).
-    void offset_column(int j, double h, const double* c, double* grad, const std::vector<bool>& active) {
-        ++counters_.durations;
-        const int n = num_variables();
-        const bool position = j < position_values_;
-        const int f = position ? j / 3 : j - position_values_, d = position ? j % 3 : 0;
-        const double step = h * scale_[j];
-        double power[5] = {1.0};  // T^-k
-        for (int k = 1; k < 5; ++k) power[k] = power[k - 1] / T_;
-        moved_.clear();
-        for (size_t q = 0; q < grid_.size(); ++q) {
-            if (!active[q] || !supports(j, q)) {
-                for (int rotor = 0; rotor < 4; ++rotor) grad[(q * 4 + static_cast<size_t>(rotor)) * n + j] = 0.0;
-                continue;
-            }
-            FlatState s = states_[q];
-            if (position) {
-                const double* g = &position_table_[(q * static_cast<size_t>(free_position_) + f) * 3];
-                s.acceleration(d) += step * g[0] * power[2];
-                s.jerk(d) += step * g[1] * power[3];
-                s.snap(d) += step * g[2] * power[4];
-            } else {
-                const double* g = &yaw_table_[(q * static_cast<size_t>(free_yaw_) + f) * 3];
-                s.yaw += step * g[0];
-                s.yaw_rate += step * g[1] * power[1];
-                s.yaw_acc += step * g[2] * power[2];
-            }
-            moved_.push_back({q, 0, 0, 0.0, s, Eigen::Vector4d::Zero()});
-        }
-        rotor_speeds_of(moved_);
-        for (const EvaluatedPoint& p : moved_)
-            for (int rotor = 0; rotor < 4; ++rotor) {
-                const size_t i = p.q * 4 + static_cast<size_t>(rotor);
-                const double x = std::max(side(p.w(rotor), true), side(p.w(rotor), false));
-                grad[i * n + j] = (x - (c[i] - kMargin)) / h;
-            }
     }
 
     // |omega_dot(0+) - omega_dot(start)| / bound - 1 and the same at T (a singular end: 1).
@@ -374,10 +289,6 @@ private:
         std::vector<bool> active = active_;
         for (int j = 0; j < n; ++j) {
             const double h = 1e-6 * std::max(1.0, std::abs(z[j]));
-            if (fast_offsets_ && j < num_offsets_) {
-                offset_column(j, h, c, grad, active);
-                continue;
-            }
             shifted[j] = z[j] + h;
             set(shifted.data());
             for (size_t q = 0; q < grid_.size(); ++q) active_[q] = active[q] && supports(j, q);
@@ -409,13 +320,14 @@ private:
     std::vector<GridPoint> grid_;
     std::vector<bool> active_;
     std::vector<double> scale_, offsets_;
-    // Whether the offsets' columns of the differences come from the grid states and tables
-    // (offset_column): uniform or fixed knots, rotor-speed constraints only (the default).
-    bool fast_offsets_;
-    int free_position_, free_yaw_;  // free control points
-    std::vector<FlatState> states_;  // the flat state at each grid point, at the last z
-    std::vector<double> position_table_, yaw_table_;  // offset_tables()
-    std::vector<EvaluatedPoint> points_, moved_;  // reused: no allocation per evaluation
+    // A grid point of the current evaluation: where it lies and its rotor speeds.
+    struct EvaluatedPoint {
+        size_t q;
+        int kr, ky;
+        double t;
+        Eigen::Vector4d w;
+    };
+    std::vector<EvaluatedPoint> points_;  // reused: no allocation per evaluation
 };
 
 struct Solve {

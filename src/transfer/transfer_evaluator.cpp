@@ -86,20 +86,6 @@ SplineFamily::SplineFamily(int degree_, int n_, int c_, const Eigen::VectorXd& i
     }
 }
 
-void SplineFamily::offset_derivatives(int free, int span, double s, int count, double* out) const {
-    const int order = degree + 1;
-    const double sigma = s - breaks(span);  // the span's local normalized time
-    for (int k = 0; k < count; ++k) {
-        double value = 0.0;  // sum_e e (e-1) ... (e-k+1) c_e sigma^(e-k), by Horner
-        for (int e = degree; e >= k; --e) {
-            double falling = 1.0;
-            for (int i = 0; i < k; ++i) falling *= static_cast<double>(e - i);
-            value = value * sigma + falling * coefficients_from_offsets(free, span * order + e);
-        }
-        out[k] = value;
-    }
-}
-
 const SplineFamily& position_family(int n) { return spline_family(kTransferPositionDegree, n, 4); }
 const SplineFamily& yaw_family(int n) { return spline_family(kTransferYawDegree, n, 2); }
 

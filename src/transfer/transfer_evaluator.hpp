@@ -40,10 +40,6 @@ struct SplineFamily {
     SplineFamily(int degree_, int n_, int c_, const Eigen::VectorXd& interior_breaks = {});
     int num_free() const { return n - 2 * c; }
     int num_spans() const { return n - degree; }
-    /// The derivatives of order 0..count-1 in s, on span `span` at s, of the curve that free
-    /// point `free` moves with a unit offset (all other points fixed): the span's column of
-    /// the basis, from coefficients_from_offsets. One-sided at the span's ends.
-    void offset_derivatives(int free, int span, double s, int count, double* out) const;
 };
 
 /// Boundary jets in t: rows r, r', r'', r''' (4 x 3) and psi, psi' (2 x 1).
@@ -81,7 +77,6 @@ public:
     }
 
     const Eigen::MatrixXd& offsets() const { return offsets_; }  // dim x free
-    const SplineFamily& family() const { return f_; }
     void set_offsets(const Eigen::MatrixXd& offsets) {
         offsets_ = offsets;
         if (offsets_.size() > 0) constant_.noalias() = offsets_ * f_.coefficients_from_offsets;
@@ -192,8 +187,6 @@ public:
     }
     const PiecewisePolynomial& position() const { return pos_pp_; }
     const PiecewisePolynomial& yaw() const { return yaw_pp_; }
-    const SplineFamily& position_spline_family() const { return pos_.family(); }
-    const SplineFamily& yaw_spline_family() const { return yaw_.family(); }
     // The splines of the last set_duration: only a returned trajectory needs them.
     std::pair<BSpline, BSpline> splines() const {
         return {BSpline(kTransferPositionDegree, T_, pos_.control_points(T_).transpose(), breaks_),

@@ -15,7 +15,6 @@
 #include "aerograsp/planning/planner.hpp"
 #include "aerograsp/transfer/transfer.hpp"
 #include "independent_checker.hpp"
-#include "transfer/transfer_evaluator.hpp"  // internal: the spline families
 #include "test_support.hpp"
 
 using namespace aerograsp;
@@ -739,60 +738,4 @@ TEST_CASE("Gradient shape search shortens the paper's hover-to-hover transfer", 
     CHECK(independent_violation_1khz(*r.trajectory, v) <= 0.005);
     CHECK(worst_break_jump(r.trajectory->position_polynomial(), 3) < 1e-8);
     CHECK(worst_break_jump(r.trajectory->yaw_polynomial(), 1) < 1e-8);
-}
-
-TEST_CASE("Spline family: a free point's offset moves the curve by its basis function (vs finite differences)",
-          "[transfer]") {
-    // The gradient search shifts its grid states by these tables instead of rebuilding the
-    // curves (shape_search.cpp); here they are checked against curves rebuilt with a
-    // shifted offset, on uniform and on non-uniform knots.
-    std::mt19937 rng(77);
-    for (const bool uniform : {true, false}) {
-        TransferShape shape;
-        shape.position_control_points = kMinPositionControlPoints + 3;
-        shape.yaw_control_points = kMinYawControlPoints + 2;
-        shape.position_offsets = test::random_matrix(rng, 3, 3, 0.3);
-        shape.yaw_offsets = test::random_matrix(rng, 2, 1, 0.2);
-        if (!uniform) {
-            shape.position_breaks.resize(shape.position_control_points - kTransferPositionDegree - 1);
-            shape.position_breaks << 0.1, 0.3, 0.45, 0.7, 0.8, 0.93;
-        }
-        const detail::TransferEnds ends{random_state(rng, 1.0, 2.0, 2.0), random_state(rng, 1.0, 2.0, 2.0)};
-        const double T = 2.3, delta = 1e-3;
-        detail::TransferEvaluator base(ends, shape);
-        base.set_duration(T);
-        const auto offsets_of = [](const TransferShape& s) {
-            std::vector<double> x;
-            for (int j = 0; j < s.position_offsets.cols(); ++j)
-                for (int d = 0; d < 3; ++d) x.push_back(s.position_offsets(d, j));
-            for (int j = 0; j < s.yaw_offsets.size(); ++j) x.push_back(s.yaw_offsets(j));
-            return x;
-        };
-        const std::vector<double> x0 = offsets_of(shape);
-        for (size_t j = 0; j < x0.size(); ++j) {
-            std::vector<double> x = x0;
-            x[j] += delta;
-            detail::TransferEvaluator moved(ends, shape);
-            moved.set_offsets(x.data());
-            moved.set_duration(T);
-            const bool position = j < 9;
-            const int free = position ? static_cast<int>(j) / 3 : static_cast<int>(j) - 9;
-            const int dim = position ? static_cast<int>(j) % 3 : 0;
-            const PiecewisePolynomial& a = position ? base.position() : base.yaw();
-            const PiecewisePolynomial& b = position ? moved.position() : moved.yaw();
-            const detail::SplineFamily& family = position ? base.position_spline_family() : base.yaw_spline_family();
-            for (int piece = 0; piece < a.num_pieces(); ++piece)
-                for (const double f : {0.0, 0.37, 1.0}) {  // both ends of the piece: one-sided
-                    const double tau = f * (a.breaks()(piece + 1) - a.breaks()(piece));
-                    double table[5];
-                    family.offset_derivatives(free, piece, (a.breaks()(piece) + tau) / T, family.degree + 1, table);
-                    for (int k = 0; k <= family.degree; ++k) {
-                        const double difference =
-                            (b.evaluate_piece(piece, tau, k)(dim) - a.evaluate_piece(piece, tau, k)(dim)) / delta;
-                        const double expected = table[k] * std::pow(T, -k);  // d/dt = T^-1 d/ds
-                        REQUIRE(difference == Approx(expected).margin(1e-7 * (1.0 + std::abs(expected))));
-                    }
-                }
-        }
-    }
 }
