@@ -217,32 +217,37 @@ void Checker::collect_pieces() {
 
 void Checker::sample_pieces() {
     const int n = o_.samples_per_piece;
-    samples_.resize(pieces_.size() * static_cast<size_t>(n + 1));
-    for (size_t p = 0; p < pieces_.size() && !stop(); ++p) {
-        Piece& piece = pieces_[p];
-        piece.first_sample = static_cast<int>(p) * (n + 1);
+    const size_t per_piece = static_cast<size_t>(n + 1), total = pieces_.size() * per_piece;
+    samples_.resize(total);
+    for (size_t p = 0; p < pieces_.size(); ++p) pieces_[p].first_sample = static_cast<int>(p * per_piece);
+    const auto time_of = [&](size_t index) {
+        const Piece& piece = pieces_[index / per_piece];
+        const int k = static_cast<int>(index % per_piece);
         const double h = (piece.b - piece.a) / n;
-        const auto time = [&](int k) { return (k == n) ? piece.b : piece.a + k * h; };  // left limit at b
-        // Two samples per pass of the flatness map, recorded in order: the check stops where
-        // one sample at a time would have stopped, with the same report.
-        for (int k = 0; k <= n && !stop(); k += 2) {
-            Sample& first = samples_[piece.first_sample + k];
-            first.t = time(k);
-            if (k == n) {
-                first.w = evaluate(piece.kr, piece.ky, first.t);
-                break;
-            }
-            Sample& second = samples_[piece.first_sample + k + 1];
-            second.t = time(k + 1);
-            bool singular[2] = {false, false};
-            scored_rotor_speeds_pair(pos_, piece.kr, piece.kr, yaw_, piece.ky, piece.ky, first.t, second.t, v_,
-                                     &singular[0], &singular[1], first.w, second.w);
-            rep_.singular = rep_.singular || singular[0];
-            record(piece.kr, piece.ky, first.t, first.w);
-            if (stop()) break;
-            rep_.singular = rep_.singular || singular[1];
-            record(piece.kr, piece.ky, second.t, second.w);
+        return (k == n) ? piece.b : piece.a + k * h;  // left limit at b
+    };
+    // Sample k of piece p sits at p (n + 1) + k. Two consecutive samples (across a break too)
+    // per pass of the flatness map, recorded in order: the check stops where one sample at a
+    // time would have stopped, with the same report.
+    for (size_t i = 0; i < total && !stop(); i += 2) {
+        const Piece& a = pieces_[i / per_piece];
+        Sample& first = samples_[i];
+        first.t = time_of(i);
+        if (i + 1 == total) {
+            first.w = evaluate(a.kr, a.ky, first.t);
+            break;
         }
+        const Piece& b = pieces_[(i + 1) / per_piece];
+        Sample& second = samples_[i + 1];
+        second.t = time_of(i + 1);
+        bool singular[2] = {false, false};
+        scored_rotor_speeds_pair(pos_, a.kr, b.kr, yaw_, a.ky, b.ky, first.t, second.t, v_, &singular[0],
+                                 &singular[1], first.w, second.w);
+        rep_.singular = rep_.singular || singular[0];
+        record(a.kr, a.ky, first.t, first.w);
+        if (stop()) break;
+        rep_.singular = rep_.singular || singular[1];
+        record(b.kr, b.ky, second.t, second.w);
     }
 }
 
