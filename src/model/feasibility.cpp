@@ -85,59 +85,74 @@ void piece_jet(const PiecewisePolynomial& p, int k, int d, double tau, double (&
     }
 }
 
-// Brent's minimization (Brent 1973, "localmin") of f on [a, b], started from the known
-// point (x, fx). Golden-section steps guarantee progress, parabolic steps give the fast
-// convergence near a smooth extremum. Returns the best point found.
-template <typename F>
-double brent_minimize(F&& f, double a, double b, double x, double fx, double tol, int max_iter) {
-    constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt 5) / 2
-    double w = x, v = x, fw = fx, fv = fx;
-    double d = 0.0, e = 0.0;
-    for (int iter = 0; iter < max_iter; ++iter) {
-        const double xm = 0.5 * (a + b);
-        const double tol1 = tol + 1e-10 * std::abs(x), tol2 = 2.0 * tol1;
-        if (std::abs(x - xm) <= tol2 - 0.5 * (b - a)) break;
+// Brent's minimization (Brent 1973, "localmin") of a function on [a, b], started from the
+// known point (x, fx), as a resumable search: next() proposes the point to evaluate (false
+// once converged or out of iterations), feed() takes its value. Golden-section steps
+// guarantee progress, parabolic steps give the fast convergence near a smooth extremum. The
+// check runs two searches in step, so that each pass of the flatness map serves both.
+class BrentSearch {
+public:
+    BrentSearch(double a, double b, double x, double fx, double tol, int max_iter)
+        : a_(a), b_(b), x_(x), w_(x), v_(x), fx_(fx), fw_(fx), fv_(fx), tol_(tol), max_iter_(max_iter) {}
+
+    bool next(double* u) {
+        constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt 5) / 2
+        if (iter_ >= max_iter_) return false;
+        const double xm = 0.5 * (a_ + b_);
+        const double tol1 = tol_ + 1e-10 * std::abs(x_), tol2 = 2.0 * tol1;
+        if (std::abs(x_ - xm) <= tol2 - 0.5 * (b_ - a_)) return false;
         bool golden = true;
-        if (std::abs(e) > tol1) {
+        if (std::abs(e_) > tol1) {
             // Parabola through (x, fx), (w, fw), (v, fv).
-            double r = (x - w) * (fx - fv);
-            double q = (x - v) * (fx - fw);
-            double p = (x - v) * q - (x - w) * r;
+            double r = (x_ - w_) * (fx_ - fv_);
+            double q = (x_ - v_) * (fx_ - fw_);
+            double p = (x_ - v_) * q - (x_ - w_) * r;
             q = 2.0 * (q - r);
             if (q > 0.0) p = -p;
             q = std::abs(q);
-            const double etemp = e;
-            e = d;
-            if (std::abs(p) < std::abs(0.5 * q * etemp) && p > q * (a - x) && p < q * (b - x)) {
-                d = p / q;
-                const double u = x + d;
-                if (u - a < tol2 || b - u < tol2) d = (xm >= x) ? tol1 : -tol1;
+            const double etemp = e_;
+            e_ = d_;
+            if (std::abs(p) < std::abs(0.5 * q * etemp) && p > q * (a_ - x_) && p < q * (b_ - x_)) {
+                d_ = p / q;
+                const double u_try = x_ + d_;
+                if (u_try - a_ < tol2 || b_ - u_try < tol2) d_ = (xm >= x_) ? tol1 : -tol1;
                 golden = false;
             }
         }
         if (golden) {
-            e = (x >= xm) ? a - x : b - x;
-            d = kGolden * e;
+            e_ = (x_ >= xm) ? a_ - x_ : b_ - x_;
+            d_ = kGolden * e_;
         }
-        const double u = (std::abs(d) >= tol1) ? x + d : x + (d > 0.0 ? tol1 : -tol1);
-        const double fu = f(u);
-        if (fu <= fx) {
-            (u >= x ? a : b) = x;
-            v = w; fv = fw;
-            w = x; fw = fx;
-            x = u; fx = fu;
+        u_ = (std::abs(d_) >= tol1) ? x_ + d_ : x_ + (d_ > 0.0 ? tol1 : -tol1);
+        *u = u_;
+        return true;
+    }
+
+    void feed(double fu) {
+        ++iter_;
+        const double u = u_;
+        if (fu <= fx_) {
+            (u >= x_ ? a_ : b_) = x_;
+            v_ = w_; fv_ = fw_;
+            w_ = x_; fw_ = fx_;
+            x_ = u; fx_ = fu;
         } else {
-            (u < x ? a : b) = u;
-            if (fu <= fw || w == x) {
-                v = w; fv = fw;
-                w = u; fw = fu;
-            } else if (fu <= fv || v == x || v == w) {
-                v = u; fv = fu;
+            (u < x_ ? a_ : b_) = u;
+            if (fu <= fw_ || w_ == x_) {
+                v_ = w_; fv_ = fw_;
+                w_ = u; fw_ = fu;
+            } else if (fu <= fv_ || v_ == x_ || v_ == w_) {
+                v_ = u; fv_ = fu;
             }
         }
     }
-    return x;
-}
+
+private:
+    double a_, b_, x_, w_, v_, fx_, fw_, fv_;
+    double d_ = 0.0, e_ = 0.0, u_ = 0.0;
+    double tol_;
+    int iter_ = 0, max_iter_;
+};
 
 // One check: owns the running extrema and the early-exit flag.
 class Checker {
@@ -159,7 +174,16 @@ private:
     void collect_pieces();
     void sample_pieces();
     void refine_extrema();
-    void refine(const Piece& piece, int k, int rotor, bool maximum);
+    // One extremum's refinement: Brent on the bracket of its neighbouring samples.
+    struct Refinement {
+        const Piece* piece;
+        int rotor;
+        double sign;  // -1 for a maximum: Brent minimizes
+        BrentSearch search;
+    };
+    Refinement refinement(const Piece& piece, int k, int rotor, bool maximum) const;
+    void refine_alone(Refinement& r);
+    void refine_two(Refinement& first, Refinement& second);
     bool stop() const { return o_.stop_at_first_violation && rep_.max_violation > 0.0; }
 
     const PiecewisePolynomial& pos_;
@@ -170,10 +194,21 @@ private:
     // Reused between calls on the same thread: no allocation in a search's hot loop.
     static thread_local std::vector<Piece> pieces_;
     static thread_local std::vector<Sample> samples_;
+    static thread_local std::vector<Refinement> refinements_;
+    // The second refinement's evaluations until the first one is done: recorded in the order
+    // of one refinement after the other.
+    struct Pending {
+        double t;
+        Eigen::Vector4d w;
+        bool singular;
+    };
+    static thread_local std::vector<Pending> pending_;
 };
 
 thread_local std::vector<Piece> Checker::pieces_;
 thread_local std::vector<Sample> Checker::samples_;
+thread_local std::vector<Checker::Refinement> Checker::refinements_;
+thread_local std::vector<Checker::Pending> Checker::pending_;
 
 Eigen::Vector4d Checker::rotor_speeds(int kr, int ky, double t) {
     bool singular = false;
@@ -251,14 +286,54 @@ void Checker::sample_pieces() {
     }
 }
 
-void Checker::refine(const Piece& piece, int k, int rotor, bool maximum) {
+Checker::Refinement Checker::refinement(const Piece& piece, int k, int rotor, bool maximum) const {
     const int n = o_.samples_per_piece;
     const Sample* s = &samples_[piece.first_sample];
     const double lo = s[std::max(k - 1, 0)].t, hi = s[std::min(k + 1, n)].t;
     const double sign = maximum ? -1.0 : 1.0;  // Brent minimizes
-    auto f = [&](double t) { return sign * evaluate(piece.kr, piece.ky, t)(rotor); };
     const double tol = o_.refine_time_tolerance * (piece.b - piece.a);
-    brent_minimize(f, lo, hi, s[k].t, sign * s[k].w(rotor), tol, 60);
+    return {&piece, rotor, sign, BrentSearch(lo, hi, s[k].t, sign * s[k].w(rotor), tol, 60)};
+}
+
+void Checker::refine_alone(Refinement& r) {
+    for (double t = 0.0; r.search.next(&t);) r.search.feed(r.sign * evaluate(r.piece->kr, r.piece->ky, t)(r.rotor));
+}
+
+// Both refinements in step, two points per pass of the flatness map: the first one's
+// evaluations are recorded as they come, the second one's after the first is done, unless
+// the check stops there (where the second would not have begun).
+void Checker::refine_two(Refinement& first, Refinement& second) {
+    pending_.clear();
+    double ta = 0.0, tb = 0.0;
+    bool more_a = first.search.next(&ta), more_b = second.search.next(&tb);
+    while (more_a || more_b) {
+        Eigen::Vector4d wa, wb;
+        bool singular_a = false, singular_b = false;
+        if (more_a && more_b) {
+            scored_rotor_speeds_pair(pos_, first.piece->kr, second.piece->kr, yaw_, first.piece->ky,
+                                     second.piece->ky, ta, tb, v_, &singular_a, &singular_b, wa, wb);
+        } else if (more_a) {
+            wa = scored_rotor_speeds(pos_, first.piece->kr, yaw_, first.piece->ky, ta, v_, &singular_a);
+        } else {
+            wb = scored_rotor_speeds(pos_, second.piece->kr, yaw_, second.piece->ky, tb, v_, &singular_b);
+        }
+        if (more_a) {
+            rep_.singular = rep_.singular || singular_a;
+            record(first.piece->kr, first.piece->ky, ta, wa);
+            first.search.feed(first.sign * wa(first.rotor));
+            more_a = first.search.next(&ta);
+        }
+        if (more_b) {
+            pending_.push_back({tb, wb, singular_b});
+            second.search.feed(second.sign * wb(second.rotor));
+            more_b = second.search.next(&tb);
+        }
+    }
+    if (stop()) return;
+    for (const Pending& p : pending_) {
+        rep_.singular = rep_.singular || p.singular;
+        record(second.piece->kr, second.piece->ky, p.t, p.w);
+    }
 }
 
 // What a sampled local extremum w (neighbours l, r one spacing away) may hide between
@@ -309,11 +384,17 @@ void Checker::refine_extrema() {
     });
     const bool do_hi = o_.exact_range || predicted_hi > v_.rotor_speed_max - 2.0 * band_hi;
     const bool do_lo = o_.exact_range || predicted_lo < v_.rotor_speed_min + 2.0 * band_lo;
+    // The refinements in the order of the extrema, two at a time (refine_two); the check
+    // stops between two refinements as soon as one of them found a violation.
+    refinements_.clear();
     for_each_extremum([&](const Piece& piece, int k, int rotor, bool maximum, double q) {
-        if (stop()) return;
-        if (maximum && do_hi && q >= hi_threshold) refine(piece, k, rotor, true);
-        if (!maximum && do_lo && q <= lo_threshold) refine(piece, k, rotor, false);
+        if (maximum && do_hi && q >= hi_threshold) refinements_.push_back(refinement(piece, k, rotor, true));
+        if (!maximum && do_lo && q <= lo_threshold) refinements_.push_back(refinement(piece, k, rotor, false));
     });
+    for (size_t i = 0; i < refinements_.size() && !stop(); i += 2) {
+        if (i + 1 == refinements_.size()) refine_alone(refinements_[i]);
+        else refine_two(refinements_[i], refinements_[i + 1]);
+    }
 }
 
 FeasibilityReport Checker::run(double hint_time) {
