@@ -14,7 +14,8 @@
 //       default "s2,g4,g6". For each: paper (a) and
 //       (b), median / quartiles of the plan's CPU time and its total time; then the two
 //       polished transfers of that plan solved alone (plan_transfer_to_drifting_goal for the
-//       transfer in, as the planner does; plan_transfer out), median CPU time over 5 x runs.
+//       transfer in, as the planner does; plan_transfer out), median and quartiles of the CPU time over
+//       5 x runs.
 #include <time.h>
 
 #include <algorithm>
@@ -80,9 +81,10 @@ void bench_configuration(const bench::Configuration& c, int runs) {
             out_T = plan_transfer(out_start, p.goal, p.vehicle, t).duration;
         });
         std::printf("%-4s paper (%c): plan %.4f s (in %.4f, out %.4f)  plan CPU median %7.1f ms IQR [%.1f, %.1f]  "
-                    "transfer in %.4f s %6.2f ms, out %.4f s %6.2f ms (CPU medians)\n",
+                    "transfer in %.4f s %6.2f ms [%.2f, %.2f], out %.4f s %6.2f ms [%.2f, %.2f] (CPU medians, IQR)\n",
                     c.name.c_str(), second ? 'b' : 'a', g.total_time(), g.transfer_in_duration(),
-                    g.transfer_out_duration(), plan.median, plan.q1, plan.q3, in_T, in.median, out_T, out.median);
+                    g.transfer_out_duration(), plan.median, plan.q1, plan.q3, in_T, in.median, in.q1, in.q3, out_T,
+                    out.median, out.q1, out.q3);
         std::fflush(stdout);
     }
 }
