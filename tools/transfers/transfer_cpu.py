@@ -56,6 +56,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"error: --runs must be >= 1, got {args.runs}", file=sys.stderr)
         return 2
 
+    if args.compare and not Path(args.compare).is_file():
+        print(f"error: --compare: no such file: {args.compare}", file=sys.stderr)
+        return 2
     pairs = ([] if args.no_examples else tr.example_pairs()) + tr.random_pairs(args.random, args.seed)
     extras = args.extra.split(",")
     saved = json.loads(Path(args.compare).read_text()) if args.compare else {}
@@ -84,7 +87,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print()
     for e in extras:
         c = sorted(cpu[e])
-        quartile = lambda q: c[int(q * (len(c) - 1))]  # noqa: E731
+
+        def quartile(q: float) -> float:
+            return c[int(q * (len(c) - 1))]
         print(f"{e}: CPU per transfer over {len(c)} pairs: median {quartile(0.5):.2f} ms, quartiles "
               f"{quartile(0.25):.2f}-{quartile(0.75):.2f} ms, range {c[0]:.2f}-{c[-1]:.2f} ms, mean "
               f"{statistics.mean(c):.2f} ms")
