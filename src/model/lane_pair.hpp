@@ -45,8 +45,13 @@ inline LanePair sin(const LanePair& a) { return {std::sin(a.x(0)), std::sin(a.x(
 inline LanePair cos(const LanePair& a) { return {std::cos(a.x(0)), std::cos(a.x(1))}; }
 inline LanePair abs(const LanePair& a) { return LanePair(Eigen::Array2d(a.x.abs())); }
 
-/// The smaller lane: a threshold test of attitude_jet passes only when both lanes pass it.
-inline double scalar_value(const LanePair& a) { return std::fmin(a.x(0), a.x(1)); }
+/// The smaller lane, NaN when either is: a threshold test of attitude_jet, !(value > bound),
+/// passes only when both lanes pass it (no call to libm's fmin, which would drop a NaN).
+inline double scalar_value(const LanePair& a) {
+    const double x0 = a.x(0), x1 = a.x(1);
+    if (x0 != x0 || x1 != x1) return x0 + x1;  // NaN
+    return x0 < x1 ? x0 : x1;
+}
 
 }  // namespace aerograsp::detail
 

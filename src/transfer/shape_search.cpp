@@ -293,11 +293,17 @@ private:
             set(shifted.data());
             for (size_t q = 0; q < grid_.size(); ++q) active_[q] = active[q] && supports(j, q);
             evaluate(moved.data(), false);
-            const int on_grid = static_cast<int>(grid_.size()) * stride_;
-            for (int i = 0; i < m; ++i)
-                grad[i * n + j] = i >= on_grid || active_[static_cast<size_t>(i / stride_)]
-                                      ? (moved[i] - (c[i] - kMargin)) / h
-                                      : 0.0;
+            // Point by point (no index division in this loop of m x n entries), then the
+            // constraints after the grid's.
+            const size_t stride = static_cast<size_t>(stride_), on_grid = grid_.size() * stride;
+            for (size_t q = 0; q < grid_.size(); ++q) {
+                const bool on = active_[q];
+                for (size_t i = q * stride; i < (q + 1) * stride; ++i)
+                    grad[i * static_cast<size_t>(n) + static_cast<size_t>(j)] = on ? (moved[i] - (c[i] - kMargin)) / h
+                                                                                 : 0.0;
+            }
+            for (size_t i = on_grid; i < static_cast<size_t>(m); ++i)
+                grad[i * static_cast<size_t>(n) + static_cast<size_t>(j)] = (moved[i] - (c[i] - kMargin)) / h;
             shifted[j] = z[j];
         }
         active_ = active;

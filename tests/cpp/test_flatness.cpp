@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <limits>
 #include <random>
 
 #include <boost/numeric/odeint.hpp>
@@ -158,4 +159,9 @@ TEST_CASE("two-lane flatness map: each lane is the scalar map bit for bit, singu
     Eigen::Vector4d wa, wb;
     REQUIRE_THROWS_AS(detail::flat_to_rotor_speeds_pair(fine, falling, v, wa, wb), SingularConfiguration);
     REQUIRE_THROWS_AS(detail::flat_to_rotor_speeds_pair(falling, fine, v, wa, wb), SingularConfiguration);
+    FlatState undefined;  // a NaN in one lane raises as the scalar map does, never passes as NaN
+    undefined.acceleration.x() = std::numeric_limits<double>::quiet_NaN();
+    REQUIRE_THROWS_AS(flat_to_rotor_speeds(undefined, v), SingularConfiguration);
+    REQUIRE_THROWS_AS(detail::flat_to_rotor_speeds_pair(fine, undefined, v, wa, wb), SingularConfiguration);
+    REQUIRE_THROWS_AS(detail::flat_to_rotor_speeds_pair(undefined, fine, v, wa, wb), SingularConfiguration);
 }
