@@ -94,6 +94,33 @@ def test_encoded_message_decodes_to_the_setpoint():
     assert msg.yaw_rate == 0.0  # ignored in yaw mode, sent as 0
 
 
+def test_yaw_and_rate_mode_carries_both_heading_fields():
+    """--yaw-mode yaw+rate (PX4's default): nothing ignored, the yaw and its rate both on the wire."""
+    enc = f.SetpointEncoder(yaw_mode=f.YawMode.BOTH)
+    sp = f.NedSetpoint((1.0, 2.0, -3.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), -2.5, -0.6)
+    msg = new_encoder().decode(bytearray(enc.message(40, sp).pack(new_encoder())))
+    assert msg.type_mask == 0
+    assert f.describe_type_mask(msg.type_mask) == "0x0000 (nothing ignored)"
+    assert (np.float32(msg.yaw), np.float32(msg.yaw_rate)) == (np.float32(-2.5), np.float32(-0.6))
+
+
+def test_the_yaw_mode_default_is_the_autopilots_and_the_option_overrides_it():
+    import argparse
+
+    from aerograsp.mavlink.autopilot.profiles import PROFILES
+    from aerograsp.mavlink.options import add_setpoint_options, encoder_from
+
+    parser = argparse.ArgumentParser()
+    add_setpoint_options(parser)
+    masks = {name: encoder_from(parser.parse_args([]), default_yaw_mode=p.yaw_mode).type_mask
+             for name, p in PROFILES.items()}
+    assert masks["ardupilot"] == mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE  # as before
+    assert encoder_from(parser.parse_args([])).type_mask == mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
+    forced = encoder_from(parser.parse_args(["--yaw-mode", "yaw"]), default_yaw_mode="yaw+rate")
+    assert forced.type_mask == mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
+    assert masks["px4"] == f.type_mask(f.YawMode(PROFILES["px4"].yaw_mode))
+
+
 def test_encoder_refuses_non_finite_values_and_bad_ids():
     enc = f.SetpointEncoder()
     for i in range(11):

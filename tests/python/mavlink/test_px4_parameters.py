@@ -84,3 +84,67 @@ def test_which_paths_take_the_tilt_of_the_thrust_that_carries_the_drag(plan, aut
     mass, g = float(plan.vehicle["mass"]), float(plan.vehicle["gravity"])
     expected = peak_drag_tilt(traj, config.drag, mass, g) if with_drag else plan_demands(plan).tilt
     assert flight.thrust_tilt() == pytest.approx(expected)
+
+
+# --- the SIH airframe's rate gains (docs/flying-px4.md, section 16) ---------------------------
+
+#: SIH airframe 10040's parameters as PX4 boots it (its defaults).
+_SIH_DEFAULTS = {"SYS_AUTOSTART": 10040.0, "SIH_IXX": 0.025, "SIH_IYY": 0.025, "SIH_L_ROLL": 0.2,
+                 "SIH_L_PITCH": 0.2, "SIH_T_MAX": 5.0, "SIH_T_TAU": 0.05}
+
+
+def _reader(values):
+    return lambda name: values.get(name)
+
+
+def test_the_rate_gains_are_asked_of_the_sih_airframe_on_the_position_path_only():
+    from aerograsp.mavlink.autopilot.parameters import EQUALS
+    from aerograsp.mavlink.autopilot.px4 import SIH_RATE_GAINS, px4_airframe_needs
+
+    needs = px4_airframe_needs(_reader(_SIH_DEFAULTS), "position")
+    assert {n.name: n.value for n in needs} == SIH_RATE_GAINS
+    assert all(n.relation == EQUALS for n in needs)
+    assert set(SIH_RATE_GAINS) == {f"MC_{axis}RATE_{term}" for axis in ("ROLL", "PITCH") for term in "PID"}
+    assert px4_airframe_needs(_reader(_SIH_DEFAULTS), "attitude") == []
+
+
+@pytest.mark.parametrize("name, value", [
+    ("SYS_AUTOSTART", 4001.0),   # a real quadrotor X airframe
+    ("SYS_AUTOSTART", None),     # a vehicle that does not say
+    ("SIH_IXX", 0.05),           # SIH with another inertia: its rate loop would differ
+    ("SIH_T_TAU", 0.1),
+    ("SIH_L_PITCH", None),
+])
+def test_any_other_vehicle_keeps_its_own_rate_tuning(name, value):
+    from aerograsp.mavlink.autopilot.px4 import px4_airframe_needs
+
+    params = dict(_SIH_DEFAULTS, **{name: value})
+    assert px4_airframe_needs(_reader(params), "position") == []
+
+
+def _attitude_loop_margin(rate_p, rate_i, rate_d, attitude_p, b=100.0, rotor_lag=0.04, delay=0.008):
+    """Phase margin (deg) and resonance peak of PX4's roll attitude P loop around its rate PID
+    (D on the measured rate) on the plant measured in PX4's log of SIH: angular acceleration
+    ``b`` per unit of normalised torque behind a first-order rotor lag, plus ``delay`` for the
+    gyro filter and the 250 Hz loop. Written out here from the block diagram, not from fly."""
+    w = np.logspace(-1, 3, 40000)
+    s = 1j * w
+    plant = b / (s * (rotor_lag * s + 1.0)) * np.exp(-s * delay)
+    rate_closed = plant * (rate_p + rate_i / s) / (1.0 + plant * (rate_p + rate_i / s + rate_d * s))
+    open_loop = attitude_p / s * rate_closed
+    crossing = int(np.argmin(np.abs(np.abs(open_loop) - 1.0)))
+    return 180.0 + math.degrees(np.angle(open_loop[crossing])), float(np.max(np.abs(open_loop / (1.0 + open_loop))))
+
+
+def test_the_sih_rate_gains_give_the_attitude_loop_its_phase_margin_back():
+    from aerograsp.mavlink.autopilot.px4 import ATTITUDE_GAINS, SIH_RATE_GAINS
+
+    k = ATTITUDE_GAINS["MC_ROLL_P"]
+    # PX4's default rate gains (0.15, 0.2, 0.003) under MC_ROLL_P 10: ~35 deg and a ~1.8x peak
+    # near 1.9 Hz, the wobble PX4's log shows
+    margin, peak = _attitude_loop_margin(0.15, 0.2, 0.003, k)
+    assert margin < 40.0 and peak > 1.5
+    for axis in ("ROLL", "PITCH"):
+        margin, peak = _attitude_loop_margin(SIH_RATE_GAINS[f"MC_{axis}RATE_P"], SIH_RATE_GAINS[f"MC_{axis}RATE_I"],
+                                             SIH_RATE_GAINS[f"MC_{axis}RATE_D"], ATTITUDE_GAINS[f"MC_{axis}_P"])
+        assert margin > 50.0 and peak < 1.2

@@ -74,6 +74,8 @@ ParameterTable = Callable[[object, str], List[ParameterNeed]]
 #: (read a parameter that may not exist -> value or None) -> needs that describe the vehicle's
 #: sensors (advisory); a profile may supply one.
 SensorTable = Callable[[Callable[[str], Optional[float]]], List[ParameterNeed]]
+#: (parameter reader, control path) -> the needs of one simulated airframe (its rate-loop gains).
+AirframeTable = Callable[[Callable[[str], Optional[float]], str], List[ParameterNeed]]
 
 
 def unmet(needs: Sequence[ParameterNeed], current: Dict[str, float]) -> List[Tuple[ParameterNeed, float]]:
@@ -190,5 +192,5 @@ def _same(a: float, b: float) -> bool:
     return math.isclose(a, b, rel_tol=CONFIRM_TOLERANCE, abs_tol=1e-6)
 
 
-__all__ = ["ParameterNeed", "ParameterSession", "ParameterTable", "SensorTable", "unmet", "refusal_message",
+__all__ = ["AirframeTable", "ParameterNeed", "ParameterSession", "ParameterTable", "SensorTable", "unmet", "refusal_message",
            "check_configurable", "AT_LEAST", "AT_MOST", "BITS_SET", "EQUALS"]

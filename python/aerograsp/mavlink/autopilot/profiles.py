@@ -15,7 +15,7 @@ from typing import Callable, Dict, List, Optional, Tuple
 from ... import _core
 from ..transport.dialect import mavlink, mavutil
 from .ardupilot import HOVER_THROTTLE, ardupilot_needs, ardupilot_sensor_needs
-from .parameters import ParameterNeed, ParameterTable, SensorTable
+from .parameters import AirframeTable, ParameterNeed, ParameterTable, SensorTable
 from .px4 import ACCEL_LEAD as PX4_ACCEL_LEAD
 from .px4 import HOVER_THRUST as PX4_HOVER_THRUST
 from .px4 import LOOP_HORIZONTAL_GAINS as PX4_LOOP_HORIZONTAL_GAINS
@@ -23,7 +23,7 @@ from .px4 import LOOP_LEAD as PX4_LOOP_LEAD
 from .px4 import LOOP_VELOCITY_WINDOW as PX4_LOOP_VELOCITY_WINDOW
 from .px4 import SETTLE_SPEED as PX4_SETTLE_SPEED
 from .px4 import SETTLE_TOLERANCE as PX4_SETTLE_TOLERANCE
-from .px4 import EV_HEIGHT_FROM_MSL, external_position_boot_needs, external_position_needs, px4_needs, px4_sensor_needs
+from .px4 import EV_HEIGHT_FROM_MSL, external_position_boot_needs, external_position_needs, px4_airframe_needs, px4_needs, px4_sensor_needs
 
 
 @dataclass(frozen=True)
@@ -42,6 +42,9 @@ class AutopilotProfile:
     ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
     from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`);
     ``drag_tilt``: the default of ``--drag-tilt`` (:mod:`aerograsp.mavlink.flight.drag_tilt`);
+    ``airframe_table``: (parameter reader, control path) -> needs of one simulated airframe
+    (its rate-loop gains), empty on any other vehicle; asked for with or without
+    ``--external-position``; None for none;
     ``external_position_table``: (declared noise m, latency s, velocity noise m/s or None) -> the parameters that make the
     estimator fuse an external position source (``--external-position``); None where
     aerograsp does not configure one yet; ``external_height_from_msl``: the estimator takes
@@ -56,7 +59,8 @@ class AutopilotProfile:
     loop's horizontal (kp, kd, ki) when ``--loop-gains`` is not given (None: the loop's own);
     ``attitude_tilt_with_drag``: on the attitude path too, the tilt limits (the autopilot's and
     the loop's) are those of the thrust that also carries the drag fed forward (the position
-    path always does so)."""
+    path always does so); ``yaw_mode``: the default of ``--yaw-mode`` (the heading fields the
+    position path's setpoints carry)."""
 
     name: str
     autopilot_id: int
@@ -66,6 +70,7 @@ class AutopilotProfile:
     prestream: bool
     parameter_table: Optional[ParameterTable] = None
     sensor_table: Optional[SensorTable] = None
+    airframe_table: Optional[AirframeTable] = None
     hover_throttle_parameter: Optional[str] = None  # thrust fraction at hover (``--control attitude``)
     settle_tolerance: float = 0.1
     settle_speed: float = 0.1
@@ -79,6 +84,7 @@ class AutopilotProfile:
     loop_velocity_window: float = 0.0
     loop_horizontal_gains: Optional[Tuple[float, float, float]] = None
     attitude_tilt_with_drag: bool = False
+    yaw_mode: str = "yaw"
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""
@@ -108,7 +114,7 @@ ARDUPILOT = AutopilotProfile("ardupilot", mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, o
                              hover_throttle_parameter=HOVER_THROTTLE)
 PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD", hold_mode="LOITER",
                        takeoff_command=False, prestream=True, parameter_table=px4_needs,
-                       sensor_table=px4_sensor_needs,
+                       sensor_table=px4_sensor_needs, airframe_table=px4_airframe_needs,
                        hover_throttle_parameter=PX4_HOVER_THRUST, settle_tolerance=PX4_SETTLE_TOLERANCE,
                        settle_speed=PX4_SETTLE_SPEED, start_correction=True, drag_tilt=True,
                        external_position_table=external_position_needs,

@@ -110,6 +110,48 @@ ATTITUDE_GAINS: Dict[str, float] = {
 }
 
 
+#: The SIH airframe the rate gains of :data:`SIH_RATE_GAINS` were measured on: PX4's airframe
+#: 10040 ``sihsim_quadx`` (SYS_AUTOSTART) with SIH's default inertia, arms, rotor thrust and
+#: rotor lag (kg m^2, m, N, s).
+SIH_AUTOSTART = 10040
+SIH_AIRFRAME: Dict[str, float] = {
+    "SIH_IXX": 0.025, "SIH_IYY": 0.025, "SIH_L_ROLL": 0.2, "SIH_L_PITCH": 0.2, "SIH_T_MAX": 5.0, "SIH_T_TAU": 0.05,
+}
+#: Roll and pitch rate-loop gains for that airframe (PX4's defaults in brackets), asked for on the
+#: position path only. Measured in PX4's log (docs/flying-px4.md, section 16): the SIH vehicle's
+#: angular acceleration is ~100 rad/s^2 per unit of normalised torque behind a 40 ms rotor lag,
+#: so PX4's default rate P 0.15 leaves the gyro 86-90 ms behind the rate setpoint; the attitude
+#: loop of :data:`ATTITUDE_GAINS` (MC_ROLL_P 10) on so slow a rate loop has little phase margin
+#: and rings at 1.8-2 Hz (the true roll rate 0.25-0.48 rad/s RMS about its 0.5 s mean, which at
+#: the gripper's 0.35 m is most of its velocity error in the closure). The D term's zero
+#: (P / D = 25 1/s) sits on the rotor lag's pole.
+SIH_RATE_GAINS: Dict[str, float] = {
+    "MC_ROLLRATE_P": 0.4,     # (0.15)
+    "MC_PITCHRATE_P": 0.4,    # (0.15)
+    "MC_ROLLRATE_I": 0.3,     # (0.2)
+    "MC_PITCHRATE_I": 0.3,    # (0.2)
+    "MC_ROLLRATE_D": 0.016,   # (0.003)
+    "MC_PITCHRATE_D": 0.016,  # (0.003)
+}
+#: Relative tolerance on each SIH_AIRFRAME value.
+SIH_AIRFRAME_TOLERANCE = 0.01
+
+
+def px4_airframe_needs(read: Callable[[str], Optional[float]], control: str) -> List[ParameterNeed]:
+    """The rate gains of :data:`SIH_RATE_GAINS` on the position path, when the vehicle is the
+    SIH airframe they were measured on (SYS_AUTOSTART 10040 and SIH_AIRFRAME's values); nothing
+    otherwise: a real vehicle's, or another airframe's, rate loop is tuned to its own inertia and
+    motors. ``read`` returns a parameter's value, or None when the vehicle has no such parameter."""
+    if control != "position" or read("SYS_AUTOSTART") != SIH_AUTOSTART:
+        return []
+    for name, value in SIH_AIRFRAME.items():
+        got = read(name)
+        if got is None or not math.isclose(got, value, rel_tol=SIH_AIRFRAME_TOLERANCE):
+            return []
+    return [ParameterNeed(name, EQUALS, value, "rate-loop gain of the SIH airframe (docs/flying-px4.md)")
+            for name, value in SIH_RATE_GAINS.items()]
+
+
 #: EKF2's IMU noise: PX4's defaults (0.35 m/s^2, 0.015 rad/s) trust SIH's simulated IMU more
 #: than it deserves, so EKF2 corrects slowly from its position source: in a 30 s hold on SIH's
 #: GPS the estimate was 0.25 m RMS from the truth with the defaults, 0.14 m with these; with
@@ -236,4 +278,4 @@ def external_position_boot_needs(delay: float) -> List[ParameterNeed]:
             ParameterNeed("EKF2_EV_DELAY", AT_MOST, ms + EV_DELAY_TOLERANCE, f"the source's latency {ms:g} ms ({why})")]
 
 
-__all__ = ["ESTIMATOR_NOISE", "px4_sensor_needs", "ACCEL_LEAD", "LOOP_LEAD", "LOOP_HORIZONTAL_GAINS", "LOOP_VELOCITY_WINDOW", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]
+__all__ = ["ESTIMATOR_NOISE", "SIH_AUTOSTART", "SIH_AIRFRAME", "SIH_RATE_GAINS", "px4_airframe_needs", "px4_sensor_needs", "ACCEL_LEAD", "LOOP_LEAD", "LOOP_HORIZONTAL_GAINS", "LOOP_VELOCITY_WINDOW", "px4_needs", "external_position_needs", "external_position_boot_needs", "EV_DELAY_MAX", "EV_HEIGHT_FROM_MSL", "HOVER_THRUST", "SETTLE_TOLERANCE", "SETTLE_SPEED", "HEADROOM", "TILT_MARGIN", "TRACKING_GAINS", "DEFAULTS", "LIMITS"]

@@ -606,6 +606,8 @@ class Flight:
         if self.profile.sensor_table is not None and self.external is None:
             # (with an external position source the estimator is set up for that source by its own table)
             needs += self.profile.sensor_table(self.params.read_optional)
+        if self.profile.airframe_table is not None:
+            needs += self.profile.airframe_table(self.params.read_optional, self.cfg.control)
         if self.external is not None:
             needs += self.profile.external_position_table(self.external.noise, self.external.delay,
                                                           self.external.velocity_noise)

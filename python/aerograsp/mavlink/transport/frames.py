@@ -122,10 +122,13 @@ class NedSetpoint:
 
 
 class YawMode(enum.Enum):
-    """Which heading field a setpoint carries; the other one is flagged as ignored."""
+    """Which heading fields a setpoint carries; an unused one is flagged as ignored.
+    ``BOTH``: the heading and its rate, which PX4 feeds forward to its yaw loop
+    (docs/flying-px4.md, section 16)."""
 
     ANGLE = "yaw"
     RATE = "yaw-rate"
+    BOTH = "yaw+rate"
 
 
 def type_mask(yaw_mode: YawMode = YawMode.ANGLE) -> int:
@@ -137,7 +140,9 @@ def type_mask(yaw_mode: YawMode = YawMode.ANGLE) -> int:
     """
     if yaw_mode is YawMode.ANGLE:
         return mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
-    return mavlink.POSITION_TARGET_TYPEMASK_YAW_IGNORE
+    if yaw_mode is YawMode.RATE:
+        return mavlink.POSITION_TARGET_TYPEMASK_YAW_IGNORE
+    return 0
 
 
 #: (bit, name) of every POSITION_TARGET_TYPEMASK flag, for printing a mask.
@@ -185,7 +190,7 @@ class SetpointEncoder:
         x, y, z, vx, vy, vz, ax, ay, az, yaw, yaw_rate = values
         if self.yaw_mode is YawMode.ANGLE:
             yaw_rate = 0.0  # flagged ignored; zero rather than a stale value
-        else:
+        elif self.yaw_mode is YawMode.RATE:
             yaw = 0.0
         return self._encoder.set_position_target_local_ned_encode(
             int(time_boot_ms) & 0xFFFFFFFF, self.target_system, self.target_component,
