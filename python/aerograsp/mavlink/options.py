@@ -27,11 +27,10 @@ def add_setpoint_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--origin-offset", metavar="N,E,D", default=None,
                         help="where W's origin lies in the vehicle's local NED frame, metres "
                              "(default 0,0,0: W's origin is the vehicle's local origin)")
-    parser.add_argument("--yaw-mode", choices=YAW_MODES, default=None,
+    parser.add_argument("--yaw-mode", choices=YAW_MODES, default=YAW_MODES[0],
                         help="heading field of the setpoints: 'yaw' (type_mask 0x0800, yaw rate ignored), "
                              "'yaw-rate' (type_mask 0x0400, yaw ignored) or 'yaw+rate' (type_mask 0, the "
-                             "yaw and its rate, which PX4 feeds forward); default 'yaw' (fly: the "
-                             "autopilot's default, 'yaw' on ardupilot, 'yaw+rate' on px4)")
+                             "yaw and its rate, which PX4 feeds forward); default 'yaw'")
     parser.add_argument("--target-system", type=int, default=None, metavar="ID",
                         help="MAVLink system id of the vehicle (default: 1 for export; for fly, the id of "
                              "the first autopilot heartbeat heard)")
@@ -69,15 +68,12 @@ def origin_from(args: argparse.Namespace) -> "LocalOrigin":
     return LocalOrigin() if args.origin_offset is None else LocalOrigin.parse(args.origin_offset)
 
 
-def encoder_from(args: argparse.Namespace, target_system: Optional[int] = None,
-                 default_yaw_mode: str = YAW_MODES[0]) -> "SetpointEncoder":
-    """A :class:`~aerograsp.mavlink.transport.frames.SetpointEncoder` for the ids and yaw mode of
-    the options (``default_yaw_mode`` when --yaw-mode is not given)."""
+def encoder_from(args: argparse.Namespace, target_system: Optional[int] = None) -> "SetpointEncoder":
+    """A :class:`~aerograsp.mavlink.transport.frames.SetpointEncoder` for the ids and yaw mode of the options."""
     from .transport.frames import SetpointEncoder, YawMode
 
     system = args.target_system if args.target_system is not None else (1 if target_system is None else target_system)
-    yaw_mode = args.yaw_mode if args.yaw_mode is not None else default_yaw_mode
-    return SetpointEncoder(system, args.target_component, YawMode(yaw_mode))
+    return SetpointEncoder(system, args.target_component, YawMode(args.yaw_mode))
 
 
 __all__ = ["add_setpoint_options", "positive", "in_range", "checked_rate", "MAX_RATE", "origin_from", "encoder_from", "YAW_MODES"]

@@ -104,21 +104,17 @@ def test_yaw_and_rate_mode_carries_both_heading_fields():
     assert (np.float32(msg.yaw), np.float32(msg.yaw_rate)) == (np.float32(-2.5), np.float32(-0.6))
 
 
-def test_the_yaw_mode_default_is_the_autopilots_and_the_option_overrides_it():
+def test_the_yaw_mode_option_picks_the_mask_and_defaults_to_the_yaw_alone():
     import argparse
 
-    from aerograsp.mavlink.autopilot.profiles import PROFILES
     from aerograsp.mavlink.options import add_setpoint_options, encoder_from
 
     parser = argparse.ArgumentParser()
     add_setpoint_options(parser)
-    masks = {name: encoder_from(parser.parse_args([]), default_yaw_mode=p.yaw_mode).type_mask
-             for name, p in PROFILES.items()}
-    assert masks["ardupilot"] == mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE  # as before
-    assert encoder_from(parser.parse_args([])).type_mask == mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
-    forced = encoder_from(parser.parse_args(["--yaw-mode", "yaw"]), default_yaw_mode="yaw+rate")
-    assert forced.type_mask == mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
-    assert masks["px4"] == f.type_mask(f.YawMode(PROFILES["px4"].yaw_mode))
+    masks = {mode: encoder_from(parser.parse_args(["--yaw-mode", mode])).type_mask for mode in ("yaw", "yaw-rate", "yaw+rate")}
+    assert masks == {"yaw": mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE,
+                     "yaw-rate": mavlink.POSITION_TARGET_TYPEMASK_YAW_IGNORE, "yaw+rate": 0}
+    assert encoder_from(parser.parse_args([])).type_mask == masks["yaw"]
 
 
 def test_encoder_refuses_non_finite_values_and_bad_ids():

@@ -59,8 +59,7 @@ class AutopilotProfile:
     loop's horizontal (kp, kd, ki) when ``--loop-gains`` is not given (None: the loop's own);
     ``attitude_tilt_with_drag``: on the attitude path too, the tilt limits (the autopilot's and
     the loop's) are those of the thrust that also carries the drag fed forward (the position
-    path always does so); ``yaw_mode``: the default of ``--yaw-mode`` (the heading fields the
-    position path's setpoints carry)."""
+    path always does so)."""
 
     name: str
     autopilot_id: int
@@ -84,7 +83,6 @@ class AutopilotProfile:
     loop_velocity_window: float = 0.0
     loop_horizontal_gains: Optional[Tuple[float, float, float]] = None
     attitude_tilt_with_drag: bool = False
-    yaw_mode: str = "yaw"
 
     def mode_name(self, base_mode: int, custom_mode: int) -> str:
         """The mode a HEARTBEAT reports, by name (``"MODE(n)"`` when unknown)."""

@@ -24,6 +24,11 @@ The attitude control path (SET_ATTITUDE_TARGET) bypasses the position controller
 the tilt limit, the attitude gains and the estimator's noise are asked for there (aerograsp's
 own loop closes on EKF2's estimate just as PX4's position controller does).
 
+The rate loop (:func:`px4_airframe_needs`): on the SIH airframe they were measured on, the
+position path also asks for roll / pitch rate gains (:data:`SIH_RATE_GAINS`): with PX4's defaults
+the SIH vehicle's rate loop was 88 ms slow and the attitude gain of :data:`ATTITUDE_GAINS` rang on
+it at 1.9 Hz. Any other vehicle keeps its own rate tuning.
+
 The estimator's sensors on PX4's SIH SITL (:func:`px4_sensor_needs`): SIH's simulated receiver
 (PX4's ``sensor_gps_sim``, SENS_EN_GPSSIM 1) and barometer (``sensor_baro_sim``,
 SENS_EN_BAROSIM 1) stamp each sample with the simulator's own time, so EKF2 is told that they

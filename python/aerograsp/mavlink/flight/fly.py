@@ -166,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
     profile = profile_for(args.autopilot, args.hold_mode)
     config = config_from(args, profile)
     positive(args.link_timeout, "--link-timeout")
-    encoder = encoder_from(args, default_yaw_mode=profile.yaw_mode)
+    encoder = encoder_from(args)
     if not args.dry_run and not args.connect:
         raise _core.InvalidParameterError("--connect: required (a pymavlink URL) unless --dry-run", "--connect")
     plan = load_plan_dir(args.plan_dir)
