@@ -148,3 +148,42 @@ def test_the_sih_rate_gains_give_the_attitude_loop_its_phase_margin_back():
         margin, peak = _attitude_loop_margin(SIH_RATE_GAINS[f"MC_{axis}RATE_P"], SIH_RATE_GAINS[f"MC_{axis}RATE_I"],
                                              SIH_RATE_GAINS[f"MC_{axis}RATE_D"], ATTITUDE_GAINS[f"MC_{axis}_P"])
         assert margin > 50.0 and peak < 1.2
+
+
+class _SihParameters:
+    """A parameter session on the SIH airframe: reads answer with its values (PX4's defaults for
+    what the tables ask, 0 for the rest); nothing is written (check_parameters refuses first)."""
+
+    def __init__(self) -> None:
+        self.changed = []
+
+    def read_optional(self, name):
+        return _SIH_DEFAULTS.get(name)
+
+    def read(self, names):
+        return {name: {"MC_ROLLRATE_P": 0.15, "MC_PITCHRATE_P": 0.15}.get(name, 0.0) for name in names}
+
+
+@pytest.mark.parametrize("flag", [False, True])
+def test_the_rate_gains_are_asked_for_only_with_airframe_rate_gains(plan, flag):
+    from aerograsp.mavlink.autopilot.profiles import PROFILES
+    from aerograsp.mavlink.flight.progress import FlightProgress
+    from aerograsp.mavlink.flight.sequence import Flight, FlyConfig
+
+    config = FlyConfig(control="position", airframe_rate_gains=flag, configure_autopilot=False)
+    flight = Flight(PlanTrajectory(plan), config, _Link(PROFILES["px4"]), None, FlightProgress(quiet=True),
+                    demands=plan_demands(plan))
+    flight.params = _SihParameters()
+    with pytest.raises(Exception) as refused:  # the gains below the table's: refused before arming
+        flight.check_parameters()
+    asked = [n for n in flight.parameters["needs"] if "RATE_P ==" in n]
+    assert (asked == ["MC_ROLLRATE_P == 0.4", "MC_PITCHRATE_P == 0.4"]) == flag and (not asked) == (not flag)
+    assert ("MC_ROLLRATE_P" in str(refused.value)) == flag
+
+
+def test_airframe_rate_gains_is_refused_on_ardupilot(plan, tmp_path, capsys):
+    plan_dir = tmp_path / "plan"
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a_px4.yaml"), "-o", str(plan_dir), "-q"]) == 0
+    assert cli.main(["fly", str(plan_dir), "--autopilot", "ardupilot", "--airframe-rate-gains", "--dry-run", "-q"]) == 2
+    assert "--airframe-rate-gains" in capsys.readouterr().err
+    assert cli.main(["fly", str(plan_dir), "--autopilot", "px4", "--airframe-rate-gains", "--dry-run", "-q"]) == 0

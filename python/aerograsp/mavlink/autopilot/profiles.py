@@ -43,8 +43,8 @@ class AutopilotProfile:
     from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`);
     ``drag_tilt``: the default of ``--drag-tilt`` (:mod:`aerograsp.mavlink.flight.drag_tilt`);
     ``airframe_table``: (parameter reader, control path) -> needs of one simulated airframe
-    (its rate-loop gains), empty on any other vehicle; asked for with or without
-    ``--external-position``; None for none;
+    (its rate-loop gains), empty on any other vehicle; asked for with ``--airframe-rate-gains``
+    (with or without ``--external-position``); None for none;
     ``external_position_table``: (declared noise m, latency s, velocity noise m/s or None) -> the parameters that make the
     estimator fuse an external position source (``--external-position``); None where
     aerograsp does not configure one yet; ``external_height_from_msl``: the estimator takes

@@ -24,10 +24,12 @@ The attitude control path (SET_ATTITUDE_TARGET) bypasses the position controller
 the tilt limit, the attitude gains and the estimator's noise are asked for there (aerograsp's
 own loop closes on EKF2's estimate just as PX4's position controller does).
 
-The rate loop (:func:`px4_airframe_needs`): on the SIH airframe they were measured on, the
-position path also asks for roll / pitch rate gains (:data:`SIH_RATE_GAINS`): with PX4's defaults
-the SIH vehicle's rate loop was 88 ms slow and the attitude gain of :data:`ATTITUDE_GAINS` rang on
-it at 1.9 Hz. Any other vehicle keeps its own rate tuning.
+The rate loop (:func:`px4_airframe_needs`, with ``fly --airframe-rate-gains`` only): on the SIH
+airframe they were measured on, the position path can also ask for roll / pitch rate gains
+(:data:`SIH_RATE_GAINS`): with PX4's defaults the SIH vehicle's rate loop was 88 ms slow and the
+attitude gain of :data:`ATTITUDE_GAINS` rang on it at 1.9 Hz; with them 52 ms and half the wobble,
+but the grasp's closure error did not improve (docs/flying-px4.md, section 16), so they are not
+asked for by default. Any other vehicle keeps its own rate tuning.
 
 The estimator's sensors on PX4's SIH SITL (:func:`px4_sensor_needs`): SIH's simulated receiver
 (PX4's ``sensor_gps_sim``, SENS_EN_GPSSIM 1) and barometer (``sensor_baro_sim``,
@@ -123,7 +125,7 @@ SIH_AIRFRAME: Dict[str, float] = {
     "SIH_IXX": 0.025, "SIH_IYY": 0.025, "SIH_L_ROLL": 0.2, "SIH_L_PITCH": 0.2, "SIH_T_MAX": 5.0, "SIH_T_TAU": 0.05,
 }
 #: Roll and pitch rate-loop gains for that airframe (PX4's defaults in brackets), asked for on the
-#: position path only. Measured in PX4's log (docs/flying-px4.md, section 16): the SIH vehicle's
+#: position path with ``fly --airframe-rate-gains`` only. Measured in PX4's log (docs/flying-px4.md, section 16): the SIH vehicle's
 #: angular acceleration is ~100 rad/s^2 per unit of normalised torque behind a 40 ms rotor lag,
 #: so PX4's default rate P 0.15 leaves the gyro 86-90 ms behind the rate setpoint; the attitude
 #: loop of :data:`ATTITUDE_GAINS` (MC_ROLL_P 10) on so slow a rate loop has little phase margin

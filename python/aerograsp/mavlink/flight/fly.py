@@ -75,8 +75,11 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
         raise _core.InvalidParameterError(f"--control: must be one of {', '.join(CONTROLS)}, got {args.control!r}",
                                           "--control")
     values.update(_external_from(args, profile))
+    if getattr(args, "airframe_rate_gains", False) and (profile is None or profile.airframe_table is None):
+        raise _core.InvalidParameterError("--airframe-rate-gains: only with --autopilot px4 (PX4's SIH airframe)",
+                                          "--airframe-rate-gains")
     return FlyConfig(origin=origin_from(args), configure_autopilot=bool(args.configure_autopilot),
-                     control=control, **values)
+                     airframe_rate_gains=bool(getattr(args, "airframe_rate_gains", False)), control=control, **values)
 
 
 def _external_from(args: argparse.Namespace, profile: "AutopilotProfile | None") -> dict:
@@ -240,6 +243,12 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="set the autopilot parameters the plan needs (lean angle, speed, acceleration and jerk "
                         "limits, ...), each write confirmed, and restore them afterwards (after an abort too). "
                         f"Without it a plan those limits would reshape is refused (exit {EXIT_REFUSED}, before arming)")
+    p.add_argument("--airframe-rate-gains", action="store_true",
+                   help="with --configure-autopilot on PX4's SIH quadrotor (airframe 10040 with SIH's default "
+                        "inertia, arms and rotors), position path: also set the roll and pitch rate gains "
+                        "measured for it (MC_*RATE_P 0.4, I 0.3, D 0.016; restored afterwards): its rate loop "
+                        "follows 35 ms sooner and its body-rate wobble halves, the grasp's closure error did "
+                        "not improve (docs/flying-px4.md); any other vehicle is asked for nothing")
     p.add_argument("--control", choices=CONTROLS, default=None,
                    help="attitude (default for ardupilot): attitude + thrust + body-rate targets "
                         "(SET_ATTITUDE_TARGET) from aerograsp's own SE(3) loop on the vehicle's telemetry; "

@@ -72,6 +72,7 @@ class FlyConfig:
     command_timeout: float = 5.0
     takeoff_timeout: float = 60.0
     configure_autopilot: bool = False  # set the parameters the plan needs (restored afterwards)
+    airframe_rate_gains: bool = False  # also ask for the simulated airframe's rate gains (--airframe-rate-gains)
     start_correction: bool = False     # plan streamed from the measured state (start_correction.py)
     lead: float = 0.0                  # s the position setpoints run ahead of the plan (--lead)
     accel_lead: float = 0.0            # s the acceleration fed forward runs further ahead (--accel-lead)
@@ -606,7 +607,7 @@ class Flight:
         if self.profile.sensor_table is not None and self.external is None:
             # (with an external position source the estimator is set up for that source by its own table)
             needs += self.profile.sensor_table(self.params.read_optional)
-        if self.profile.airframe_table is not None:
+        if self.cfg.airframe_rate_gains and self.profile.airframe_table is not None:
             needs += self.profile.airframe_table(self.params.read_optional, self.cfg.control)
         if self.external is not None:
             needs += self.profile.external_position_table(self.external.noise, self.external.delay,
