@@ -16,7 +16,7 @@ from .. import _core
 if TYPE_CHECKING:  # annotations only: importing frames loads pymavlink
     from .transport.frames import LocalOrigin, SetpointEncoder
 
-YAW_MODES = ("yaw", "yaw-rate")  # the values of frames.YawMode
+YAW_MODES = ("yaw", "yaw-rate", "yaw+rate")  # the values of frames.YawMode
 #: The highest setpoint or telemetry rate asked for, Hz: above any autopilot's control loop
 #: (PX4's and ArduPilot's run at 400 Hz at most), and a plan resampled faster only fills memory.
 MAX_RATE = 1000.0
@@ -28,8 +28,9 @@ def add_setpoint_options(parser: argparse.ArgumentParser) -> None:
                         help="where W's origin lies in the vehicle's local NED frame, metres "
                              "(default 0,0,0: W's origin is the vehicle's local origin)")
     parser.add_argument("--yaw-mode", choices=YAW_MODES, default=YAW_MODES[0],
-                        help="heading field of the setpoints: 'yaw' (default; type_mask 0x0800, yaw rate "
-                             "ignored) or 'yaw-rate' (type_mask 0x0400, yaw ignored)")
+                        help="heading field of the setpoints: 'yaw' (type_mask 0x0800, yaw rate ignored), "
+                             "'yaw-rate' (type_mask 0x0400, yaw ignored) or 'yaw+rate' (type_mask 0, the "
+                             "yaw and its rate, which PX4 feeds forward); default 'yaw'")
     parser.add_argument("--target-system", type=int, default=None, metavar="ID",
                         help="MAVLink system id of the vehicle (default: 1 for export; for fly, the id of "
                              "the first autopilot heartbeat heard)")

@@ -94,6 +94,29 @@ def test_encoded_message_decodes_to_the_setpoint():
     assert msg.yaw_rate == 0.0  # ignored in yaw mode, sent as 0
 
 
+def test_yaw_and_rate_mode_carries_both_heading_fields():
+    """--yaw-mode yaw+rate (PX4's default): nothing ignored, the yaw and its rate both on the wire."""
+    enc = f.SetpointEncoder(yaw_mode=f.YawMode.BOTH)
+    sp = f.NedSetpoint((1.0, 2.0, -3.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), -2.5, -0.6)
+    msg = new_encoder().decode(bytearray(enc.message(40, sp).pack(new_encoder())))
+    assert msg.type_mask == 0
+    assert f.describe_type_mask(msg.type_mask) == "0x0000 (nothing ignored)"
+    assert (np.float32(msg.yaw), np.float32(msg.yaw_rate)) == (np.float32(-2.5), np.float32(-0.6))
+
+
+def test_the_yaw_mode_option_picks_the_mask_and_defaults_to_the_yaw_alone():
+    import argparse
+
+    from aerograsp.mavlink.options import add_setpoint_options, encoder_from
+
+    parser = argparse.ArgumentParser()
+    add_setpoint_options(parser)
+    masks = {mode: encoder_from(parser.parse_args(["--yaw-mode", mode])).type_mask for mode in ("yaw", "yaw-rate", "yaw+rate")}
+    assert masks == {"yaw": mavlink.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE,
+                     "yaw-rate": mavlink.POSITION_TARGET_TYPEMASK_YAW_IGNORE, "yaw+rate": 0}
+    assert encoder_from(parser.parse_args([])).type_mask == masks["yaw"]
+
+
 def test_encoder_refuses_non_finite_values_and_bad_ids():
     enc = f.SetpointEncoder()
     for i in range(11):
