@@ -154,7 +154,9 @@ _TASK_KEYS = ("action", "target", "goal")
 _ACTIONS = ("grasp", "release")
 _TOP_KEYS = ("name", "vehicle", "gripper", "start", "goal", "target", "tasks", "planner", "simulation", "limits")
 _LIMIT_KEYS = ("ground", "ground_clearance", "geofence", "max_speed", "max_tilt", "max_horizontal_acceleration",
-               "max_vertical_acceleration", "max_body_rate", "max_jerk")
+               "max_vertical_acceleration", "max_body_rate", "max_jerk", "approach")
+#: Keys of limits.approach: the calm approach of the transfers into a closure (duration required).
+_APPROACH_KEYS = ("duration", "max_acceleration", "max_jerk")
 #: The bounds of the limits block that are off (None) unless set; each > 0.
 _LIMIT_BOUNDS = ("max_speed", "max_tilt", "max_horizontal_acceleration", "max_body_rate", "max_jerk")
 #: Upper bound of planner.rotor_speed_margin (PlannerOptions.validate's range).
@@ -200,6 +202,10 @@ def limits_to_dict(limits: "_core.FlightLimits") -> Dict[str, Any]:
         doc[key] = _finite_or_none(getattr(limits, key))
     doc["max_vertical_acceleration"] = {"up": _finite_or_none(limits.max_vertical_acceleration_up),
                                         "down": _finite_or_none(limits.max_vertical_acceleration_down)}
+    doc["approach"] = ({"duration": float(limits.approach_duration),
+                        "max_acceleration": _finite_or_none(limits.approach_max_acceleration),
+                        "max_jerk": _finite_or_none(limits.approach_max_jerk)}
+                       if limits.has_approach() else None)
     return doc
 
 
@@ -217,6 +223,11 @@ def limits_from_dict(doc: Mapping[str, Any]) -> "_core.FlightLimits":
         setattr(limits, key, value(doc[key]))
     limits.max_vertical_acceleration_up = value(doc["max_vertical_acceleration"]["up"])
     limits.max_vertical_acceleration_down = value(doc["max_vertical_acceleration"]["down"])
+    approach = doc.get("approach")
+    if approach is not None:
+        limits.approach_duration = float(approach["duration"])
+        limits.approach_max_acceleration = value(approach.get("max_acceleration"))
+        limits.approach_max_jerk = value(approach.get("max_jerk"))
     limits.validate()
     return limits
 
@@ -241,7 +252,9 @@ def parse_limits(block: Mapping[str, Any], defaults: "_core.FlightLimits") -> Di
     (m; null entries unbounded), ``max_speed`` (m/s), ``max_tilt`` (rad),
     ``max_horizontal_acceleration`` (m/s^2), ``max_vertical_acceleration`` (m/s^2: a number
     for both directions or ``{up: .., down: ..}``), ``max_body_rate`` (rad/s), ``max_jerk``
-    (m/s^3). A bound given as null is off (also when the preset sets it).
+    (m/s^3), ``approach: {duration: s, max_acceleration: m/s^2, max_jerk: m/s^3}`` (the calm
+    approach: |r''| and |r'''| over the last ``duration`` of every transfer into a closure; null:
+    off). A bound given as null is off (also when the preset sets it).
     """
     _check_keys(block, "limits", _LIMIT_KEYS)
     doc = limits_to_dict(defaults)
@@ -271,8 +284,23 @@ def parse_limits(block: Mapping[str, Any], defaults: "_core.FlightLimits") -> Di
         else:
             both = _bound(value, "limits.max_vertical_acceleration")
             doc["max_vertical_acceleration"] = {"up": both, "down": both}
+    if "approach" in block:
+        doc["approach"] = _parse_approach(block["approach"])
     limits_from_dict(doc)  # the core's own checks (geofence order, tilt <= pi), naming the field
     return doc
+
+
+def _parse_approach(value: Any) -> Optional[Dict[str, Any]]:
+    """limits.approach: null (off) or ``{duration, max_acceleration, max_jerk}``; the duration is
+    required, each bound > 0 or null (off), and at least one set (checked by the core)."""
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        _fail("limits.approach", f"must be a mapping with duration, max_acceleration, max_jerk (or null), got {value!r}")
+    _check_keys(value, "limits.approach", _APPROACH_KEYS, required=("duration",))
+    return {"duration": _number(value["duration"], "limits.approach.duration", positive=True),
+            "max_acceleration": _bound(value.get("max_acceleration"), "limits.approach.max_acceleration"),
+            "max_jerk": _bound(value.get("max_jerk"), "limits.approach.max_jerk")}
 
 
 def _parse_gripper(block: Mapping[str, Any]) -> Dict[str, float]:

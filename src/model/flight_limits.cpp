@@ -47,12 +47,29 @@ void FlightLimits::validate() const {
     require_bound(max_vertical_acceleration_down, "limits.max_vertical_acceleration.down");
     require_bound(max_body_rate, "limits.max_body_rate");
     require_bound(max_jerk, "limits.max_jerk");
+    require_finite(approach_duration, "limits.approach.duration");
+    if (approach_duration < 0.0)
+        throw InvalidParameter("limits.approach.duration", "must be >= 0 s, got " + describe_value(approach_duration));
+    require_bound(approach_max_acceleration, "limits.approach.max_acceleration");
+    require_bound(approach_max_jerk, "limits.approach.max_jerk");
+    // A duration without a bound, or a bound without a duration, would do nothing: refused.
+    const bool bounded = approach_max_acceleration < kOff || approach_max_jerk < kOff;
+    if (approach_duration > 0.0 && !bounded)
+        throw InvalidParameter("limits.approach.duration",
+                               "needs max_acceleration or max_jerk, got a duration of " + describe_value(approach_duration) +
+                                   " s without a bound");
+    if (approach_duration == 0.0 && bounded)
+        throw InvalidParameter("limits.approach.duration", "must be > 0 s with max_acceleration or max_jerk, got 0");
 }
 
 bool FlightLimits::limits_motion() const {
     return max_speed < kOff || max_tilt < kOff || max_horizontal_acceleration < kOff ||
            max_vertical_acceleration_up < kOff || max_vertical_acceleration_down < kOff || max_body_rate < kOff ||
-           max_jerk < kOff;
+           max_jerk < kOff || has_approach();
+}
+
+bool FlightLimits::has_approach() const {
+    return approach_duration > 0.0 && (approach_max_acceleration < kOff || approach_max_jerk < kOff);
 }
 
 bool FlightLimits::has_geofence() const {

@@ -71,6 +71,11 @@ std::shared_ptr<GraspManeuver> make_maneuver(const GraspProblem& p, ManeuverKind
                                                       q.grasp_duration, start_time, target);
 }
 
+TransferOptions into_closure(TransferOptions o) {
+    if (o.envelope) o.envelope->approach = true;
+    return o;
+}
+
 FlatState shifted(FlatState s, const Eigen::Vector3d& offset, double yaw_offset) {
     s.position += offset;
     s.yaw += yaw_offset;
@@ -98,7 +103,7 @@ Evaluation CandidateEvaluator::evaluate_free(const ManeuverParameters& q) const 
     double ev = 0.0;
     if (std::string why = closure_outside(*m, p_.limits, Eigen::Vector3d::Zero(), &ev); !why.empty())
         return infeasible(std::move(why), ev);
-    TransferResult in = plan_transfer(p_.start, m->start_flat_state(), p_.vehicle, transfer_);
+    TransferResult in = plan_transfer(p_.start, m->start_flat_state(), p_.vehicle, into_closure(transfer_));
     if (!in.feasible()) return infeasible("transfer in: " + in.reason, transfer_violation(in));
     TransferResult out = plan_transfer(m->end_flat_state(), p_.goal, p_.vehicle, transfer_);
     if (!out.feasible()) return infeasible("transfer out: " + out.reason, transfer_violation(out));
@@ -118,7 +123,7 @@ Evaluation CandidateEvaluator::evaluate_fixed(const ManeuverParameters& q) const
                               " does not fit in the target window after the start",
                           (lo - hi) / std::max(q.grasp_duration, 1e-3));
     // The maneuver starts where the target is at t_g = t_0 + T: a goal drifting with T.
-    TransferOptions window = transfer_;
+    TransferOptions window = into_closure(transfer_);
     window.duration_min = lo;
     window.duration_max = hi;
     const FlatState goal_at_zero = shifted(m0->start_flat_state(), tg.velocity * (p_.start_time - tg.reference_time));
@@ -176,7 +181,7 @@ bool inside_envelope(const GraspProblem& p, const Evaluation& e, const TransferO
     // The envelope alone: the transfers' own bounds (end jumps, rotor accelerations) were
     // certified by their solves, and the end jumps need the boundary states.
     o.max_end_angular_acceleration_jump = std::numeric_limits<double>::infinity();
-    if (!within_envelope(*e.transfer_in, p.vehicle, o, nullptr)) return false;
+    if (!within_envelope(*e.transfer_in, p.vehicle, into_closure(o), nullptr)) return false;
     if (!within_envelope(*e.transfer_out, p.vehicle, o, nullptr)) return false;
     // e.target is the target at t_g, fixed timing's shift included: the maneuver on it
     // is the one the evaluation checked with that shift as offset.

@@ -25,6 +25,9 @@ std::shared_ptr<GraspManeuver> make_maneuver(const GraspProblem& p, ManeuverKind
 
 /// s with its position moved by `offset` and its yaw by `yaw_offset`.
 FlatState shifted(FlatState s, const Eigen::Vector3d& offset, double yaw_offset = 0.0);
+/// `o` for a transfer that ends where a closure begins: with an envelope, its approach is checked
+/// (TransferEnvelope::approach, FlightLimits::approach_duration).
+TransferOptions into_closure(TransferOptions o);
 
 // One evaluation of Algorithm 1's loop body for fixed maneuver parameters.
 struct Evaluation {

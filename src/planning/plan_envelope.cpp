@@ -1,5 +1,7 @@
 #include "aerograsp/planning/plan_envelope.hpp"
 
+#include "aerograsp/model/approach_check.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -60,6 +62,11 @@ PlanEnvelope plan_envelope(const GraspPlan& plan, const GraspProblem& problem) {
     out.max_vertical_acceleration_down = peak(EnvelopeQuantity::VerticalAccelerationDown);
     out.max_body_rate = peak(EnvelopeQuantity::BodyRate);
     out.max_jerk = peak(EnvelopeQuantity::Jerk);
+    if (l.has_approach()) {
+        const EnvelopeReport a = check_approach(plan.transfer_in().position_polynomial(), l, exact);
+        out.approach_max_acceleration = a.peaks[static_cast<int>(EnvelopeQuantity::HorizontalAcceleration)];
+        out.approach_max_jerk = a.peaks[static_cast<int>(EnvelopeQuantity::Jerk)];
+    }
     return out;
 }
 

@@ -26,7 +26,9 @@ std::string repr(const FlightLimits& l) {
       << ", max_horizontal_acceleration=" << l.max_horizontal_acceleration
       << ", max_vertical_acceleration_up=" << l.max_vertical_acceleration_up
       << ", max_vertical_acceleration_down=" << l.max_vertical_acceleration_down
-      << ", max_body_rate=" << l.max_body_rate << ", max_jerk=" << l.max_jerk << ")";
+      << ", max_body_rate=" << l.max_body_rate << ", max_jerk=" << l.max_jerk
+      << ", approach_duration=" << l.approach_duration << ", approach_max_acceleration=" << l.approach_max_acceleration
+      << ", approach_max_jerk=" << l.approach_max_jerk << ")";
     return s.str();
 }
 
@@ -53,10 +55,18 @@ void bind_limits(py::module_& m) {
                        "m/s^2, -r''_z <= this (inf: off)")
         .def_readwrite("max_body_rate", &FlightLimits::max_body_rate, "rad/s, |omega| (inf: off)")
         .def_readwrite("max_jerk", &FlightLimits::max_jerk, "m/s^3, |r'''| (inf: off)")
+        .def_readwrite("approach_duration", &FlightLimits::approach_duration,
+                       "s, >= 0 (0: off): the last seconds of every transfer into a closure, where the "
+                       "approach bounds hold too")
+        .def_readwrite("approach_max_acceleration", &FlightLimits::approach_max_acceleration,
+                       "m/s^2, |r''| over the approach (inf: off)")
+        .def_readwrite("approach_max_jerk", &FlightLimits::approach_max_jerk,
+                       "m/s^3, |r'''| over the approach (inf: off)")
         .def("validate", &FlightLimits::validate,
              "Raise InvalidParameterError naming the field (e.g. 'limits.max_tilt') on a bad value.")
         .def("limits_motion", &FlightLimits::limits_motion,
-             "Whether any bound beyond the ground and the geofence is set.")
+             "Whether any bound beyond the ground and the geofence is set (the approach's too).")
+        .def("has_approach", &FlightLimits::has_approach, "Whether the calm approach is on.")
         .def("has_geofence", &FlightLimits::has_geofence, "Whether the geofence bounds any axis.")
         .def("lowest_body_height", &FlightLimits::lowest_body_height, "ground + ground_clearance, m.")
         .def("__copy__", [](const FlightLimits& l) { return l; })
@@ -92,7 +102,11 @@ void bind_limits(py::module_& m) {
         .def_readonly("max_vertical_acceleration_up", &PlanEnvelope::max_vertical_acceleration_up, "m/s^2")
         .def_readonly("max_vertical_acceleration_down", &PlanEnvelope::max_vertical_acceleration_down, "m/s^2")
         .def_readonly("max_body_rate", &PlanEnvelope::max_body_rate, "rad/s")
-        .def_readonly("max_jerk", &PlanEnvelope::max_jerk, "m/s^3");
+        .def_readonly("max_jerk", &PlanEnvelope::max_jerk, "m/s^3")
+        .def_readonly("approach_max_acceleration", &PlanEnvelope::approach_max_acceleration,
+                      "m/s^2, |r''| of the transfer in over its approach (None without an approach)")
+        .def_readonly("approach_max_jerk", &PlanEnvelope::approach_max_jerk,
+                      "m/s^3, |r'''| of the transfer in over its approach (None without an approach)");
     m.def("plan_envelope", &aerograsp::plan_envelope, "plan"_a, "problem"_a,
           "The peaks of a plan against problem.limits (transfers with the gripper height, closure without).");
 }

@@ -2,6 +2,8 @@
 #include "transfer/duration_search.hpp"
 #include "transfer/rotor_acceleration.hpp"
 
+#include "aerograsp/model/approach_check.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -36,9 +38,14 @@ bool within_envelope(const TransferTrajectory& trajectory, const VehicleParams& 
         if (!a.feasible) return false;
     }
     if (!o.envelope) return true;
-    const EnvelopeReport r =
-        check_flight_envelope(trajectory.position_polynomial(), trajectory.yaw_polynomial(), v, o.envelope->limits,
-                              o.envelope->gripper_offset, envelope_options(o, o.feasibility.samples_per_piece, true));
+    const EnvelopeOptions eo = envelope_options(o, o.feasibility.samples_per_piece, true);
+    if (o.envelope->approach) {
+        const EnvelopeReport a = check_approach(trajectory.position_polynomial(), o.envelope->limits, eo);
+        if (evaluations) *evaluations += a.evaluations;
+        if (!a.feasible) return false;
+    }
+    const EnvelopeReport r = check_flight_envelope(trajectory.position_polynomial(), trajectory.yaw_polynomial(), v,
+                                                   o.envelope->limits, o.envelope->gripper_offset, eo);
     if (evaluations) *evaluations += r.evaluations;
     return r.feasible;
 }
@@ -80,17 +87,27 @@ bool DurationSearch::outside_envelope(const PiecewisePolynomial& position, const
         }
     }
     if (!o_.envelope) return false;
+    if (o_.envelope->approach) {  // the calm approach: the last seconds before the closure
+        const EnvelopeReport a = check_approach(position, o_.envelope->limits, eo);
+        if (!a.feasible) return envelope_violated(a, approach_limit_name(a.binding), report);
+        counters_.rotor_speeds += a.evaluations;
+    }
     const EnvelopeReport e = check_flight_envelope(position, yaw, v_, o_.envelope->limits, o_.envelope->gripper_offset, eo);
     if (e.feasible) {
         counters_.rotor_speeds += e.evaluations;
         return false;
     }
+    return envelope_violated(e, e.binding_limit(), report);
+}
+
+// A failed envelope (or approach) check as the full check's report.
+bool DurationSearch::envelope_violated(const EnvelopeReport& e, std::string binding, FeasibilityReport* report) {
     *report = FeasibilityReport{};
     report->max_violation = e.max_violation;
     report->evaluations = e.evaluations;
     report->stopped_early = true;
     envelope_failed_ = true;
-    envelope_binding_ = e.binding_limit();
+    envelope_binding_ = std::move(binding);
     return true;
 }
 

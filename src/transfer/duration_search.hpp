@@ -96,6 +96,7 @@ private:
     bool reachable(double T) const;
     bool outside_envelope(const PiecewisePolynomial& position, const PiecewisePolynomial& yaw,
                           const EnvelopeOptions& eo, FeasibilityReport* report);
+    bool envelope_violated(const EnvelopeReport& e, std::string binding, FeasibilityReport* report);
     FeasibilityReport check(double T);
     FeasibilityReport counted(FeasibilityReport r, double T);
     MinimumDuration& finish(MinimumDuration& out, double lo, const FeasibilityReport& failed, double hi,

@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "aerograsp/model/approach_check.hpp"
 #include "aerograsp/model/envelope_check.hpp"
 #include "aerograsp/planning/paper_examples.hpp"
 #include "aerograsp/planning/plan_envelope.hpp"
@@ -306,4 +307,132 @@ TEST_CASE("re-planning honours the limits: every adopted plan stays inside them"
         }
     }
     CHECK(adopted >= 1);
+}
+
+// The calm approach (FlightLimits::approach_*), re-derived from positions only: |r''| and
+// |r'''| by central differences of the sampled position over the last approach_duration.
+namespace {
+
+struct ApproachPeaks {
+    double acceleration = 0.0, jerk = 0.0;
+};
+
+ApproachPeaks approach_peaks_by_differences(const TransferTrajectory& tr, double duration, double step) {
+    const double h = 1e-3;  // differences of positions: O(h^2) errors, ~1e-6 of these magnitudes
+    const double T = tr.duration();
+    auto p = [&](double t) { return tr.evaluate(std::clamp(t, 0.0, T)).position; };
+    ApproachPeaks out;
+    const double from = std::max(0.0, T - duration);
+    const int n = static_cast<int>(std::ceil((T - from) / step));
+    for (int i = 0; i <= n; ++i) {
+        // Keep the stencils inside the trajectory (the ends are one-sided there).
+        const double t = std::clamp(from + (T - from) * i / n, 2 * h, T - 2 * h);
+        const Eigen::Vector3d a = (p(t + h) - 2.0 * p(t) + p(t - h)) / (h * h);
+        const Eigen::Vector3d j = (p(t + 2 * h) - 2.0 * p(t + h) + 2.0 * p(t - h) - p(t - 2 * h)) / (2 * h * h * h);
+        out.acceleration = std::max(out.acceleration, a.norm());
+        out.jerk = std::max(out.jerk, j.norm());
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("approach check: its peaks are the window's true extrema (vs differences of positions)", "[envelope][approach]") {
+    std::mt19937 rng(17);
+    FlightLimits l;
+    l.approach_duration = 0.7;
+    l.approach_max_acceleration = 1.0;
+    l.approach_max_jerk = 5.0;
+    EnvelopeOptions o;
+    o.exact_peaks = true;
+    int feasible = 0;
+    for (int trial = 0; trial < 10; ++trial) {
+        const FlatState a = random_state(rng, 1.0, 1.0, 1.0), b = random_state(rng, 1.0, 0.5, 1.0);
+        const TransferTrajectory tr(a, b, uniform(rng, 2.0, 5.0));
+        const EnvelopeReport r = check_approach(tr.position_polynomial(), l, o);
+        const ApproachPeaks want = approach_peaks_by_differences(tr, l.approach_duration, 1e-4);
+        INFO("trial " << trial << ": " << want.acceleration << " m/s^2, " << want.jerk << " m/s^3");
+        // The jerk's differences sit 2 ms from the window's ends: its end values are 2 ms off.
+        CHECK(std::abs(r.peaks[static_cast<int>(EnvelopeQuantity::HorizontalAcceleration)] - want.acceleration) <
+              2e-3 * std::max(1.0, want.acceleration));
+        CHECK(std::abs(r.peaks[static_cast<int>(EnvelopeQuantity::Jerk)] - want.jerk) < 2e-2 * std::max(1.0, want.jerk));
+        if (want.acceleration < 0.99 * l.approach_max_acceleration && want.jerk < 0.98 * l.approach_max_jerk) {
+            CHECK(r.feasible);
+            ++feasible;
+        }
+        if (want.acceleration > 1.01 * l.approach_max_acceleration || want.jerk > 1.03 * l.approach_max_jerk)
+            CHECK(!r.feasible);
+    }
+    CHECK(feasible >= 1);
+    CHECK(feasible <= 9);  // both verdicts met
+}
+
+TEST_CASE("Algorithm 2 with an approach: its last seconds keep the bounds, the rest need not",
+          "[envelope][approach][algorithm2]") {
+    const VehicleParams v = default_vehicle();
+    // Hover to a fast pass, as a transfer into a closure: it turns onto the goal's motion late.
+    FlatState a, b;
+    a.position = {0, 4, 3};
+    b.position = {0, 0, 1};
+    b.velocity = {0, 1.5, 0};
+    b.acceleration = {0, 0, 0.2};
+    TransferOptions plain, calm;
+    FlightLimits l;
+    plain.envelope = TransferEnvelope{l, std::nullopt};
+    l.approach_duration = 1.0;
+    l.approach_max_acceleration = 0.5;
+    l.approach_max_jerk = 2.0;
+    calm.envelope = TransferEnvelope{l, std::nullopt, true};
+    calm.extra_position_control_points = plain.extra_position_control_points = 2;
+    const TransferResult r0 = plan_transfer(a, b, v, plain);
+    const TransferResult r = plan_transfer(a, b, v, calm);
+    REQUIRE(r0.feasible());
+    REQUIRE(r.feasible());
+    const ApproachPeaks before = approach_peaks_by_differences(*r0.trajectory, l.approach_duration, 1e-3);
+    const ApproachPeaks after = approach_peaks_by_differences(*r.trajectory, l.approach_duration, 1e-3);
+    INFO("without: " << before.acceleration << " m/s^2, " << before.jerk << " m/s^3; with: " << after.acceleration
+                     << ", " << after.jerk);
+    CHECK(before.acceleration > 1.2 * l.approach_max_acceleration);  // the bound does bind here
+    CHECK(after.acceleration <= l.approach_max_acceleration * 1.005);
+    CHECK(after.jerk <= l.approach_max_jerk * 1.02);  // differences 2 ms inside the ends
+    CHECK(r.duration > r0.duration);
+    // Before the window the calm transfer is not bound by it.
+    double earlier = 0.0;
+    for (double t = 0.0; t < r.duration - l.approach_duration - 0.05; t += 1e-3)
+        earlier = std::max(earlier, r.trajectory->evaluate(t).acceleration.norm());
+    CHECK(earlier > 2.0 * l.approach_max_acceleration);
+}
+
+TEST_CASE("Algorithm 2 with an approach the goal itself breaks: infeasible, naming it", "[envelope][approach][algorithm2]") {
+    FlatState a, b;
+    a.position = {0, 2, 2};
+    b.position = {0, 0, 1};
+    b.acceleration = {0.8, 0, 0};  // the closure starts accelerating at 0.8 m/s^2 > 0.5
+    FlightLimits l;
+    l.approach_duration = 0.5;
+    l.approach_max_acceleration = 0.5;
+    TransferOptions o;
+    o.envelope = TransferEnvelope{l, std::nullopt, true};
+    const TransferResult r = plan_transfer(a, b, default_vehicle(), o);
+    CHECK(!r.feasible());
+    CHECK(r.binding == "limits.approach.max_acceleration");
+}
+
+TEST_CASE("planner: the approach bounds the transfer in, not the transfer out", "[envelope][approach][planner]") {
+    GraspProblem p = paper_example_a();
+    p.limits.approach_duration = 1.0;
+    p.limits.approach_max_acceleration = 0.5;
+    const PlanResult r = plan_grasp(p, PlannerOptions{});
+    REQUIRE(r.feasible);
+    const GraspPlan& plan = *r.plan;
+    const ApproachPeaks in = approach_peaks_by_differences(plan.transfer_in(), 1.0, 1e-3);
+    CHECK(in.acceleration <= 0.5 * 1.005);
+    const PlanEnvelope e = plan_envelope(plan, p);
+    REQUIRE(e.approach_max_acceleration.has_value());
+    CHECK(std::abs(*e.approach_max_acceleration - in.acceleration) < 1e-3);
+    // The transfer out leaves the closure as fast as it likes.
+    double out_start = 0.0;
+    for (double t = 0.0; t < 1.0; t += 1e-3)
+        out_start = std::max(out_start, plan.transfer_out().evaluate(t).acceleration.norm());
+    CHECK(out_start > 0.75);
 }

@@ -74,6 +74,18 @@ TEST_CASE("flight limits: every bad value is refused naming its field", "[limits
     REQUIRE(with([&](FlightLimits& l) { l.geofence_max.y() = -inf; }) == "limits.geofence.max");
     REQUIRE(with([&](FlightLimits& l) { l.geofence_max.z() = 0.1; }) == "limits.geofence.max");  // below the clearance
     REQUIRE(with([&](FlightLimits& l) { l.max_tilt = M_PI / 4, l.geofence_max.z() = 10; }).empty());
+    // The calm approach: a duration needs a bound and a bound a duration (either alone does nothing).
+    REQUIRE(with([&](FlightLimits& l) { l.approach_duration = -1.0, l.approach_max_jerk = 2.0; }) ==
+            "limits.approach.duration");
+    REQUIRE(with([&](FlightLimits& l) { l.approach_duration = nan, l.approach_max_jerk = 2.0; }) ==
+            "limits.approach.duration");
+    REQUIRE(with([&](FlightLimits& l) { l.approach_duration = 1.0; }) == "limits.approach.duration");
+    REQUIRE(with([&](FlightLimits& l) { l.approach_max_acceleration = 0.5; }) == "limits.approach.duration");
+    REQUIRE(with([&](FlightLimits& l) { l.approach_duration = 1.0, l.approach_max_acceleration = 0.0; }) ==
+            "limits.approach.max_acceleration");
+    REQUIRE(with([&](FlightLimits& l) { l.approach_duration = 1.0, l.approach_max_jerk = nan; }) ==
+            "limits.approach.max_jerk");
+    REQUIRE(with([&](FlightLimits& l) { l.approach_duration = 1.0, l.approach_max_acceleration = 0.5; }).empty());
 }
 
 TEST_CASE("vehicle presets: the default preset is the default vehicle, unknown names list the available", "[limits]") {

@@ -236,7 +236,20 @@ def scenario_limits(scenario: dict) -> dict:
     for side, off in (("min", -inf), ("max", inf)):
         if fence.get(side) is not None:
             lim[f"geofence_{side}"] = [off if x is None else float(x) for x in fence[side]]
+    approach = block.get("approach") or {}
+    lim["approach_duration"] = float(approach.get("duration", 0.0))
+    for key in ("max_acceleration", "max_jerk"):
+        lim[f"approach_{key}"] = inf if approach.get(key) is None else float(approach[key])
     return lim
+
+
+def approach_peaks(csv: Dict[str, np.ndarray], t_grasp: float, duration: float) -> Dict[str, float]:
+    """|r''| and |r'''| of the CSV's transfer-in rows over [t_grasp - duration, t_grasp]."""
+    rows = (csv["phase"] == "transfer_in") & (csv["t"] >= t_grasp - duration - 1e-9)
+    acc = np.stack([csv["ax"], csv["ay"], csv["az"]], axis=1)[rows]
+    jerk = np.stack([csv["jx"], csv["jy"], csv["jz"]], axis=1)[rows]
+    return {"approach_max_acceleration": float(np.max(np.linalg.norm(acc, axis=1))),
+            "approach_max_jerk": float(np.max(np.linalg.norm(jerk, axis=1)))}
 
 
 def envelope_peaks(csv: Dict[str, np.ndarray], vehicle: dict, gripper: dict, limits: dict) -> Dict[str, float]:
@@ -280,6 +293,12 @@ def check_envelope(csv: Dict[str, np.ndarray], plan: dict, scenario: dict, r: Ch
                 "max_vertical_acceleration_down", "max_body_rate", "max_jerk"):
         if math.isfinite(lim[key]):
             r.require(peaks[key] <= 1.005 * lim[key], f"{key} {peaks[key]:.4g} > limit {lim[key]:.4g}")
+    if lim["approach_duration"] > 0.0 and "t_grasp" in plan:  # the calm approach (single grasps)
+        calm = approach_peaks(csv, plan["t_grasp"], lim["approach_duration"])
+        r.numbers.update(calm)
+        for key, value in calm.items():
+            if math.isfinite(lim[key]):
+                r.require(value <= 1.005 * lim[key], f"{key} {value:.4g} > limit {lim[key]:.4g}")
     # plan.json: the limits used are the scenario's, and its peaks bracket the CSV's
     # (exact extrema: never better than the samples, and close to them).
     doc = plan.get("limits", {})

@@ -51,15 +51,26 @@ struct FlightLimits {
     double max_vertical_acceleration_down = kOff;  ///< m/s^2, -r''_z <= this
     double max_body_rate = kOff;                   ///< rad/s, |omega|
     double max_jerk = kOff;                        ///< m/s^3, |r'''|
+    /// s, >= 0 (0: off): the calm approach. Over the last approach_duration of every transfer
+    /// into a closure (the transfer in, and in a mission the transfer into each task), the
+    /// two bounds below hold as well: a plan that reaches the target's motion this long before
+    /// the gripper closes leaves a tracking autopilot that long to settle onto it
+    /// (docs/flight-envelope.md, "The calm approach").
+    double approach_duration = 0.0;
+    double approach_max_acceleration = kOff;       ///< m/s^2, |r''| over the approach
+    double approach_max_jerk = kOff;               ///< m/s^3, |r'''| over the approach
 
     /// Throws InvalidParameter naming the field ("limits.max_tilt", ...) unless ground and
     /// ground_clearance are finite with clearance >= 0, every bound is > 0 (or +inf), the
     /// geofence has min < max on every axis with ground + clearance below its z maximum,
-    /// and max_tilt <= pi.
+    /// max_tilt <= pi, approach_duration finite and >= 0, and the approach's bounds set
+    /// exactly when its duration is > 0 (at least one of them).
     void validate() const;
 
-    /// Whether any bound beyond the ground and the geofence is set (speed, tilt, ...).
+    /// Whether any bound beyond the ground and the geofence is set (speed, tilt, ..., the approach).
     bool limits_motion() const;
+    /// Whether the calm approach is on (a duration > 0 with a bound).
+    bool has_approach() const;
     /// Whether the geofence bounds any axis.
     bool has_geofence() const;
     /// Lowest admissible height of O_B, m: ground + ground_clearance.

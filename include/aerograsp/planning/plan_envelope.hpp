@@ -34,6 +34,9 @@ struct PlanEnvelope {
     double max_speed = 0.0, max_tilt = 0.0, max_horizontal_acceleration = 0.0;
     double max_vertical_acceleration_up = 0.0, max_vertical_acceleration_down = 0.0;
     double max_body_rate = 0.0, max_jerk = 0.0;
+    /// m/s^2 and m/s^3, |r''| and |r'''| of the transfer in over its last
+    /// limits.approach_duration (set when the limits have an approach; approach_check.hpp).
+    std::optional<double> approach_max_acceleration, approach_max_jerk;
 };
 PlanEnvelope plan_envelope(const GraspPlan& plan, const GraspProblem& problem);
 

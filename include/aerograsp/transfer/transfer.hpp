@@ -126,6 +126,9 @@ struct TransferEnvelope {
     FlightLimits limits;
     /// r_G^B (m): when set, the gripper point O_G keeps above limits.ground too.
     std::optional<Eigen::Vector3d> gripper_offset;
+    /// The transfer ends where a closure begins: its last limits.approach_duration keeps the
+    /// approach bounds too (approach_check.hpp). The planner sets it on the transfers in.
+    bool approach = false;
 };
 
 /// Knobs of the minimum-duration search (plan_transfer).

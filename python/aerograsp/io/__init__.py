@@ -100,7 +100,7 @@ def _target_doc(target: TargetSpec) -> Dict[str, Any]:
 #: The plan's own peaks that plan.json reports under "envelope" (PlanEnvelope's fields).
 ENVELOPE_PEAKS = ("min_body_height", "min_gripper_height", "min_geofence_margin", "max_speed", "max_tilt",
                   "max_horizontal_acceleration", "max_vertical_acceleration_up", "max_vertical_acceleration_down",
-                  "max_body_rate", "max_jerk")
+                  "max_body_rate", "max_jerk", "approach_max_acceleration", "approach_max_jerk")
 
 
 def envelope_doc(plan: _core.GraspPlan, problem: _core.GraspProblem) -> Dict[str, Any]:

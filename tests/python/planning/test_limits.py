@@ -253,3 +253,46 @@ def test_default_planner_with_global_stage_and_full_envelope(name, tmp_path):
     report = check_plan(csv, plan, scenario)
     assert report.failures == []
     assert report.numbers["envelope_max_tilt"] <= math.pi / 4 * 1.005
+
+
+#: The calm approach on the PX4 example: |r''| <= 0.3 m/s^2 over the transfer in's last second.
+APPROACH = {"duration": 1.0, "max_acceleration": 0.3}
+
+
+def test_the_approach_holds_on_the_csv_and_plan_json_reports_it(tmp_path):
+    scenario = yaml.safe_load((ROOT / "examples" / "paper_a_px4.yaml").read_text())
+    plain = run_plan(scenario, tmp_path / "plain")
+    scenario["limits"]["approach"] = APPROACH
+    assert plain == 0 and run_plan(scenario, tmp_path / "calm") == 0
+    plans = {name: json.loads((tmp_path / name / "plan.json").read_text()) for name in ("plain", "calm")}
+    csvs = {name: io.read_trajectory_csv(tmp_path / name / "trajectory.csv") for name in ("plain", "calm")}
+    report = check_plan(csvs["calm"], plans["calm"], scenario)  # the independent checker, approach included
+    assert report.failures == []
+    calm = report.numbers["approach_max_acceleration"]
+    assert calm <= 0.3 * 1.005
+    from independent_checker import approach_peaks  # noqa: E402
+    before = approach_peaks(csvs["plain"], plans["plain"]["t_grasp"], 1.0)["approach_max_acceleration"]
+    assert before > 0.3 * 2  # without it the transfer in still turns hard in its last second
+    doc = plans["calm"]
+    assert doc["limits"]["approach"] == {"duration": 1.0, "max_acceleration": 0.3, "max_jerk": None}
+    assert doc["limits"]["max_jerk"] == 8.0  # the example's other limits stay
+    assert doc["envelope"]["approach_max_acceleration"] == pytest.approx(calm, abs=0.01)
+    assert doc["envelope"]["approach_max_jerk"] > 0.0
+    assert plans["plain"]["limits"]["approach"] is None and plans["plain"]["envelope"]["approach_max_jerk"] is None
+    assert doc["total_time"] > plans["plain"]["total_time"]
+
+
+@pytest.mark.parametrize("approach, field", [
+    ({"max_acceleration": 0.3}, "limits.approach.duration"),
+    ({"duration": 1.0}, "limits.approach.duration"),
+    ({"duration": -1.0, "max_jerk": 2.0}, "limits.approach.duration"),
+    ({"duration": 1.0, "max_acceleration": 0}, "limits.approach.max_acceleration"),
+    ({"duration": 1.0, "max_jerks": 2.0}, "limits.approach.max_jerks"),
+    (0.5, "limits.approach"),
+])
+def test_a_bad_approach_names_its_field(approach, field):
+    data = paper_a()
+    data["limits"] = {"approach": approach}
+    with pytest.raises(ag.InvalidParameterError) as err:
+        parse_scenario(data)
+    assert err.value.field == field
