@@ -2,6 +2,7 @@
 repository, describe the formats the code reads, and quote what the code produces.
 
 - every relative link resolves to a file of the repository, and nothing points outside it;
+- docs/cli.md's synopsis of each command names every option the command's parser accepts;
 - the annotated scenario example of docs/scenario-format.md is accepted by the loader, and
   every key the loader accepts is documented there;
 - every deterministic block written by tools/regenerate_docs.py (the mission's maneuvers and
@@ -10,6 +11,7 @@ repository, describe the formats the code reads, and quote what the code produce
 """
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import re
 import sys
@@ -146,3 +148,27 @@ def test_the_mission_numbers_are_quoted_to_their_printed_precision():
         assert (action, maneuver) == (task["action"], task["maneuver"]), k
         assert abs(float(t_grasp) - task["t_grasp"]) <= 0.005 + 1e-12, k
         assert abs(float(t_end) - task["t_end"]) <= 0.005 + 1e-12, k
+
+
+def _subcommand_parsers():
+    from aerograsp.cli import build_parser
+
+    (commands,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    return commands.choices
+
+
+def test_the_cli_page_names_every_option_of_every_command():
+    # The parser is the truth; a synopsis that lags it (as fly's did, 16 options behind) sends
+    # users to --help for what the reference page claims to describe.
+    text = (DOCS / "cli.md").read_text(encoding="utf-8")
+    commands = _subcommand_parsers()
+    assert {"plan", "simulate", "export", "fly", "sitl", "sweep"} <= set(commands)
+    for name, parser in commands.items():
+        section = re.search(rf"## `aerograsp {name}`\n\n```\n(.*?)```", text, re.S)
+        assert section, f"docs/cli.md has no synopsis for `aerograsp {name}`"
+        synopsis = section.group(1)
+        for action in parser._actions:
+            names = [o for o in action.option_strings if o not in ("-h", "--help")]
+            if names:
+                assert any(re.search(re.escape(o) + r"(?![\w-])", synopsis) for o in names), \
+                    f"`aerograsp {name}`: docs/cli.md's synopsis lacks {names[-1]}"
