@@ -187,3 +187,38 @@ def test_airframe_rate_gains_is_refused_on_ardupilot(plan, tmp_path, capsys):
     assert cli.main(["fly", str(plan_dir), "--autopilot", "ardupilot", "--airframe-rate-gains", "--dry-run", "-q"]) == 2
     assert "--airframe-rate-gains" in capsys.readouterr().err
     assert cli.main(["fly", str(plan_dir), "--autopilot", "px4", "--airframe-rate-gains", "--dry-run", "-q"]) == 0
+
+
+class _OtherAirframe(_SihParameters):
+    """A PX4 vehicle that is not SIH airframe 10040 (a real quadrotor X)."""
+
+    def read_optional(self, name):
+        return {**_SIH_DEFAULTS, "SYS_AUTOSTART": 4001.0}.get(name)
+
+
+def test_airframe_rate_gains_on_another_airframe_asks_nothing_and_says_so(plan):
+    from aerograsp.mavlink.autopilot.profiles import PROFILES
+    from aerograsp.mavlink.flight.progress import FlightProgress
+    from aerograsp.mavlink.flight.sequence import Flight, FlyConfig
+
+    notes = []
+    progress = FlightProgress(quiet=True)
+    progress.milestone = notes.append
+    flight = Flight(PlanTrajectory(plan), FlyConfig(control="position", airframe_rate_gains=True),
+                    _Link(PROFILES["px4"]), None, progress, demands=plan_demands(plan))
+    flight.params = _OtherAirframe()
+    with pytest.raises(Exception):  # the rest of the table is unmet on this stand-in: refused before arming
+        flight.check_parameters()
+    from aerograsp.mavlink.autopilot.px4 import SIH_RATE_GAINS
+
+    assert not [n for n in flight.parameters["needs"] if n.split()[0] in SIH_RATE_GAINS]
+    assert "not the airframe" in flight.parameters["airframe_rate_gains"]
+    assert any("--airframe-rate-gains" in note for note in notes)
+
+
+def test_airframe_rate_gains_is_refused_on_the_attitude_path(plan, tmp_path, capsys):
+    plan_dir = tmp_path / "plan"
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a_px4.yaml"), "-o", str(plan_dir), "-q"]) == 0
+    assert cli.main(["fly", str(plan_dir), "--autopilot", "px4", "--control", "attitude", "--airframe-rate-gains",
+                     "--dry-run", "-q"]) == 2
+    assert "--airframe-rate-gains: only with --control position" in capsys.readouterr().err

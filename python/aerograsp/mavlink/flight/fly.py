@@ -75,9 +75,13 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
         raise _core.InvalidParameterError(f"--control: must be one of {', '.join(CONTROLS)}, got {args.control!r}",
                                           "--control")
     values.update(_external_from(args, profile))
-    if getattr(args, "airframe_rate_gains", False) and (profile is None or profile.airframe_table is None):
-        raise _core.InvalidParameterError("--airframe-rate-gains: only with --autopilot px4 (PX4's SIH airframe)",
-                                          "--airframe-rate-gains")
+    if getattr(args, "airframe_rate_gains", False):
+        if profile is None or profile.airframe_table is None:
+            raise _core.InvalidParameterError("--airframe-rate-gains: only with --autopilot px4 (PX4's SIH airframe)",
+                                              "--airframe-rate-gains")
+        if control != "position":  # the gains were measured under PX4's own attitude loop
+            raise _core.InvalidParameterError(f"--airframe-rate-gains: only with --control position, got {control}",
+                                              "--airframe-rate-gains")
     return FlyConfig(origin=origin_from(args), configure_autopilot=bool(args.configure_autopilot),
                      airframe_rate_gains=bool(getattr(args, "airframe_rate_gains", False)), control=control, **values)
 

@@ -23,7 +23,7 @@ from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
-from ..autopilot.parameters import ParameterSession, check_configurable, refusal_message, unmet
+from ..autopilot.parameters import ParameterNeed, ParameterSession, check_configurable, refusal_message, unmet
 from ..autopilot.profiles import AutopilotProfile
 from ..errors import LinkLostError, PlanRefusedError, VehicleAbortError
 from ..setpoints.demands import PlanDemands
@@ -608,12 +608,14 @@ class Flight:
         if self.profile.sensor_table is not None and self.external is None:
             # (with an external position source the estimator is set up for that source by its own table)
             needs += self.profile.sensor_table(self.params.read_optional)
-        if self.cfg.airframe_rate_gains and self.profile.airframe_table is not None:
-            needs += self.profile.airframe_table(self.params.read_optional, self.cfg.control)
+        airframe = self._airframe_needs()
+        needs += airframe
         if self.external is not None:
             needs += self.profile.external_position_table(self.external.noise, self.external.delay,
                                                           self.external.velocity_noise)
         self.parameters = {"needs": [n.describe() for n in needs], "configure": self.cfg.configure_autopilot}
+        if self.cfg.airframe_rate_gains and not airframe:
+            self.parameters["airframe_rate_gains"] = "not asked: the vehicle is not the airframe they were measured on"
         if self.external is not None:
             self._check_boot_parameters()
         check_configurable(needs)
@@ -635,6 +637,18 @@ class Flight:
         for line in self.params.apply(needs, current):
             self.progress.milestone(f"set {line}")
         self.parameters["set"] = {name: self.link.state.params.get(name) for name in self.params.changed}
+
+    def _airframe_needs(self) -> List[ParameterNeed]:
+        """``--airframe-rate-gains``: the simulated airframe's rate gains (the profile's
+        airframe table), or none, said as a note, when the vehicle is not the airframe they
+        were measured on: the user asked for them, so their absence is not left silent."""
+        if not self.cfg.airframe_rate_gains or self.profile.airframe_table is None:
+            return []
+        needs = self.profile.airframe_table(self.params.read_optional, self.cfg.control)
+        if not needs:
+            self.progress.milestone("note: --airframe-rate-gains: the vehicle is not PX4's SIH airframe they were "
+                                    "measured on (SYS_AUTOSTART, SIH_*); its rate gains are left as they are")
+        return needs
 
     def thrust_tilt(self) -> float:
         """The largest tilt of the thrust the plan needs, rad: the plan's own, or, with drag
