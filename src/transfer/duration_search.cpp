@@ -196,32 +196,19 @@ SideValues DurationSearch::local_values(double T) {
     SideValues c;
     c.upper = c.lower = -std::numeric_limits<double>::infinity();
     // The extrema far from their bound (where they were is good enough) take one evaluation
-    // each: two per pass of the flatness map, before the loop.
-    double far_speed[kMaxTracked];
-    size_t far[kMaxTracked], num_far = 0;
-    for (size_t i = 0; i < tracked_.size(); ++i)
-        if (tracked_[i].value < kInactive) far[num_far++] = i;
-    for (size_t j = 0; j < num_far; j += 2) {
-        const RotorSpeedExtremum& a = tracked_[far[j]].at;
-        if (j + 1 == num_far) {
-            far_speed[j] = rotor_speeds_on_pieces(ev_.position(), a.position_piece, ev_.yaw(), a.yaw_piece, a.time * T,
-                                                  v_)(a.rotor);
-            break;
-        }
-        const RotorSpeedExtremum& b = tracked_[far[j + 1]].at;
-        Eigen::Vector4d wa, wb;
-        rotor_speeds_on_pieces_pair(ev_.position(), a.position_piece, b.position_piece, ev_.yaw(), a.yaw_piece,
-                                    b.yaw_piece, a.time * T, b.time * T, v_, wa, wb);
-        far_speed[j] = wa(a.rotor);
-        far_speed[j + 1] = wb(b.rotor);
-    }
+    // each, all of them before the loop (two per pass of the flatness map).
+    RotorSpeedExtremum far_at[kMaxTracked];
+    size_t num_far = 0;
+    for (const TrackedExtremum& k : tracked_)
+        if (k.value < kInactive) far_at[num_far++] = k.at;
+    fill_speeds(far_at, num_far, T);
     counters_.rotor_speeds += static_cast<int>(num_far);
     for (size_t i = 0, j = 0; i < tracked_.size(); ++i) {
         TrackedExtremum& k = tracked_[i];
         RotorSpeedExtremum near = k.at;
         near.time *= T;
         if (k.value < kInactive) {
-            near.speed = far_speed[j++];
+            near.speed = far_at[j++].speed;
         } else {
             near = local_rotor_speed_extremum(ev_.position(), ev_.yaw(), v_, near, k.upper,
                                               1.0 / fast_.samples_per_piece, kSpacing, &counters_.rotor_speeds);
@@ -252,26 +239,37 @@ void DurationSearch::local_slopes(double T, const SideValues& c, double* grad) {
     const double value[2] = {c.upper, c.lower};
     grad[0] = grad[1] = 0.0;
     RotorSpeedExtremum moved[2];
+    int side_of[2];
+    size_t n = 0;
     for (int side = 0; side < 2; ++side)
-        if (index[side] >= 0) moved[side] = tracked_[index[side]].at;
-    if (index[0] >= 0 && index[1] >= 0) {  // both sides: one pass of the flatness map
-        Eigen::Vector4d w0, w1;
-        rotor_speeds_on_pieces_pair(ev_.position(), moved[0].position_piece, moved[1].position_piece, ev_.yaw(),
-                                    moved[0].yaw_piece, moved[1].yaw_piece, moved[0].time * (T + h),
-                                    moved[1].time * (T + h), v_, w0, w1);
-        moved[0].speed = w0(moved[0].rotor);
-        moved[1].speed = w1(moved[1].rotor);
-    } else {
-        for (int side = 0; side < 2; ++side)
-            if (index[side] >= 0)
-                moved[side].speed = rotor_speeds_on_pieces(ev_.position(), moved[side].position_piece, ev_.yaw(),
-                                                           moved[side].yaw_piece, moved[side].time * (T + h),
-                                                           v_)(moved[side].rotor);
-    }
-    for (int side = 0; side < 2; ++side) {
-        if (index[side] < 0) continue;
-        grad[side] = (side_value(moved[side], side == 0) - value[side]) / h;
+        if (index[side] >= 0) {
+            side_of[n] = side;
+            moved[n++] = tracked_[index[side]].at;
+        }
+    fill_speeds(moved, n, T + h);  // both sides: one pass of the flatness map
+    for (size_t i = 0; i < n; ++i) {
+        const int side = side_of[i];
+        grad[side] = (side_value(moved[i], side == 0) - value[side]) / h;
         ++counters_.rotor_speeds;
+    }
+}
+
+// Each point's speed: its rotor's at its pieces and time * scale (the points' times are
+// normalized), two points per pass of the flatness map, the last alone when n is odd.
+void DurationSearch::fill_speeds(RotorSpeedExtremum* points, size_t n, double scale) const {
+    for (size_t j = 0; j < n; j += 2) {
+        RotorSpeedExtremum& a = points[j];
+        if (j + 1 == n) {
+            a.speed = rotor_speeds_on_pieces(ev_.position(), a.position_piece, ev_.yaw(), a.yaw_piece, a.time * scale,
+                                             v_)(a.rotor);
+            break;
+        }
+        RotorSpeedExtremum& b = points[j + 1];
+        Eigen::Vector4d wa, wb;
+        rotor_speeds_on_pieces_pair(ev_.position(), a.position_piece, b.position_piece, ev_.yaw(), a.yaw_piece,
+                                    b.yaw_piece, a.time * scale, b.time * scale, v_, wa, wb);
+        a.speed = wa(a.rotor);
+        b.speed = wb(b.rotor);
     }
 }
 

@@ -107,6 +107,7 @@ private:
     SideValues classify(double T);  // local_values, and the bracket updated with its verdict
     double secant_start();
     void local_slopes(double T, const SideValues& c, double* grad);
+    void fill_speeds(RotorSpeedExtremum* points, size_t n, double scale) const;
     double refine(double lo, double hi);
     void run_slsqp();
     double side_value(const RotorSpeedExtremum& e, bool upper) const;
