@@ -17,9 +17,9 @@ import pytest
 from aerograsp import cli
 from aerograsp.io.plan_files import load_plan_dir
 from aerograsp.mavlink.flight.attitude_loop import AttitudeLoop, LoopGains
-from aerograsp.mavlink.flight.drag import DragModel
+from aerograsp.mavlink.flight.corrections.drag import DragModel
 from aerograsp.mavlink.flight.grasp import grasp_reference
-from aerograsp.mavlink.flight.start_correction import StartCorrection
+from aerograsp.mavlink.flight.corrections.start_correction import StartCorrection
 from aerograsp.mavlink.setpoints.trajectory import PlanTrajectory
 
 ROOT = Path(__file__).resolve().parents[3]

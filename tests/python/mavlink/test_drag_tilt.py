@@ -12,8 +12,8 @@ import pytest
 
 from aerograsp import cli
 from aerograsp.io.plan_files import load_plan_dir
-from aerograsp.mavlink.flight.drag import PX4_SIH_DRAG, DragModel
-from aerograsp.mavlink.flight.drag_tilt import drag_tilt_offset
+from aerograsp.mavlink.flight.corrections.drag import PX4_SIH_DRAG, DragModel
+from aerograsp.mavlink.flight.corrections.drag_tilt import drag_tilt_offset
 from aerograsp.mavlink.flight.grasp import grasp_reference
 from aerograsp.mavlink.setpoints.trajectory import PlanTrajectory
 
@@ -92,7 +92,7 @@ def test_velocity_and_acceleration_are_the_shifts_derivatives(plan_dir):
 
 
 def test_the_tilt_limit_asked_for_covers_the_thrust_that_carries_the_drag(plan_dir):
-    from aerograsp.mavlink.flight.drag_tilt import peak_drag_tilt
+    from aerograsp.mavlink.flight.corrections.drag_tilt import peak_drag_tilt
     trajectory, _, mass, gravity = setup(plan_dir)
     table = rows(plan_dir)
     v = np.array([vec(r, "vx", "vy", "vz") for r in table])

@@ -21,7 +21,7 @@ import pytest
 from aerograsp import cli
 from aerograsp.mavlink.autopilot.parameters import AT_MOST, EQUALS, ParameterNeed, unmet
 from aerograsp.mavlink.autopilot.px4 import external_position_boot_needs, external_position_needs
-from aerograsp.mavlink.flight.drag import PX4_SIH_DRAG, DragModel
+from aerograsp.mavlink.flight.corrections.drag import PX4_SIH_DRAG, DragModel
 from aerograsp.mavlink.flight.external_position import ExternalFix, SitlTruthSource, odometry_message
 from aerograsp.mavlink.flight.truth import LocalTruth
 from aerograsp.mavlink.transport.dialect import mavlink

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import aerograsp
-from aerograsp.mavlink.flight.learned_correction import LearnedCorrection
+from aerograsp.mavlink.flight.corrections.learned_correction import LearnedCorrection
 
 START, END = 0.0, 4.0
 

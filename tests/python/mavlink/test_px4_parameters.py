@@ -16,8 +16,8 @@ import pytest
 from aerograsp import cli
 from aerograsp.io.plan_files import load_plan_dir
 from aerograsp.mavlink.autopilot.px4 import ESTIMATOR_NOISE, TRACKING_GAINS, px4_needs
-from aerograsp.mavlink.flight.drag import PRESET_DRAG
-from aerograsp.mavlink.flight.drag_tilt import peak_drag_tilt
+from aerograsp.mavlink.flight.corrections.drag import PRESET_DRAG
+from aerograsp.mavlink.flight.corrections.drag_tilt import peak_drag_tilt
 from aerograsp.mavlink.setpoints.demands import plan_demands
 from aerograsp.mavlink.setpoints.trajectory import PlanTrajectory
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import aerograsp
-from aerograsp.mavlink.flight.start_correction import StartCorrection
+from aerograsp.mavlink.flight.corrections.start_correction import StartCorrection
 
 OFFSET = np.array([0.3, -0.2, 0.1])
 VELOCITY = np.array([-0.25, 0.4, 0.05])

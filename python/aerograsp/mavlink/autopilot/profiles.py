@@ -41,7 +41,7 @@ class AutopilotProfile:
     ``--settle-speed`` (m, m/s), from the hold noise measured on the stack's SITL;
     ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
     from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`);
-    ``drag_tilt``: the default of ``--drag-tilt`` (:mod:`aerograsp.mavlink.flight.drag_tilt`);
+    ``drag_tilt``: the default of ``--drag-tilt`` (:mod:`aerograsp.mavlink.flight.corrections.drag_tilt`);
     ``airframe_table``: (parameter reader, control path) -> needs of one simulated airframe
     (its rate-loop gains), empty on any other vehicle; asked for with ``--airframe-rate-gains``
     (with or without ``--external-position``); None for none;

@@ -47,9 +47,9 @@ import numpy as np
 from ... import _core
 from ..setpoints.trajectory import PlanTrajectory
 from ..transport.attitude import r_to_quaternion_ned
-from .drag import DragModel
-from .drag_tilt import gripper_swing
-from .start_correction import StartCorrection
+from .corrections.drag import DragModel
+from .corrections.drag_tilt import gripper_swing
+from .corrections.start_correction import StartCorrection
 
 E3 = np.array([0.0, 0.0, 1.0])
 

@@ -27,7 +27,7 @@ from ..setpoints import gate
 if TYPE_CHECKING:  # annotations only: importing flight loads pymavlink
     from ..autopilot.profiles import AutopilotProfile
     from .attitude_loop import LoopGains
-    from .drag import DragModel
+    from .corrections.drag import DragModel
     from .sequence import FlyConfig
 
 AUTOPILOTS = ("ardupilot", "px4")  # the keys of autopilot.PROFILES
@@ -105,7 +105,7 @@ def _external_from(args: argparse.Namespace, profile: "AutopilotProfile | None")
 
 def drag_from(args: argparse.Namespace, preset: "str | None") -> "DragModel":
     """--drag LINEAR,QUADRATIC, or the plan's preset's drag model (none for presets without one)."""
-    from .drag import PRESET_DRAG, DragModel
+    from .corrections.drag import PRESET_DRAG, DragModel
 
     preset_model = PRESET_DRAG.get(preset or "", DragModel())
     if args.drag is None:
@@ -165,7 +165,7 @@ def run(args: argparse.Namespace) -> int:
     from ..setpoints.trajectory import PlanTrajectory
     from ..transport.link import VehicleLink
     from .grasp import grasp_reference
-    from .learned_correction import LearnedCorrection
+    from .corrections.learned_correction import LearnedCorrection
     from .progress import FlightProgress
     from .report import dry_run, write_outputs
     from .sequence import Flight

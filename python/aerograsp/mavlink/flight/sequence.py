@@ -36,13 +36,13 @@ from ..transport.link import VehicleLink, result_name
 from .approach import ApproachPath, approach_waypoints, yaw_or
 from .clock import VehicleClock
 from .attitude_loop import AttitudeLoop, LoopGains, attitude_target_message
-from .drag import DragModel, drag_acceleration
-from .drag_tilt import drag_tilt_offset, peak_drag_tilt
-from .learned_correction import LearnedCorrection
+from .corrections.drag import DragModel, drag_acceleration
+from .corrections.drag_tilt import drag_tilt_offset, peak_drag_tilt
+from .corrections.learned_correction import LearnedCorrection
 from .grasp import GraspReference
 from .progress import FlightProgress
 from .track import TRUTH, FlightRecorder, TrackRow
-from .start_correction import StartCorrection
+from .corrections.start_correction import StartCorrection
 from .external_position import ExternalPositionSource, make_source, odometry_message
 from .truth import LocalTruth, SimStateOfHil
 from .velocity_consistency import VelocityConsistency

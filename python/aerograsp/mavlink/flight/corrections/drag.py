@@ -22,7 +22,7 @@ from typing import Dict
 
 import numpy as np
 
-from ... import _core
+from .... import _core
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from typing import Tuple
 
 import numpy as np
 
-from ... import _core
+from .... import _core
 
 
 def _quintic_basis(u: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -20,7 +20,7 @@ from typing import Tuple
 
 import numpy as np
 
-from ..setpoints.trajectory import PlanTrajectory
+from ...setpoints.trajectory import PlanTrajectory
 from .drag import DragModel, attitude_of_acceleration, drag_acceleration
 
 #: Step of the central differences, s.

@@ -27,7 +27,7 @@ from typing import List, Sequence, Tuple
 
 import numpy as np
 
-from ... import _core
+from .... import _core
 
 #: Width of the centred moving average, s, applied PASSES times (a Gaussian of sigma 0.1 s:
 #: the autopilot's response is slower than that, and the error's second derivative is fed forward).
