@@ -129,12 +129,13 @@ if(AEROGRASP_BUILD_TESTS)
     find_package(Catch2 2 CONFIG REQUIRED)
     include(Catch)
 
-    file(GLOB AEROGRASP_TEST_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/tests/cpp/test_*.cpp")
+    # One folder per layer of src/ (model, maneuvers, transfer, ...); the shared helpers stay in tests/cpp.
+    file(GLOB_RECURSE AEROGRASP_TEST_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/tests/cpp/test_*.cpp")
     add_executable(aerograsp_tests tests/cpp/main.cpp ${AEROGRASP_TEST_SOURCES})
     target_link_libraries(aerograsp_tests PRIVATE aerograsp::aerograsp aerograsp::nlopt
                           Boost::headers Catch2::Catch2)
     # The library's private headers too: a few tests check internals against the public API.
-    target_include_directories(aerograsp_tests PRIVATE "${PROJECT_SOURCE_DIR}/src")
+    target_include_directories(aerograsp_tests PRIVATE "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/tests/cpp")
     set_target_properties(aerograsp_tests PROPERTIES CXX_EXTENSIONS OFF)
     aerograsp_set_warnings(aerograsp_tests)
     # --warn NoTests: an entry whose name matches no test case fails instead of passing
