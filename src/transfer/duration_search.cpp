@@ -273,15 +273,21 @@ void DurationSearch::fill_speeds(RotorSpeedExtremum* points, size_t n, double sc
     }
 }
 
+namespace {
+// A candidate must clear its bound by a little more than the tracked extrema's own
+// error (parabolic steps, against the certification's Brent to 1e-6 of a piece), or
+// the confirming check would find the same extremum a hair over the bound.
+constexpr double kCandidateMargin = 1e-6;
+bool clears(const SideValues& c) { return c.upper < -kCandidateMargin && c.lower < -kCandidateMargin; }
+// The larger side: > 0 violated, < -kCandidateMargin a candidate.
+double larger_side(const SideValues& c) { return std::max(c.upper, c.lower); }
+}  // namespace
+
 SideValues DurationSearch::classify(double T) {
-    // A candidate must clear its bound by a little more than the tracked extrema's own
-    // error (parabolic steps, against the certification's Brent to 1e-6 of a piece), or
-    // the confirming check would find the same extremum a hair over the bound.
-    constexpr double kCandidateMargin = 1e-6;
     const SideValues c = local_values(T);
     if (c.violated()) {
         if (T > infeasible_ && T < candidate_) infeasible_ = T;  // above the candidate: not monotonic there
-    } else if (T > infeasible_ && c.upper < -kCandidateMargin && c.lower < -kCandidateMargin)
+    } else if (T > infeasible_ && clears(c))
         candidate_ = std::min(candidate_, T);
     return c;
 }
@@ -336,27 +342,72 @@ void DurationSearch::run_slsqp() {
 // a full check then confirms the candidate. If it finds a violation elsewhere, that
 // extremum is tracked too and the bracket shrinks from above. Only T that passed a full
 // check are returned, so the result is as trustworthy as a search of full checks.
+constexpr int kMaxConfirmations = 4;
+
+// Bisects [infeasible_, candidate_] on the tracked extrema to the tolerance.
+void DurationSearch::bisect() {
+    const double tol = o_.duration_tolerance;
+    while (candidate_ - infeasible_ > tol * candidate_) {
+        const double mid = 0.5 * (infeasible_ + candidate_);
+        classify(mid);
+        // Neither verdict (feasible, but within the candidate margin): mid is the
+        // boundary to within that margin, and counts as the lower end.
+        if (infeasible_ < mid && mid < candidate_) infeasible_ = mid;
+    }
+}
+
+// The refinement's inner part: SLSQP on the tracked extrema in [infeasible_, candidate_], then
+// a probe just above the infeasible end and a bisection, until the bracket is within the
+// tolerance (candidate_ is then the smallest T the tracked extrema call feasible).
+void DurationSearch::narrow() {
+    const double tol = o_.duration_tolerance;
+    run_slsqp();
+    // SLSQP's Newton steps usually end just on the infeasible side of the boundary:
+    // probe just above it, then bisect what remains (a kink, or a stop at maxeval).
+    if (candidate_ - infeasible_ > tol * candidate_) {
+        const double probe = infeasible_ * (1.0 + 0.1 * tol);
+        classify(probe);
+    }
+    bisect();
+}
+
+// As narrow, by regula falsi (the Illinois variant) on the larger side of the tracked extrema,
+// which is close to linear in T (squared speeds): no slopes, and no SLSQP line searches. Each
+// secant point is pulled a quarter of the tolerance past its estimate towards the end that
+// has not moved, so that the bracket closes from both sides. `at_lo`, `at_hi`: the larger
+// side at the bracket's ends (> 0, < 0).
+void DurationSearch::narrow_secant(double at_lo, double at_hi) {
+    constexpr int kMaxSecants = 8;
+    const double tol = o_.duration_tolerance;
+    int side = 0;  // which end moved last: -1 the lower, +1 the upper
+    for (int k = 0; k < kMaxSecants && at_lo > 0.0 && at_hi < 0.0 && candidate_ - infeasible_ > tol * candidate_; ++k) {
+        const double lo = infeasible_, hi = candidate_;
+        double T = lo + (hi - lo) * at_lo / (at_lo - at_hi);
+        T += (side < 0 ? 0.25 : side > 0 ? -0.25 : 0.0) * tol * T;
+        T = std::clamp(T, lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo));
+        const double value = larger_side(classify(T));
+        if (infeasible_ == T) {
+            at_lo = value;
+            if (side < 0) at_hi *= 0.5;  // the same end twice: Illinois halves the other's value
+            side = -1;
+        } else if (candidate_ == T) {
+            at_hi = value;
+            if (side > 0) at_lo *= 0.5;
+            side = 1;
+        } else {
+            break;  // within the margin, or not monotonic there: bisection decides
+        }
+    }
+    bisect();
+}
+
 double DurationSearch::refine(double lo, double hi) {
-    constexpr int kMaxConfirmations = 4;
     const double tol = o_.duration_tolerance;
     best_ = hi;
     infeasible_ = lo;
     for (int round = 0; round < kMaxConfirmations && best_ - infeasible_ > tol * best_; ++round) {
         candidate_ = best_;
-        run_slsqp();
-        // SLSQP's Newton steps usually end just on the infeasible side of the boundary:
-        // probe just above it, then bisect what remains (a kink, or a stop at maxeval).
-        if (candidate_ - infeasible_ > tol * candidate_) {
-            const double probe = infeasible_ * (1.0 + 0.1 * tol);
-            classify(probe);
-        }
-        while (candidate_ - infeasible_ > tol * candidate_) {
-            const double mid = 0.5 * (infeasible_ + candidate_);
-            classify(mid);
-            // Neither verdict (feasible, but within the candidate margin): mid is the
-            // boundary to within that margin, and counts as the lower end.
-            if (infeasible_ < mid && mid < candidate_) infeasible_ = mid;
-        }
+        narrow();
         if (!(candidate_ < best_)) break;
         const FeasibilityReport r = confirm(candidate_);
         if (r.feasible) {
@@ -442,6 +493,103 @@ MinimumDuration DurationSearch::minimum_near(double reference) {
         T = upper;
         r = above;
     }
+}
+
+// A seeded search's extrema: at most this many of the seed (the most active first), leaving
+// room for those its confirming checks add (kMaxTracked in all); the bracket's step (nearby
+// shapes' minima differ by a few percent at most, where minimum_near steps by sqrt(grid_ratio))
+// and how many steps it takes before the full scan takes over.
+constexpr size_t kMaxSeeded = 4;
+constexpr double kSeededStep = 1.02;
+constexpr int kMaxSeededSteps = 6;
+
+// From T, which the tracked extrema prove infeasible (larger side `at`), up in kSeededStep
+// steps to the first T they call feasible: the bracket [infeasible_, candidate_] and its larger
+// sides. False when none is found.
+bool DurationSearch::tracked_step_up(double T, double at, double* at_lo, double* at_hi) {
+    for (int k = 0; k < kMaxSeededSteps; ++k) {
+        const double upper = T * kSeededStep;
+        if (upper > o_.duration_max) return false;
+        const SideValues c = local_values(upper);
+        if (!c.violated()) {
+            if (!clears(c)) return false;  // on the boundary within the margin: the full scan decides
+            infeasible_ = T;
+            candidate_ = upper;
+            *at_lo = at;
+            *at_hi = larger_side(c);
+            return true;
+        }
+        T = upper;
+        at = larger_side(c);
+    }
+    return false;
+}
+
+// The bracket from `reference` by the tracked extrema alone: down from a T they call feasible
+// to the first they prove infeasible, or up from one they prove infeasible (tracked_step_up).
+bool DurationSearch::tracked_bracket(double reference, double* at_lo, double* at_hi) {
+    double T = std::clamp(reference, o_.duration_min, o_.duration_max);
+    const SideValues first = local_values(T);
+    if (first.violated()) return tracked_step_up(T, larger_side(first), at_lo, at_hi);
+    if (!clears(first)) return false;
+    double at = larger_side(first);
+    for (int k = 0; k < kMaxSeededSteps; ++k) {
+        const double lower = T / kSeededStep;
+        if (lower < o_.duration_min) return false;
+        const SideValues c = local_values(lower);
+        if (c.violated()) {
+            infeasible_ = lower;
+            candidate_ = T;
+            *at_lo = larger_side(c);
+            *at_hi = at;
+            return true;
+        }
+        if (!clears(c)) return false;
+        T = lower;
+        at = larger_side(c);
+    }
+    return false;
+}
+
+MinimumDuration DurationSearch::minimum_near_tracked(double reference, const std::vector<TrackedExtremum>& seed) {
+    std::vector<TrackedExtremum> order(seed);
+    std::stable_sort(order.begin(), order.end(),
+                     [](const TrackedExtremum& a, const TrackedExtremum& b) { return a.value > b.value; });
+    tracked_.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(std::min(order.size(), kMaxSeeded)));
+    local_T_ = -1.0;
+    double at_lo = 0.0, at_hi = 0.0;
+    if (!tracked_.empty() && tracked_bracket(reference, &at_lo, &at_hi)) {
+        for (int round = 0; round < kMaxConfirmations; ++round) {
+            narrow_secant(at_lo, at_hi);
+            if (candidate_ >= reference) {  // a lower bound already at or above the reference
+                MinimumDuration out;
+                out.found = true;
+                out.proven = false;
+                out.duration = candidate_;
+                return out;
+            }
+            const FeasibilityReport r = confirm(candidate_);
+            if (r.feasible) {  // proven: a full check passes here, a real violation within tol below
+                MinimumDuration out;
+                out.found = true;
+                out.duration = best_ = candidate_;
+                if (certified_ && certified_->duration() == out.duration) {
+                    out.certified = std::move(certified_);
+                    out.certified_report = certified_report_;
+                }
+                return out;
+            }
+            if (envelope_failed_) break;  // not a rotor extremum to follow
+            track(r, candidate_, false);  // the violation the tracked extrema did not see
+            local_T_ = -1.0;
+            const double failed = candidate_;
+            if (!tracked_step_up(failed, larger_side(local_values(failed)), &at_lo, &at_hi)) break;
+        }
+    }
+    // Not bracketed, or the confirmations ran out: the search of an unseeded shape.
+    tracked_.clear();
+    local_T_ = -1.0;
+    return minimum_near(reference);
 }
 
 // The bracket [lo, hi] found (lo < 0: hi is the lower end of the range), refined.

@@ -25,6 +25,9 @@ struct Counters {
 struct MinimumDuration {
     bool found = false;
     double duration = 0.0;
+    // False when `duration` is only a lower bound (minimum_near_tracked: the seeded extrema's
+    // boundary, at or above its reference, not confirmed by a full check).
+    bool proven = true;
     int scanned = 0;
     // The trajectory of `duration` and its report, when the check that confirmed it was
     // already the certification (exact extrema at feasibility.samples_per_piece).
@@ -91,6 +94,16 @@ public:
     /// feasible, or up while not, then the refinement. For the shape search, whose
     /// objective changes little between nearby shapes and is certified afterwards.
     MinimumDuration minimum_near(double reference);
+    /// As minimum_near, for a shape close to the one whose search left `seed` (the extrema it
+    /// tracked; same knots): those extrema, followed on this shape, bracket the minimum in
+    /// small steps from `reference` (a violation they find is real, so the lower end is
+    /// proven) and the refinement runs in that bracket; only its candidate gets a full check
+    /// (minimum_near's scan makes two or more). The answer is proven as minimum_near's: a
+    /// full check passed at it, and a real violation within duration_tolerance below it.
+    /// Falls back to minimum_near when the seeded extrema do not bracket it.
+    MinimumDuration minimum_near_tracked(double reference, const std::vector<TrackedExtremum>& seed);
+    /// The extrema this search followed (a seed for the next shape's search).
+    const std::vector<TrackedExtremum>& tracked() const { return tracked_; }
 
 private:
     bool reachable(double T) const;
@@ -109,6 +122,11 @@ private:
     void local_slopes(double T, const SideValues& c, double* grad);
     void fill_speeds(RotorSpeedExtremum* points, size_t n, double scale) const;
     double refine(double lo, double hi);
+    void bisect();
+    void narrow();
+    void narrow_secant(double at_lo, double at_hi);
+    bool tracked_bracket(double reference, double* at_lo, double* at_hi);
+    bool tracked_step_up(double T, double at, double* at_lo, double* at_hi);
     void run_slsqp();
     double side_value(const RotorSpeedExtremum& e, bool upper) const;
     static double objective(unsigned, const double* x, double* grad, void*);

@@ -57,6 +57,10 @@ struct ShapeProblem {
     double reference_duration;  // the minimal spline's minimum T
     double best_duration;
     std::vector<double> best_x;
+    // Whether each objective's duration search starts from the extrema the last one tracked
+    // (DurationSearch::minimum_near_tracked), and those extrema.
+    bool seeded = false;
+    std::vector<detail::TrackedExtremum> seed = {};
 };
 
 double shape_objective(unsigned n, const double* x, double*, void* data) {
@@ -66,10 +70,12 @@ double shape_objective(unsigned n, const double* x, double*, void* data) {
     // Started from the best minimum so far: nearby shapes have nearby minima, and the
     // scan from duration_min would repeat the same infeasible short durations each time.
     const double reference = std::isfinite(p->best_duration) ? p->best_duration : p->reference_duration;
-    const MinimumDuration m = search.minimum_near(reference);
+    const MinimumDuration m =
+        p->seeded && !p->seed.empty() ? search.minimum_near_tracked(reference, p->seed) : search.minimum_near(reference);
+    if (p->seeded && m.found) p->seed = search.tracked();
     // No feasible T: a value above every feasible one keeps the simplex away.
     const double value = m.found ? m.duration : 2.0 * p->o->duration_max;
-    if (m.found && value < p->best_duration) {
+    if (m.found && m.proven && value < p->best_duration) {
         p->best_duration = value;
         p->best_x.assign(x, x + n);
     }
@@ -109,6 +115,9 @@ std::pair<TransferShape, double> optimize_shape(const TransferEnds& ends, double
     }
 
     ShapeProblem problem{&ev, &v, &o, &counters, reference_T, std::numeric_limits<double>::infinity(), {}};
+    // From a given shape (the default polish's local search around the gradient's) each
+    // objective's duration search starts from the extrema of the one before.
+    problem.seeded = initial != nullptr;
     nlopt_opt opt = nlopt_create(NLOPT_LN_SBPLX, n);
     nlopt_set_min_objective(opt, &shape_objective, &problem);
     nlopt_set_initial_step(opt, step.data());
