@@ -15,6 +15,8 @@
 #include "aerograsp/planning/planner.hpp"
 #include "aerograsp/transfer/transfer.hpp"
 #include "independent_checker.hpp"
+#include "transfer/duration_search.hpp"
+#include "transfer/transfer_evaluator.hpp"
 #include "test_support.hpp"
 
 using namespace aerograsp;
@@ -892,4 +894,67 @@ TEST_CASE("Snap-continuous ends: a boundary snap no minimal spline meets at any 
             CHECK(r.duration <= plan_transfer(a, b, v, o).duration);
         }
     }
+}
+
+TEST_CASE("Seeded duration search: a proven minimum is one by the independent check, a lower bound bounds it",
+          "[transfer][algorithm2][shape]") {
+    // The default polish's Subplex objective: the minimum duration of a shape near the last one,
+    // its search started from the extrema the last search tracked. Checked against the unseeded
+    // search of the same shape and the independent 1 kHz model.
+    std::mt19937 rng(2027);
+    std::normal_distribution<double> step(0.0, 0.05);
+    const VehicleParams v = default_vehicle();
+    TransferOptions o;
+    const double tol = o.duration_tolerance;
+    TransferShape shape = minimal_transfer_shape(false);
+    shape.position_control_points += 2;
+    shape.position_offsets = Eigen::Matrix3Xd::Zero(3, 2);
+    int proven = 0, bounds = 0;
+    for (int trial = 0; trial < 6; ++trial) {
+        const FlatState a = random_state(rng, 1.5, 2.0, 2.0), b = random_state(rng, 1.5, 2.0, 2.0);
+        const detail::TransferEnds ends{a, b, Eigen::Vector3d::Zero()};
+        detail::Counters counters;
+        detail::TransferEvaluator ev(ends, shape);
+        std::vector<double> x(6, 0.0);
+        ev.set_offsets(x.data());
+        detail::DurationSearch first(ev, v, o, counters);
+        const detail::MinimumDuration m0 = first.minimum();
+        if (!m0.found) continue;
+        const std::vector<detail::TrackedExtremum> seed = first.tracked();
+        for (double& xi : x) xi += step(rng);  // a Subplex-sized move of the free points
+        ev.set_offsets(x.data());
+        const detail::MinimumDuration plain = detail::DurationSearch(ev, v, o, counters).minimum_near(m0.duration);
+        if (!plain.found) continue;
+        // The moved shape's trajectory of duration T, as the evaluator builds it (its splines).
+        const auto trajectory = [&ev](double T) {
+            ev.set_duration(T);
+            auto [position, yaw] = ev.splines();
+            return TransferTrajectory(std::move(position), std::move(yaw));
+        };
+        for (const double reference : {0.97 * plain.duration, 1.03 * plain.duration}) {
+            const detail::MinimumDuration m =
+                detail::DurationSearch(ev, v, o, counters).minimum_near_tracked(reference, seed);
+            REQUIRE(m.found);
+            INFO("trial " << trial << ", reference " << reference << ", unseeded " << plain.duration << ", seeded "
+                          << m.duration << (m.proven ? " (proven)" : " (lower bound)"));
+            if (m.proven) {
+                ++proven;
+                // Feasible (within the search checks' density) and minimal: 2 tolerances shorter
+                // is infeasible, both by the independent model; the unseeded search agrees.
+                CHECK(independent_violation_1khz(trajectory(m.duration), v) <= 0.005);
+                CHECK(independent_violation_1khz(trajectory((1.0 - 2.0 * tol) * m.duration), v) >
+                      0.0);
+                CHECK(std::abs(m.duration - plain.duration) <= 2.0 * tol * plain.duration);
+            } else {
+                ++bounds;
+                // Returned only at or above the reference, and never above the true minimum.
+                CHECK(m.duration >= reference);
+                CHECK(m.duration <= (1.0 + tol) * plain.duration);
+                CHECK(independent_violation_1khz(trajectory((1.0 - 2.0 * tol) * m.duration), v) >
+                      0.0);
+            }
+        }
+    }
+    CHECK(proven >= 4);
+    CHECK(bounds >= 4);
 }
