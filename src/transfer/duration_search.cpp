@@ -502,6 +502,13 @@ MinimumDuration DurationSearch::minimum_near(double reference) {
 constexpr size_t kMaxSeeded = 4;
 constexpr double kSeededStep = 1.02;
 constexpr int kMaxSeededSteps = 6;
+// A seeded search returns its tracked extrema's boundary unconfirmed (a lower bound) when it is
+// this far above the reference: the shape is then not the best, and its value only orders
+// Subplex's simplex. Closer calls get the full check: returning every bound at or above the
+// reference (1.0) let optimistic values mislead the simplex (100 random pairs: 75 of 100
+// transfers longer than main's, by up to 6 %); at 1.01, 38 longer and 47 shorter, geometric
+// mean 0.9995 (docs/transfers.md, sixth pass).
+constexpr double kUnconfirmedAbove = 1.01;
 
 // From T, which the tracked extrema prove infeasible (larger side `at`), up in kSeededStep
 // steps to the first T they call feasible: the bracket [infeasible_, candidate_] and its larger
@@ -561,7 +568,7 @@ MinimumDuration DurationSearch::minimum_near_tracked(double reference, const std
     if (!tracked_.empty() && tracked_bracket(reference, &at_lo, &at_hi)) {
         for (int round = 0; round < kMaxConfirmations; ++round) {
             narrow_secant(at_lo, at_hi);
-            if (candidate_ >= reference) {  // a lower bound already at or above the reference
+            if (candidate_ >= kUnconfirmedAbove * reference) {  // a lower bound clearly above the reference
                 MinimumDuration out;
                 out.found = true;
                 out.proven = false;

@@ -26,7 +26,7 @@ struct MinimumDuration {
     bool found = false;
     double duration = 0.0;
     // False when `duration` is only a lower bound (minimum_near_tracked: the seeded extrema's
-    // boundary, at or above its reference, not confirmed by a full check).
+    // boundary, more than 1 % above its reference, not confirmed by a full check).
     bool proven = true;
     int scanned = 0;
     // The trajectory of `duration` and its report, when the check that confirmed it was
@@ -100,7 +100,11 @@ public:
     /// proven) and the refinement runs in that bracket; only its candidate gets a full check
     /// (minimum_near's scan makes two or more). The answer is proven as minimum_near's: a
     /// full check passed at it, and a real violation within duration_tolerance below it.
-    /// Falls back to minimum_near when the seeded extrema do not bracket it.
+    /// Except when the tracked extrema's boundary is more than 1 % above `reference`: that
+    /// boundary is then returned unconfirmed (`proven` false), a lower bound of the minimum
+    /// up to the tolerance (the extrema it missed can only make T longer), so the shape is
+    /// not better than the reference's. Falls back to minimum_near when the seeded extrema
+    /// do not bracket the minimum.
     MinimumDuration minimum_near_tracked(double reference, const std::vector<TrackedExtremum>& seed);
     /// The extrema this search followed (a seed for the next shape's search).
     const std::vector<TrackedExtremum>& tracked() const { return tracked_; }

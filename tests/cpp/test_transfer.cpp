@@ -947,8 +947,8 @@ TEST_CASE("Seeded duration search: a proven minimum is one by the independent ch
                 CHECK(std::abs(m.duration - plain.duration) <= 2.0 * tol * plain.duration);
             } else {
                 ++bounds;
-                // Returned only at or above the reference, and never above the true minimum.
-                CHECK(m.duration >= reference);
+                // Returned only above the reference (1 % above it), and never above the minimum.
+                CHECK(m.duration >= 1.01 * reference);
                 CHECK(m.duration <= (1.0 + tol) * plain.duration);
                 CHECK(independent_violation_1khz(trajectory((1.0 - 2.0 * tol) * m.duration), v) >
                       0.0);
