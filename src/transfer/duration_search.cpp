@@ -500,7 +500,7 @@ MinimumDuration DurationSearch::minimum_near(double reference) {
 // shapes' minima differ by a few percent at most, where minimum_near steps by sqrt(grid_ratio))
 // and how many steps it takes before the full scan takes over.
 constexpr size_t kMaxSeeded = 4;
-constexpr double kSeededStep = 1.02;
+constexpr double kSeededStep = 1.02;  // the first step; each next one squares the ratio
 constexpr int kMaxSeededSteps = 6;
 // A seeded search returns its tracked extrema's boundary unconfirmed (a lower bound) when it is
 // this far above the reference: the shape is then not the best, and its value only orders
@@ -510,12 +510,14 @@ constexpr int kMaxSeededSteps = 6;
 // mean 0.9995 (docs/transfers.md, sixth pass).
 constexpr double kUnconfirmedAbove = 1.01;
 
-// From T, which the tracked extrema prove infeasible (larger side `at`), up in kSeededStep
-// steps to the first T they call feasible: the bracket [infeasible_, candidate_] and its larger
+// From T, which the tracked extrema prove infeasible (larger side `at`), up in growing steps
+// (2 %, 4 %, 8 %, ...: a shape far worse than the reference is bracketed in a few, and its value,
+// far above the reference, is returned unconfirmed) to the first T they call feasible: the bracket [infeasible_, candidate_] and its larger
 // sides. False when none is found.
 bool DurationSearch::tracked_step_up(double T, double at, double* at_lo, double* at_hi) {
-    for (int k = 0; k < kMaxSeededSteps; ++k) {
-        const double upper = T * kSeededStep;
+    double ratio = kSeededStep;
+    for (int k = 0; k < kMaxSeededSteps; ++k, ratio *= ratio) {  // 2 %, 4 %, 8 %, ...
+        const double upper = T * ratio;
         if (upper > o_.duration_max) return false;
         const SideValues c = local_values(upper);
         if (!c.violated()) {
@@ -540,8 +542,9 @@ bool DurationSearch::tracked_bracket(double reference, double* at_lo, double* at
     if (first.violated()) return tracked_step_up(T, larger_side(first), at_lo, at_hi);
     if (!clears(first)) return false;
     double at = larger_side(first);
-    for (int k = 0; k < kMaxSeededSteps; ++k) {
-        const double lower = T / kSeededStep;
+    double ratio = kSeededStep;
+    for (int k = 0; k < kMaxSeededSteps; ++k, ratio *= ratio) {
+        const double lower = T / ratio;
         if (lower < o_.duration_min) return false;
         const SideValues c = local_values(lower);
         if (c.violated()) {
