@@ -496,9 +496,10 @@ MinimumDuration DurationSearch::minimum_near(double reference) {
 }
 
 // A seeded search's extrema: at most this many of the seed (the most active first), leaving
-// room for those its confirming checks add (kMaxTracked in all); the bracket's step (nearby
-// shapes' minima differ by a few percent at most, where minimum_near steps by sqrt(grid_ratio))
-// and how many steps it takes before the full scan takes over.
+// room for those its confirming checks add (kMaxTracked in all; 2 or 6 measured: 10 % fewer or
+// 12 % more of Subplex's evaluations, transfers a little longer or the same on average); the
+// bracket's first step (nearby shapes' minima differ by a few percent, where minimum_near steps
+// by sqrt(grid_ratio)) and how many steps it takes before the full scan takes over.
 constexpr size_t kMaxSeeded = 4;
 constexpr double kSeededStep = 1.02;  // the first step; each next one squares the ratio
 constexpr int kMaxSeededSteps = 6;
@@ -511,12 +512,12 @@ constexpr int kMaxSeededSteps = 6;
 constexpr double kUnconfirmedAbove = 1.01;
 
 // From T, which the tracked extrema prove infeasible (larger side `at`), up in growing steps
-// (2 %, 4 %, 8 %, ...: a shape far worse than the reference is bracketed in a few, and its value,
-// far above the reference, is returned unconfirmed) to the first T they call feasible: the bracket [infeasible_, candidate_] and its larger
-// sides. False when none is found.
+// (2 %, 4 %, 8 %, 17 %, ...: a shape far worse than the reference is bracketed in a few, and its
+// value, far above the reference, is returned unconfirmed) to the first T they call feasible: the
+// bracket [infeasible_, candidate_] and its larger sides. False when none is found.
 bool DurationSearch::tracked_step_up(double T, double at, double* at_lo, double* at_hi) {
     double ratio = kSeededStep;
-    for (int k = 0; k < kMaxSeededSteps; ++k, ratio *= ratio) {  // 2 %, 4 %, 8 %, ...
+    for (int k = 0; k < kMaxSeededSteps; ++k, ratio *= ratio) {
         const double upper = T * ratio;
         if (upper > o_.duration_max) return false;
         const SideValues c = local_values(upper);

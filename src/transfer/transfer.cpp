@@ -70,11 +70,12 @@ double shape_objective(unsigned n, const double* x, double*, void* data) {
     // Started from the best minimum so far: nearby shapes have nearby minima, and the
     // scan from duration_min would repeat the same infeasible short durations each time.
     const double reference = std::isfinite(p->best_duration) ? p->best_duration : p->reference_duration;
-    const MinimumDuration m =
-        p->seeded && !p->seed.empty() ? search.minimum_near_tracked(reference, p->seed) : search.minimum_near(reference);
+    const bool seeded = p->seeded && !p->seed.empty();
+    const MinimumDuration m = seeded ? search.minimum_near_tracked(reference, p->seed) : search.minimum_near(reference);
     if (p->seeded && m.found) p->seed = search.tracked();
     // No feasible T: a value above every feasible one keeps the simplex away.
     const double value = m.found ? m.duration : 2.0 * p->o->duration_max;
+    // Only a proven minimum becomes the best (an unconfirmed one lies above the best already).
     if (m.found && m.proven && value < p->best_duration) {
         p->best_duration = value;
         p->best_x.assign(x, x + n);
