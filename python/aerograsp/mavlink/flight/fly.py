@@ -75,6 +75,7 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
         raise _core.InvalidParameterError(f"--control: must be one of {', '.join(CONTROLS)}, got {args.control!r}",
                                           "--control")
     values.update(_external_from(args, profile))
+    values["reanchor"] = reanchor_from(args, profile, control, values["lead"])
     if getattr(args, "airframe_rate_gains", False):
         if profile is None or profile.airframe_table is None:
             raise _core.InvalidParameterError("--airframe-rate-gains: only with --autopilot px4 (PX4's SIH airframe)",
@@ -84,6 +85,47 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
                                               "--airframe-rate-gains")
     return FlyConfig(origin=origin_from(args), configure_autopilot=bool(args.configure_autopilot),
                      airframe_rate_gains=bool(getattr(args, "airframe_rate_gains", False)), control=control, **values)
+
+
+def reanchor_from(args: argparse.Namespace, profile: "AutopilotProfile | None", control: str, lead: float):
+    """The ReanchorSchedule of --reanchor and its options (None: off), each checked; the
+    options refused by name without --reanchor, with --lead, or on the attitude path."""
+    from .corrections.reanchoring import ReanchorSchedule
+
+    choice = getattr(args, "reanchor", "auto") or "auto"
+    extras = {"--reanchor-every": getattr(args, "reanchor_every", None),
+              "--reanchor-until": getattr(args, "reanchor_until", None),
+              "--reanchor-state": getattr(args, "reanchor_state", None),
+              "--reanchor-max-acceleration": getattr(args, "reanchor_max_acceleration", None)}
+    if choice == "auto":
+        before = getattr(profile, "reanchor", None) if profile is not None else None
+    elif choice == "off":
+        before = None
+    else:
+        try:
+            before = float(choice)
+        except ValueError:
+            raise _core.InvalidParameterError(f"--reanchor: expected auto, off or seconds before the closure, "
+                                              f"got {choice!r}", "--reanchor") from None
+    if before is None:
+        given = [name for name, value in extras.items() if value is not None]
+        if given:
+            raise _core.InvalidParameterError(f"{given[0]}: only with --reanchor S", given[0])
+        return None
+    if control != "position":  # the attitude loop closes its own loop on the measured state
+        raise _core.InvalidParameterError(f"--reanchor: only with --control position, got {control}", "--reanchor")
+    if lead > 0.0:  # the setpoint would be anchored at the plan's time, then sent --lead s ahead
+        raise _core.InvalidParameterError("--reanchor: not with --lead (the anchor is the measured state now, "
+                                          "--lead sends the plan ahead of time)", "--reanchor")
+    state = extras["--reanchor-state"] or "position+velocity"
+    if state not in ("position+velocity", "position"):
+        raise _core.InvalidParameterError(f"--reanchor-state: must be position+velocity or position, got {state!r}",
+                                          "--reanchor-state")
+    every = extras["--reanchor-every"]
+    accel = extras["--reanchor-max-acceleration"]
+    return ReanchorSchedule.checked(before, 0.0 if every is None else float(every),
+                                    extras["--reanchor-until"] or "closure-start", state == "position+velocity",
+                                    3.0 if accel is None else float(accel))
 
 
 def _external_from(args: argparse.Namespace, profile: "AutopilotProfile | None") -> dict:
@@ -197,6 +239,11 @@ def run(args: argparse.Namespace) -> int:
         if config.control != "position":
             raise _core.InvalidParameterError("--learn-from: only with --control position", "--learn-from")
         config.learned = LearnedCorrection.from_flights(args.learn_from, trajectory.start_time, trajectory.end_time)
+    if config.reanchor is not None:  # refused before any connection when the plan has no room for it
+        if trajectory.grasp_window() is None:
+            raise _core.InvalidParameterError("--reanchor: the plan has no closure window to re-anchor before",
+                                              "--reanchor")
+        config.reanchor.times(trajectory.grasp_window(), trajectory.start_time)
     if args.dry_run:
         dry_run(trajectory, profile, config, encoder)
         return 0
@@ -327,6 +374,20 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                         "tracking error, smoothed (a Gaussian of 0.1 s), is subtracted from the setpoints with its derivatives "
                         "(iterative learning: the repeatable part of the autopilot's miss taken out). flight.csv's "
                         "reference stays the plan")
+    p.add_argument("--reanchor", default="auto", metavar="S",
+                   help="--control position: S s before the closure, re-anchor the setpoint to the vehicle's "
+                        "measured state (LOCAL_POSITION_NED), the offset fading out (quintic) by the closure, so "
+                        "the autopilot follows a planned return instead of unwinding its own overshoot "
+                        "(reanchoring.py); off; auto (default): off")
+    p.add_argument("--reanchor-every", type=float, default=None, metavar="S",
+                   help="... and again every S s until the closure (default 0: once)")
+    p.add_argument("--reanchor-until", choices=("closure-start", "closure-middle"), default=None,
+                   help="... the offset faded out by the closure window's start (default) or its middle")
+    p.add_argument("--reanchor-state", choices=("position+velocity", "position"), default=None,
+                   help="... what is re-anchored (default position+velocity)")
+    p.add_argument("--reanchor-max-acceleration", type=float, default=None, metavar="M_S2",
+                   help="... an anchor that would add more acceleration than this is not taken (reported), m/s^2 "
+                        "(default 3)")
     p.add_argument("--hold-time", type=float, default=2.0, metavar="S",
                    help="how long the final setpoint is held, s (default 2)")
     p.add_argument("--hold-mode", metavar="MODE",

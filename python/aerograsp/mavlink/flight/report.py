@@ -82,6 +82,8 @@ def _stream_note(trajectory: PlanTrajectory, config: FlyConfig) -> str:
                          "(--drag-tilt)")
     if config.learned is not None:
         notes.append("the correction learned from earlier flights (--learn-from)")
+    if config.reanchor is not None:
+        notes.append(f"re-anchored to the measured state {config.reanchor.before:g} s before the closure (--reanchor)")
     return "" if not notes else ", " + "; ".join(notes)
 
 
@@ -105,6 +107,7 @@ def flight_summary(flight: Flight, status: str, message: str, args: argparse.Nam
     doc["lead_s"] = flight.cfg.lead
     doc["accel_lead_s"] = flight.cfg.accel_lead
     doc["learned_correction"] = None if flight.cfg.learned is None else flight.cfg.learned.describe()
+    doc["reanchoring"] = None if flight.reanchoring is None else flight.reanchoring.describe()
     doc["drag_tilt"] = flight.drag_tilt_active and flight.cfg.control == "position"
     doc["external_position"] = None if flight.external is None else flight.external.describe()
     doc.update(flight.recorder.summary(flight.plan.grasp_window()))

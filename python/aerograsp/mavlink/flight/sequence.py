@@ -39,6 +39,7 @@ from .attitude_loop import AttitudeLoop, LoopGains, attitude_target_message
 from .corrections.drag import DragModel, drag_acceleration
 from .corrections.drag_tilt import drag_tilt_offset, peak_drag_tilt
 from .corrections.learned_correction import LearnedCorrection
+from .corrections.reanchoring import ReanchorSchedule, Reanchoring
 from .grasp import GraspReference
 from .progress import FlightProgress
 from .track import TRUTH, FlightRecorder, TrackRow
@@ -79,6 +80,7 @@ class FlyConfig:
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
     drag_tilt: bool = False            # shift the setpoints so the gripper stays on the plan's path (drag_tilt.py)
     learned: Optional[LearnedCorrection] = None  # --learn-from: earlier flights' error taken out (learned_correction.py)
+    reanchor: Optional[ReanchorSchedule] = None  # --reanchor: the setpoint re-anchored before the closure (reanchoring.py)
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
     velocity_window: float = 0.0       # s; > 0: the loop's velocity made consistent with the position (velocity_consistency.py)
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
@@ -129,6 +131,7 @@ class Flight:
             VelocityConsistency(config.velocity_window)
             if config.control == "attitude" and config.velocity_window > 0.0 else None)
         self.correction: Optional[StartCorrection] = None
+        self.reanchoring: Optional[Reanchoring] = None  # --reanchor's anchors, made while streaming
         self._thrust_tilt: Optional[float] = None  # thrust_tilt()'s answer: it samples the whole plan
         self.start_offset: Optional[dict] = None  # what flight.json reports about the start correction
         self.cfg = config
@@ -217,9 +220,12 @@ class Flight:
         if kind != "LOCAL_POSITION_NED" or not self.segments:
             return
         seg = self._segment_at(t)
-        _, ref, phase = seg.point(t)
+        sp, ref, phase = seg.point(t)
         p = position_ned_to_w([msg.x, msg.y, msg.z], self.cfg.origin)
         v = vector_ned_to_w([msg.vx, msg.vy, msg.vz])
+        if seg.stage == "plan" and self.reanchoring is not None:  # offsets from the setpoint streamed for t
+            self.reanchoring.observe(self.plan_time(t), p - position_ned_to_w(sp.position, self.cfg.origin),
+                                     v - vector_ned_to_w(sp.velocity), self.progress.milestone)
         if self.velocity_consistency is not None:
             self.velocity_consistency.observe(t, p, v)
         row = self.recorder.add(t, seg.stage, phase, p, v, ref)
@@ -362,6 +368,10 @@ class Flight:
             if self.cfg.learned is not None:  # sent, not recorded: the error stays against the plan
                 lp, lv, la = self.cfg.learned.at(t_cmd)
                 p, v, a_ff = p + lp, v + lv, a_ff + la
+            if self.reanchoring is not None:  # sent, not recorded; its acceleration --accel-lead ahead too
+                rp, rv, _ = self.reanchoring.at(t_cmd)
+                ra = self.reanchoring.at(min(t_cmd + self.cfg.accel_lead, self.plan.end_time))[2]
+                p, v, a_ff = p + rp, v + rv, a_ff + ra
             sp = ned_setpoint(p, v, a_ff, float(w.yaw[0]), float(w.yaw_rate[0]), self.cfg.origin)
             return sp, ref, str(self.plan.phase_at(np.array([tp]))[0])
         return point
@@ -545,6 +555,8 @@ class Flight:
         duration = self.plan.end_time - self.plan.start_time
         if self.cfg.start_correction:  # both control paths fly the plan plus the same correction
             self.correction = self._start_correction()
+        if self.cfg.reanchor is not None and self.plan.grasp_window() is not None:
+            self.reanchoring = Reanchoring(self.cfg.reanchor, self.plan.grasp_window(), self.plan.start_time)
         self.loop = self._make_loop()
         self.progress.milestone(f"streaming the plan: {duration:.2f} s at {self.cfg.rate:g} Hz"
                                 + (" as attitude targets" if self.loop is not None else ""))

@@ -8,5 +8,7 @@ module here is one correction for one of those differences:
 * ``drag_tilt``: the centre's setpoint shifted so the gripper, not the centre, follows the plan
   under the tilt the drag adds;
 * ``start_correction``: a fading offset from the vehicle's measured start to the plan's;
-* ``learned_correction``: the repeatable tracking error of earlier flights, subtracted.
+* ``learned_correction``: the repeatable tracking error of earlier flights, subtracted;
+* ``reanchoring``: before the closure, the setpoint re-anchored to the measured state, the
+  offset fading out by the closure (the start correction's construction, mid-flight).
 """
