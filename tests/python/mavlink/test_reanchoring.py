@@ -231,3 +231,44 @@ def test_the_streamed_setpoint_starts_at_the_measured_state_and_returns_to_the_p
             np.testing.assert_allclose((vp - vm) / (2 * h), a, atol=5e-3)
     for a in taken:  # and the acceleration does not jump at an anchor
         np.testing.assert_allclose(sent(a["t"] - 1e-3)[2], sent(a["t"])[2], atol=0.05)
+
+
+# --- a flight on the test vehicle (protocol only: accuracy is measured on PX4 SITL) --------------
+
+def test_a_flight_with_reanchoring_reports_its_anchors(tmp_path):
+    import json
+    import socket
+    import subprocess
+    import sys
+
+    plan_dir = tmp_path / "paper_a"
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a_robust.yaml"), "-o", str(plan_dir), "-q"]) == 0
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    run = [sys.executable, "-m", "aerograsp.cli"]
+    with open(tmp_path / "sitl.log", "w") as log:
+        vehicle = subprocess.Popen(run + ["sitl", "--listen", f"udpin:127.0.0.1:{port}", "--speedup", "2",
+                                          "--duration", "600", "--flavour", "px4"], stdout=log, stderr=subprocess.STDOUT)
+        try:  # settle as tightly as on ArduPilot and no --accel-lead: the test vehicle has no lag (test_mavlink_fly.py)
+            done = subprocess.run(run + ["fly", str(plan_dir), "--connect", f"udpout:127.0.0.1:{port}",
+                                         "--autopilot", "px4", "--speedup", "2", "--approach-speed", "2",
+                                         "--settle-time", "0.5", "--hold-time", "1", "--heartbeat-timeout", "10",
+                                         "--configure-autopilot", "--settle-tolerance", "0.1", "--settle-speed", "0.1",
+                                         "--accel-lead", "0", "--reanchor", "0.7", "--reanchor-every", "0.2",
+                                         "-o", str(tmp_path / "out")], capture_output=True, text=True, timeout=150)
+        finally:
+            vehicle.terminate()
+            vehicle.wait(timeout=10)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((tmp_path / "out" / "flight.json").read_text())
+    anchors = summary["reanchoring"]["anchors"]
+    window = PlanTrajectory(load_plan_dir(plan_dir)).grasp_window()
+    assert [round(a["scheduled"] - window[0], 6) for a in anchors] == [-0.7, -0.5, -0.3]
+    for a in anchors:  # each measured at the first position report on or after its time, and said
+        assert a["scheduled"] <= a["t"] < a["scheduled"] + 0.1
+        assert all(math.isfinite(x) for x in a["offset_m"] + a["velocity_offset_m_s"])
+        if a["taken"]:
+            assert a["peak_acceleration_m_s2"] <= 3.0
+    assert any(a["taken"] for a in anchors)
+    assert sum("re-anchored" in line for line in done.stderr.splitlines()) == len(anchors)
