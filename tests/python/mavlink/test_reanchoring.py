@@ -272,3 +272,37 @@ def test_a_flight_with_reanchoring_reports_its_anchors(tmp_path):
             assert a["peak_acceleration_m_s2"] <= 3.0
     assert any(a["taken"] for a in anchors)
     assert sum("re-anchored" in line for line in done.stderr.splitlines()) == len(anchors)
+
+
+@pytest.mark.parametrize("extra, field", [
+    (["--reanchor", "soon"], "--reanchor"),
+    (["--reanchor", "0"], "--reanchor"),
+    (["--reanchor", "6"], "--reanchor"),  # before the plan's start: the closure is at 4.19 s
+    (["--reanchor-every", "0.25"], "--reanchor-every"),  # without --reanchor
+    (["--reanchor", "off", "--reanchor-max-acceleration", "2"], "--reanchor-max-acceleration"),
+    (["--reanchor", "0.6", "--lead", "0.1"], "--reanchor"),
+    (["--reanchor", "0.6", "--control", "attitude"], "--reanchor"),
+    (["--reanchor", "0.6", "--reanchor-every", "0.01"], "--reanchor-every"),
+    (["--reanchor", "0.6", "--reanchor-max-acceleration", "nan"], "--reanchor-max-acceleration"),
+])
+def test_bad_options_are_refused_by_name_before_anything_is_sent(tmp_path, capsys, extra, field):
+    plan_dir = tmp_path / "paper_a_px4"
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a_px4.yaml"), "-o", str(plan_dir), "-q"]) == 0
+    capsys.readouterr()
+    assert cli.main(["fly", str(plan_dir), "--autopilot", "px4", "--dry-run", *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {field}:"), err
+
+
+def test_the_default_is_off_and_a_dry_run_names_it_when_asked(tmp_path):
+    import subprocess
+    import sys
+
+    plan_dir = tmp_path / "paper_a_px4"
+    assert cli.main(["plan", str(ROOT / "examples" / "paper_a_px4.yaml"), "-o", str(plan_dir), "-q"]) == 0
+    fly = [sys.executable, "-m", "aerograsp.cli", "fly", str(plan_dir), "--autopilot", "px4", "--dry-run"]
+    default = subprocess.run(fly, capture_output=True, text=True, timeout=60)
+    asked = subprocess.run(fly + ["--reanchor", "0.6"], capture_output=True, text=True, timeout=60)
+    assert default.returncode == asked.returncode == 0, (default.stderr, asked.stderr)
+    assert "--reanchor" not in default.stdout
+    assert "0.6 s before the closure (--reanchor)" in asked.stdout

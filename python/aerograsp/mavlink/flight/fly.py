@@ -75,7 +75,7 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
         raise _core.InvalidParameterError(f"--control: must be one of {', '.join(CONTROLS)}, got {args.control!r}",
                                           "--control")
     values.update(_external_from(args, profile))
-    values["reanchor"] = reanchor_from(args, profile, control, values["lead"])
+    values["reanchor"] = reanchor_from(args, control, values["lead"])
     if getattr(args, "airframe_rate_gains", False):
         if profile is None or profile.airframe_table is None:
             raise _core.InvalidParameterError("--airframe-rate-gains: only with --autopilot px4 (PX4's SIH airframe)",
@@ -87,7 +87,7 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
                      airframe_rate_gains=bool(getattr(args, "airframe_rate_gains", False)), control=control, **values)
 
 
-def reanchor_from(args: argparse.Namespace, profile: "AutopilotProfile | None", control: str, lead: float):
+def reanchor_from(args: argparse.Namespace, control: str, lead: float):
     """The ReanchorSchedule of --reanchor and its options (None: off), each checked; the
     options refused by name without --reanchor, with --lead, or on the attitude path."""
     from .corrections.reanchoring import ReanchorSchedule
@@ -97,9 +97,7 @@ def reanchor_from(args: argparse.Namespace, profile: "AutopilotProfile | None", 
               "--reanchor-until": getattr(args, "reanchor_until", None),
               "--reanchor-state": getattr(args, "reanchor_state", None),
               "--reanchor-max-acceleration": getattr(args, "reanchor_max_acceleration", None)}
-    if choice == "auto":
-        before = getattr(profile, "reanchor", None) if profile is not None else None
-    elif choice == "off":
+    if choice in ("auto", "off"):  # auto: no autopilot re-anchors by default (measured: docs/flying-px4.md section 18)
         before = None
     else:
         try:
