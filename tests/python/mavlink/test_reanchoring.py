@@ -137,6 +137,15 @@ def test_a_non_finite_measurement_is_reported_and_never_reaches_the_setpoint():
     assert all(np.all(np.isfinite(x)) for t in np.linspace(3.4, 4.6, 50) for x in r.at(t))
 
 
+def test_anchors_passed_without_a_position_report_are_reported_not_taken_in_a_burst():
+    r = Reanchoring(ReanchorSchedule.checked(1.0, every=0.25), WINDOW, 0.0)
+    said = []
+    r.observe(3.6, [0.05, 0.0, 0.0], [0.0, 0.0, 0.0], said.append)  # the first report after 3.0, 3.25 and 3.5
+    assert [a["scheduled"] for a in r.reports] == [3.0, 3.25, 3.5]
+    assert [a["taken"] for a in r.reports] == [False, False, True] and len(said) == 3
+    np.testing.assert_allclose(r.at(3.6)[0], [0.05, 0.0, 0.0], atol=1e-12)  # one anchor's offset, not three
+
+
 @pytest.mark.parametrize("kwargs, field", [
     ({"before": 0.0}, "--reanchor"), ({"before": math.nan}, "--reanchor"), ({"before": 11.0}, "--reanchor"),
     ({"before": 0.5, "every": 0.01}, "--reanchor-every"), ({"before": 0.5, "every": -1.0}, "--reanchor-every"),

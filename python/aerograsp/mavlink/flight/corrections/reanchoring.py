@@ -133,7 +133,10 @@ class Reanchoring:
             return None
         scheduled = self.due.pop(0)
         while self.due and self.due[0] <= t:  # a late measurement takes one anchor, not a burst
-            self.due.pop(0)
+            scheduled, skipped = self.due.pop(0), scheduled
+            self.reports.append({"scheduled": skipped, "t": float(t), "until": self.t_end, "taken": False,
+                                 "reason": "no position report between it and the next anchor"})
+            say(f"t = {t:.3f} s: not re-anchored at t = {skipped:.3f} s (no position report between it and the next)")
         p = np.asarray(offset, dtype=float).reshape(3)
         v = np.asarray(velocity_offset, dtype=float).reshape(3) if self.schedule.velocity else np.zeros(3)
         report = {"scheduled": scheduled, "t": float(t), "until": self.t_end, "offset_m": p.tolist(),
