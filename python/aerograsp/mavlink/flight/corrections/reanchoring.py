@@ -22,10 +22,10 @@ The acceleration the anchors add, ``|sum_k d_k''|`` over ``[t_k, t_end]``, is ch
 (reported, the stream stays as it was), and so is one whose measured state is not finite.
 Every anchor, taken or not, is reported (flight.json's ``reanchoring``, a milestone line).
 
-Measured on PX4 SITL (docs/flying-px4.md, section 18; 20 + 20 + 20 flights interleaved): one
-anchor 0.6 s before the closure, faded out by its middle, kept the gripper within 10 cm as often
-as the default (14 of 19 against 16 of 20); anchors every 0.25 s did worse (11 of 20). So
-``--reanchor`` is opt-in: the misses come from a height error that builds after the anchor.
+Measured on PX4 SITL (docs/flying-px4.md, section 18; flown interleaved with the default): one
+anchor 0.6 s before the closure, faded out by its middle, kept the gripper within 10 cm in 18 of
+29 flights against the default's 23 of 30; anchors every 0.25 s did 11 of 20. So ``--reanchor``
+is opt-in: most misses come from a height error that builds after the anchor.
 """
 from __future__ import annotations
 
