@@ -75,6 +75,7 @@ class AutopilotProfile:
     settle_speed: float = 0.1
     start_correction: bool = False
     drag_tilt: bool = False
+    closure_loop: bool = False  # the default of --closure-loop (flight/corrections/closure_loop.py)
     external_position_table: Optional[Callable[[float, float, Optional[float]], List[ParameterNeed]]] = None
     external_height_from_msl: bool = False
     external_boot_table: Optional[Callable[[float], List[ParameterNeed]]] = None

@@ -75,6 +75,7 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
         raise _core.InvalidParameterError(f"--control: must be one of {', '.join(CONTROLS)}, got {args.control!r}",
                                           "--control")
     values.update(_external_from(args, profile))
+    values["closure_loop"] = closure_loop_from(args, profile, control)
     if getattr(args, "airframe_rate_gains", False):
         if profile is None or profile.airframe_table is None:
             raise _core.InvalidParameterError("--airframe-rate-gains: only with --autopilot px4 (PX4's SIH airframe)",
@@ -84,6 +85,48 @@ def config_from(args: argparse.Namespace, profile: "AutopilotProfile | None" = N
                                               "--airframe-rate-gains")
     return FlyConfig(origin=origin_from(args), configure_autopilot=bool(args.configure_autopilot),
                      airframe_rate_gains=bool(getattr(args, "airframe_rate_gains", False)), control=control, **values)
+
+
+def _numbers(text: str, count: int, option: str, what: str) -> "list[float]":
+    """``count`` comma-separated finite numbers, or InvalidParameterError naming ``option``."""
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != count or not all(math.isfinite(x) for x in values):
+        raise _core.InvalidParameterError(f"{option}: expected {what}, got {text!r}", option)
+    return values
+
+
+def closure_loop_from(args: argparse.Namespace, profile: "AutopilotProfile | None", control: str):
+    """The ClosureLoopSettings of --closure-loop and its tuning options (None when off); the
+    tuning options without the loop, or the loop on the attitude path, are refused."""
+    from .corrections.closure_loop import ClosureLoopSettings
+
+    choice = getattr(args, "closure_loop", "auto")
+    on = choice == "on" or (choice == "auto" and profile is not None and profile.closure_loop
+                            and control == "position")
+    tuning = {name: getattr(args, name, None) for name in ("closure_loop_gains", "closure_loop_from",
+                                                            "closure_loop_limits")}
+    if not on:
+        given = [name for name, value in tuning.items() if value is not None]
+        if given:
+            option = "--" + given[0].replace("_", "-")
+            raise _core.InvalidParameterError(f"{option}: only with the closure loop on (--closure-loop on)", option)
+        return None
+    if control != "position":  # the loop shifts position setpoints; the attitude path has its own integrator
+        raise _core.InvalidParameterError(f"--closure-loop: only with --control position, got {control}",
+                                          "--closure-loop")
+    settings = ClosureLoopSettings()
+    if tuning["closure_loop_gains"] is not None:
+        ki_xy, ki_z = _numbers(tuning["closure_loop_gains"], 2, "--closure-loop-gains", "KI_XY,KI_Z (1/s)")
+        settings = replace(settings, ki_xy=ki_xy, ki_z=ki_z).checked("--closure-loop-gains")
+    if tuning["closure_loop_from"] is not None:
+        settings = replace(settings, lead_time=float(tuning["closure_loop_from"])).checked("--closure-loop-from")
+    if tuning["closure_loop_limits"] is not None:
+        offset, rate = _numbers(tuning["closure_loop_limits"], 2, "--closure-loop-limits", "M,M_S")
+        settings = replace(settings, max_offset=offset, max_rate=rate).checked("--closure-loop-limits")
+    return settings.checked()
 
 
 def _external_from(args: argparse.Namespace, profile: "AutopilotProfile | None") -> dict:
@@ -322,6 +365,18 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                    help="--control position: shift the setpoints so that the gripper, not the centre, stays on "
                         "the plan's path while the vehicle tilts further to carry the drag fed forward "
                         "(drag_tilt.py); auto (default): on for PX4, off for ArduPilot")
+    p.add_argument("--closure-loop", choices=("auto", "on", "off"), default="auto",
+                   help="--control position: from --closure-loop-from s before the closure window to its end, "
+                        "close an outer loop on the gripper's error (p + R r_G from LOCAL_POSITION_NED and "
+                        "ATTITUDE against the plan's gripper point): an integral shift of the centre's setpoint "
+                        "with its rate fed forward, bounded, faded in, frozen and faded out after the closure "
+                        "(closure_loop.py); auto (default): off")
+    p.add_argument("--closure-loop-gains", metavar="KI_XY,KI_Z",
+                   help="the closure loop's integral gains, horizontal and vertical, 1/s (0..10; default 2.5,2.5)")
+    p.add_argument("--closure-loop-from", type=float, metavar="S",
+                   help="the closure loop starts S s before the closure window (default 1.2)")
+    p.add_argument("--closure-loop-limits", metavar="M,M_S",
+                   help="the closure loop's bounds: largest shift, m, and largest rate, m/s (default 0.15,0.3)")
     p.add_argument("--learn-from", nargs="+", metavar="FLIGHT_DIR",
                    help="--control position: earlier completed flights (-o OUTDIR) of the same plan; their mean "
                         "tracking error, smoothed (a Gaussian of 0.1 s), is subtracted from the setpoints with its derivatives "

@@ -82,6 +82,9 @@ def _stream_note(trajectory: PlanTrajectory, config: FlyConfig) -> str:
                          "(--drag-tilt)")
     if config.learned is not None:
         notes.append("the correction learned from earlier flights (--learn-from)")
+    if config.closure_loop is not None and window is not None:
+        notes.append(f"the gripper's error closed on from t = {window[0] - config.closure_loop.lead_time:.3f} s "
+                     f"to {window[1]:.3f} s (--closure-loop)")
     return "" if not notes else ", " + "; ".join(notes)
 
 
@@ -105,6 +108,7 @@ def flight_summary(flight: Flight, status: str, message: str, args: argparse.Nam
     doc["lead_s"] = flight.cfg.lead
     doc["accel_lead_s"] = flight.cfg.accel_lead
     doc["learned_correction"] = None if flight.cfg.learned is None else flight.cfg.learned.describe()
+    doc["closure_loop"] = None if flight.closure_loop is None else flight.closure_loop.describe()
     doc["drag_tilt"] = flight.drag_tilt_active and flight.cfg.control == "position"
     doc["external_position"] = None if flight.external is None else flight.external.describe()
     doc.update(flight.recorder.summary(flight.plan.grasp_window()))
@@ -125,6 +129,11 @@ def write_outputs(flight: Flight, outdir: Path, status: str, message: str, args:
         if stats["max"] is not None:
             flight.progress.milestone(f"gripper to target over the closure ({source}): max {stats['max']:.3f} m, "
                                       f"RMS {stats['rms']:.3f} m; velocity error max {vel['max']:.3f} m/s")
+    loop = summary["closure_loop"]
+    if loop is not None:
+        flight.progress.milestone(f"closure loop (ki {loop['settings']['ki_xy_1_s']:g} / {loop['settings']['ki_z_1_s']:g} "
+                                  f"1/s from t = {loop['from']:.2f} s): largest shift {loop['peak_offset_m']:.3f} m, "
+                                  f"rate {loop['peak_rate_m_s']:.3f} m/s, over {loop['updates']} measurements")
     flight.progress.milestone(f"{status}: track and summary -> {outdir / 'flight.csv'}, {outdir / 'flight.json'}")
 
 

@@ -39,6 +39,7 @@ from .attitude_loop import AttitudeLoop, LoopGains, attitude_target_message
 from .corrections.drag import DragModel, drag_acceleration
 from .corrections.drag_tilt import drag_tilt_offset, peak_drag_tilt
 from .corrections.learned_correction import LearnedCorrection
+from .corrections.closure_loop import ClosureLoop, ClosureLoopSettings
 from .grasp import GraspReference
 from .progress import FlightProgress
 from .track import TRUTH, FlightRecorder, TrackRow
@@ -79,6 +80,7 @@ class FlyConfig:
     drag: DragModel = field(default_factory=DragModel)  # fed forward during the plan
     drag_tilt: bool = False            # shift the setpoints so the gripper stays on the plan's path (drag_tilt.py)
     learned: Optional[LearnedCorrection] = None  # --learn-from: earlier flights' error taken out (learned_correction.py)
+    closure_loop: Optional[ClosureLoopSettings] = None  # --closure-loop: the gripper's error closed on (closure_loop.py)
     gains: LoopGains = field(default_factory=LoopGains)  # of --control attitude
     velocity_window: float = 0.0       # s; > 0: the loop's velocity made consistent with the position (velocity_consistency.py)
     control: str = "position"          # position: setpoints through GUIDED/OFFBOARD; attitude: our SE(3) loop
@@ -129,6 +131,9 @@ class Flight:
             VelocityConsistency(config.velocity_window)
             if config.control == "attitude" and config.velocity_window > 0.0 else None)
         self.correction: Optional[StartCorrection] = None
+        self.closure_loop: Optional[ClosureLoop] = (None if config.closure_loop is None or grasp is None else
+                                                    ClosureLoop.for_plan(config.closure_loop, trajectory,
+                                                                         grasp.offset_body, self.gravity))
         self._thrust_tilt: Optional[float] = None  # thrust_tilt()'s answer: it samples the whole plan
         self.start_offset: Optional[dict] = None  # what flight.json reports about the start correction
         self.cfg = config
@@ -227,6 +232,8 @@ class Flight:
         if att is not None:
             self._grasp_errors(row, euler_ned_to_r(att.roll, att.pitch, att.yaw),
                                rates_frd_to_flu([att.rollspeed, att.pitchspeed, att.yawspeed]))
+        if seg.stage == "plan" and self.closure_loop is not None and att is not None:
+            self.closure_loop.observe(self.plan_time(t), p, euler_ned_to_r(att.roll, att.pitch, att.yaw))
         if seg.stage == "plan":
             self._last_error = row.error
             self._max_error = row.error if self._max_error is None else max(self._max_error, row.error)
@@ -362,6 +369,9 @@ class Flight:
             if self.cfg.learned is not None:  # sent, not recorded: the error stays against the plan
                 lp, lv, la = self.cfg.learned.at(t_cmd)
                 p, v, a_ff = p + lp, v + lv, a_ff + la
+            if self.closure_loop is not None:  # sent, not recorded, like the learned correction
+                cp, cv, ca = self.closure_loop.at(tp)
+                p, v, a_ff = p + cp, v + cv, a_ff + ca
             sp = ned_setpoint(p, v, a_ff, float(w.yaw[0]), float(w.yaw_rate[0]), self.cfg.origin)
             return sp, ref, str(self.plan.phase_at(np.array([tp]))[0])
         return point
