@@ -248,8 +248,12 @@ def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
         # defaults, 0.5 m / 0.8 m/s, come from the SIH vehicle's hold noise); and it has no
         # attitude lag for PX4's default --accel-lead (0.1 s, the SIH vehicle's) to make up:
         # with it the test vehicle fell 5.6 m behind the plan in the dive
+        # (with the closure loop on: its plumbing, telemetry in and shifted setpoints out, is checked here;
+        # what it does for the grasp is measured on PX4 SITL, docs/flying-px4.md section 17. From 0.4 s
+        # before the closure: from its default 1.5 s it acts in this plan's dive, where the test vehicle
+        # runs at its rotor limits, and a 2-8 cm shift there left it 1.5 m off the plan)
         args = fly_args(plan_dir, vehicle.port, tmp_path / "out", "--settle-tolerance", "0.1", "--settle-speed", "0.1",
-                        "--accel-lead", "0")
+                        "--accel-lead", "0", "--closure-loop", "on", "--closure-loop-from", "0.4")
         args[args.index("ardupilot")] = "px4"
         done = subprocess.run(args, capture_output=True, text=True, timeout=120)
     finally:
@@ -266,6 +270,11 @@ def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
     with open(tmp_path / "out" / "flight.csv", newline="") as fh:
         stages = {r["stage"] for r in csv.DictReader(fh)}
     assert {"prestream", "approach", "settle", "plan", "hold"} <= stages
+    loop = summary["closure_loop"]
+    span = loop["window"][1] - loop["from"]  # 50 Hz telemetry over the loop's span, some lost to a loaded machine
+    assert loop["updates"] >= 0.5 * 50 * span and loop["skipped_non_finite"] == 0, loop
+    assert 0.0 <= loop["peak_offset_m"] <= loop["settings"]["max_offset_m"] + 1e-9, loop
+    assert any("closure loop (ki" in line for line in lines), done.stderr
 
 
 #: A PX4 SITL's simulated-sensor parameters (the px4 flavour's --sitl-sensor-lags), with EKF2's
@@ -279,8 +288,12 @@ def test_a_px4_sitl_is_told_its_simulated_sensors_lag_and_it_is_restored(plan_di
     try:
         assert write_parameter(vehicle.port, "EKF2_GPS_DELAY", 110.0) == 110.0
         # as test_fly_on_the_px4_flavour: the test vehicle's own settle and no attitude lag
+        # (with the closure loop on: its plumbing, telemetry in and shifted setpoints out, is checked here;
+        # what it does for the grasp is measured on PX4 SITL, docs/flying-px4.md section 17. From 0.4 s
+        # before the closure: from its default 1.5 s it acts in this plan's dive, where the test vehicle
+        # runs at its rotor limits, and a 2-8 cm shift there left it 1.5 m off the plan)
         args = fly_args(plan_dir, vehicle.port, tmp_path / "out", "--settle-tolerance", "0.1", "--settle-speed", "0.1",
-                        "--accel-lead", "0")
+                        "--accel-lead", "0", "--closure-loop", "on", "--closure-loop-from", "0.4")
         args[args.index("ardupilot")] = "px4"
         done = subprocess.run(args, capture_output=True, text=True, timeout=120)
         after = read_parameters(vehicle.port, list(PX4_SENSOR_BEFORE))

@@ -372,9 +372,9 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                         "with its rate fed forward, bounded, faded in, frozen and faded out after the closure "
                         "(closure_loop.py); auto (default): off")
     p.add_argument("--closure-loop-gains", metavar="KI_XY,KI_Z",
-                   help="the closure loop's integral gains, horizontal and vertical, 1/s (0..10; default 2.5,2.5)")
+                   help="the closure loop's integral gains, horizontal and vertical, 1/s (0..10; default 1.5,2.5: tools/sitl/closure_loop_margins.py)")
     p.add_argument("--closure-loop-from", type=float, metavar="S",
-                   help="the closure loop starts S s before the closure window (default 1.2)")
+                   help="the closure loop starts S s before the closure window (default 1.5)")
     p.add_argument("--closure-loop-limits", metavar="M,M_S",
                    help="the closure loop's bounds: largest shift, m, and largest rate, m/s (default 0.15,0.3)")
     p.add_argument("--learn-from", nargs="+", metavar="FLIGHT_DIR",

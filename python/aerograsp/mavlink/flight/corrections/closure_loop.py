@@ -45,9 +45,9 @@ HOLD = 0.1
 class ClosureLoopSettings:
     """The loop's gains (1/s), timing (s) and bounds (m, m/s); :meth:`checked` validates them."""
 
-    ki_xy: float = 2.5
+    ki_xy: float = 1.5
     ki_z: float = 2.5
-    lead_time: float = 1.2
+    lead_time: float = 1.5
     fade_in: float = 0.3
     fade_out: float = 0.5
     max_offset: float = 0.15
@@ -113,6 +113,7 @@ class ClosureLoop:
     peak_offset: float = 0.0
     peak_rate: float = 0.0
     peak_error: float = 0.0
+    trace: list = field(default_factory=list)  # [t, e (3), c (3)] per measurement, for flight.json
 
     @staticmethod
     def for_plan(settings: ClosureLoopSettings, plan: PlanTrajectory, offset_body, gravity: float
@@ -166,6 +167,7 @@ class ClosureLoop:
             if outward > 0.0:
                 rate = rate - outward * self.c / norm
         self.rate, self.t_k = rate, t
+        self.trace.append([round(float(x), 5) for x in (t, *error, *self.c)])
         self.updates += 1
         self.peak_error = max(self.peak_error, float(np.linalg.norm(error)))
         self.peak_offset = max(self.peak_offset, float(np.linalg.norm(self.c)))
@@ -198,7 +200,8 @@ class ClosureLoop:
         return {"settings": self.settings.as_dict(), "from": self.start, "window": list(self.window),
                 "updates": self.updates, "skipped_non_finite": self.skipped,
                 "peak_offset_m": self.peak_offset, "peak_rate_m_s": self.peak_rate,
-                "peak_gripper_error_m": self.peak_error, "final_offset_m": self.c.tolist()}
+                "peak_gripper_error_m": self.peak_error, "final_offset_m": self.c.tolist(),
+                "trace_t_error_offset": self.trace}
 
 
 __all__ = ["ClosureLoop", "ClosureLoopSettings", "plan_gripper", "smoothstep", "HOLD"]
