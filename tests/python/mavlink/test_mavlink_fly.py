@@ -249,11 +249,12 @@ def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
         # attitude lag for PX4's default --accel-lead (0.1 s, the SIH vehicle's) to make up:
         # with it the test vehicle fell 5.6 m behind the plan in the dive
         # (with the closure loop on: its plumbing, telemetry in and shifted setpoints out, is checked here;
-        # what it does for the grasp is measured on PX4 SITL, docs/flying-px4.md section 17. From 0.4 s
-        # before the closure: from its default 1.5 s it acts in this plan's dive, where the test vehicle
-        # runs at its rotor limits, and a 2-8 cm shift there left it 1.5 m off the plan)
+        # what it does for the grasp is measured on PX4 SITL, docs/flying-px4.md section 17. Gentle and
+        # late: this plan's dive and pull-up run the test vehicle at its rotor limits, where the loop's
+        # default gains (a 2-8 cm shift) left it 0.2-1.5 m off the plan)
         args = fly_args(plan_dir, vehicle.port, tmp_path / "out", "--settle-tolerance", "0.1", "--settle-speed", "0.1",
-                        "--accel-lead", "0", "--closure-loop", "on", "--closure-loop-from", "0.4")
+                        "--accel-lead", "0", "--closure-loop", "on", "--closure-loop-from", "0.4",
+                        "--closure-loop-gains", "0.3,0.3")
         args[args.index("ardupilot")] = "px4"
         done = subprocess.run(args, capture_output=True, text=True, timeout=120)
     finally:
@@ -273,7 +274,7 @@ def test_fly_on_the_px4_flavour(plan_dir, tmp_path):
     loop = summary["closure_loop"]
     span = loop["window"][1] - loop["from"]  # 50 Hz telemetry over the loop's span, some lost to a loaded machine
     assert loop["updates"] >= 0.5 * 50 * span and loop["skipped_non_finite"] == 0, loop
-    assert 0.0 <= loop["peak_offset_m"] <= loop["settings"]["max_offset_m"] + 1e-9, loop
+    assert 0.0 < loop["peak_offset_m"] <= loop["settings"]["max_offset_m"] + 1e-9, loop  # a shift was sent
     assert any("closure loop (ki" in line for line in lines), done.stderr
 
 
@@ -289,11 +290,12 @@ def test_a_px4_sitl_is_told_its_simulated_sensors_lag_and_it_is_restored(plan_di
         assert write_parameter(vehicle.port, "EKF2_GPS_DELAY", 110.0) == 110.0
         # as test_fly_on_the_px4_flavour: the test vehicle's own settle and no attitude lag
         # (with the closure loop on: its plumbing, telemetry in and shifted setpoints out, is checked here;
-        # what it does for the grasp is measured on PX4 SITL, docs/flying-px4.md section 17. From 0.4 s
-        # before the closure: from its default 1.5 s it acts in this plan's dive, where the test vehicle
-        # runs at its rotor limits, and a 2-8 cm shift there left it 1.5 m off the plan)
+        # what it does for the grasp is measured on PX4 SITL, docs/flying-px4.md section 17. Gentle and
+        # late: this plan's dive and pull-up run the test vehicle at its rotor limits, where the loop's
+        # default gains (a 2-8 cm shift) left it 0.2-1.5 m off the plan)
         args = fly_args(plan_dir, vehicle.port, tmp_path / "out", "--settle-tolerance", "0.1", "--settle-speed", "0.1",
-                        "--accel-lead", "0", "--closure-loop", "on", "--closure-loop-from", "0.4")
+                        "--accel-lead", "0", "--closure-loop", "on", "--closure-loop-from", "0.4",
+                        "--closure-loop-gains", "0.3,0.3")
         args[args.index("ardupilot")] = "px4"
         done = subprocess.run(args, capture_output=True, text=True, timeout=120)
         after = read_parameters(vehicle.port, list(PX4_SENSOR_BEFORE))
