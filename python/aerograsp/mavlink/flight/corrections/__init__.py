@@ -8,5 +8,7 @@ module here is one correction for one of those differences:
 * ``drag_tilt``: the centre's setpoint shifted so the gripper, not the centre, follows the plan
   under the tilt the drag adds;
 * ``start_correction``: a fading offset from the vehicle's measured start to the plan's;
-* ``learned_correction``: the repeatable tracking error of earlier flights, subtracted.
+* ``learned_correction``: the repeatable tracking error of earlier flights, subtracted;
+* ``closure_loop``: an outer loop on the gripper's own measured error through the approach and
+  the closure (opt-in).
 """

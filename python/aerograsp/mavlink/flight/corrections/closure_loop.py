@@ -24,6 +24,11 @@ feed-forward stay consistent. At the end of the closure window ``c`` is frozen a
 (a smoothstep over ``fade_out`` s, longer if its rate would pass ``max_rate``; its derivatives
 fed forward), so the bounds hold throughout. A non-finite measurement is
 skipped (counted), and a non-finite correction is never returned.
+
+The gains come from a linear model of PX4's position cascade as fly configures it
+(``tools/sitl/closure_loop_margins.py``). Measured on PX4 SIH (docs/flying-px4.md section 17): the
+horizontal loop makes the closure worse - it integrates the reversal's overshoot, which PX4's own
+loop is removing, and carries it into the closure - so the loop is opt-in.
 """
 from __future__ import annotations
 
