@@ -71,7 +71,7 @@ def test_a_constant_error_gives_the_hand_integrated_ramp():
 
 
 def test_nothing_happens_before_the_loop_starts_and_it_starts_at_zero_with_zero_slope():
-    loop = loop_with(ClosureLoopSettings(lead_time=1.2, fade_in=0.3))
+    loop = loop_with(ClosureLoopSettings(ki_xy=2.5, lead_time=1.2, fade_in=0.3))
     fly(loop, lambda t: np.array([0.05, 0.0, 0.0]), WINDOW[0] - 1.2 + 1e-9)
     assert loop.updates <= 1
     c, dc, ddc = loop.at(WINDOW[0] - 1.2 - 0.01)
@@ -142,17 +142,18 @@ def test_the_correction_is_continuous_frozen_after_the_closure_and_faded_out():
 
 
 def test_without_fresh_measurements_the_correction_holds_still():
-    loop = loop_with(ClosureLoopSettings(lead_time=1.0, fade_in=0.3))
+    loop = loop_with(ClosureLoopSettings(ki_xy=1.5, lead_time=1.0, fade_in=0.3))
     fly(loop, lambda t: np.array([0.05, 0.0, 0.0]), WINDOW[0])
     t_k = loop.t_k
-    c_hold, dc_hold, _ = loop.at(t_k + HOLD + 0.2)
+    assert np.linalg.norm(loop.at(t_k)[0]) > 0.01  # it has moved ...
+    c_hold, dc_hold, _ = loop.at(t_k + HOLD + 0.2)  # ... and holds still without news
     c_later, _, _ = loop.at(t_k + HOLD + 0.3)
     assert not np.any(dc_hold)
     np.testing.assert_array_equal(c_hold, c_later)
 
 
 def test_non_finite_measurements_are_skipped_and_nothing_non_finite_comes_out():
-    loop = loop_with(ClosureLoopSettings(lead_time=1.0, fade_in=0.3))
+    loop = loop_with(ClosureLoopSettings(ki_xy=1.5, lead_time=1.0, fade_in=0.3))
     fly(loop, lambda t: np.array([0.02, 0.0, 0.0]), WINDOW[0] - 0.5)
     before = loop.at(WINDOW[0] - 0.5)[0].copy()
     for bad in (np.array([np.nan, 0.0, 0.0]), np.array([0.0, np.inf, 0.0])):
@@ -207,7 +208,8 @@ def run_fly(plan_dir: Path, *extra: str) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.parametrize("extra, option", [
-    (["--closure-loop-gains", "2,2"], "--closure-loop-gains"),             # tuning without the loop
+    (["--closure-loop", "off", "--closure-loop-gains", "2,2"], "--closure-loop-gains"),  # tuning without the loop
+    (["--control", "attitude", "--closure-loop-gains", "2,2"], "--closure-loop-gains"),  # auto is off there
     (["--closure-loop", "off", "--closure-loop-from", "1"], "--closure-loop-from"),
     (["--closure-loop", "on", "--control", "attitude"], "--closure-loop"),
     (["--closure-loop", "on", "--closure-loop-gains", "2,nan"], "--closure-loop-gains"),
@@ -222,7 +224,12 @@ def test_bad_options_exit_2_naming_the_option(plan_dir, extra, option):
     assert done.stderr.strip().splitlines()[-1].startswith(f"error: {option}:"), done.stderr
 
 
-def test_the_dry_run_names_the_loop(plan_dir):
-    done = run_fly(plan_dir, "--closure-loop", "on")
-    assert done.returncode == 0, done.stderr
-    assert "(--closure-loop)" in done.stdout + done.stderr
+def test_the_loop_is_on_by_default_for_px4_only_and_the_dry_run_names_it(plan_dir):
+    for extra, named in ((["--closure-loop", "on"], True), ([], True), (["--closure-loop", "off"], False),
+                         (["--control", "attitude"], False)):
+        done = run_fly(plan_dir, *extra)
+        assert done.returncode == 0, done.stderr
+        assert ("(--closure-loop)" in done.stdout + done.stderr) == named, (extra, done.stdout)
+    done = subprocess.run([sys.executable, "-m", "aerograsp.cli", "fly", str(plan_dir), "--autopilot", "ardupilot",
+                           "--dry-run"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and "(--closure-loop)" not in done.stdout + done.stderr, done.stdout

@@ -42,6 +42,7 @@ class AutopilotProfile:
     ``start_correction``: the default of ``--start-correction`` (the transfer in re-planned
     from the measured state, :mod:`aerograsp.mavlink.flight.start_correction`);
     ``drag_tilt``: the default of ``--drag-tilt`` (:mod:`aerograsp.mavlink.flight.corrections.drag_tilt`);
+    ``closure_loop``: the default of ``--closure-loop`` (:mod:`aerograsp.mavlink.flight.corrections.closure_loop`);
     ``airframe_table``: (parameter reader, control path) -> needs of one simulated airframe
     (its rate-loop gains), empty on any other vehicle; asked for with ``--airframe-rate-gains``
     (with or without ``--external-position``); None for none;
@@ -115,7 +116,7 @@ PX4 = AutopilotProfile("px4", mavlink.MAV_AUTOPILOT_PX4, offboard_mode="OFFBOARD
                        takeoff_command=False, prestream=True, parameter_table=px4_needs,
                        sensor_table=px4_sensor_needs, airframe_table=px4_airframe_needs,
                        hover_throttle_parameter=PX4_HOVER_THRUST, settle_tolerance=PX4_SETTLE_TOLERANCE,
-                       settle_speed=PX4_SETTLE_SPEED, start_correction=True, drag_tilt=True,
+                       settle_speed=PX4_SETTLE_SPEED, start_correction=True, drag_tilt=True, closure_loop=True,
                        external_position_table=external_position_needs,
                        external_height_from_msl=EV_HEIGHT_FROM_MSL,
                        external_boot_table=external_position_boot_needs, accel_lead=PX4_ACCEL_LEAD,

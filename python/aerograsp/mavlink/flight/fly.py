@@ -370,10 +370,10 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                         "close an outer loop on the gripper's error (p + R r_G from LOCAL_POSITION_NED and "
                         "ATTITUDE against the plan's gripper point): an integral shift of the centre's setpoint "
                         "with its rate fed forward, bounded, faded in, frozen and faded out after the closure "
-                        "(closure_loop.py); auto (default): off (on PX4 SIH it made the closure worse "
-                        "horizontally: docs/flying-px4.md section 17)")
+                        "(closure_loop.py); auto (default): on for PX4 (vertical only, see --closure-loop-gains), "
+                        "off for ArduPilot and on the attitude path")
     p.add_argument("--closure-loop-gains", metavar="KI_XY,KI_Z",
-                   help="the closure loop's integral gains, horizontal and vertical, 1/s (0..10; default 1.5,2.5: tools/sitl/closure_loop_margins.py)")
+                   help="the closure loop's integral gains, horizontal and vertical, 1/s (0..10; default 0,2.5: horizontally it made PX4 SIH's closure worse, docs/flying-px4.md section 17)")
     p.add_argument("--closure-loop-from", type=float, metavar="S",
                    help="the closure loop starts S s before the closure window (default 1.5)")
     p.add_argument("--closure-loop-limits", metavar="M,M_S",

@@ -25,10 +25,12 @@ feed-forward stay consistent. At the end of the closure window ``c`` is frozen a
 fed forward), so the bounds hold throughout. A non-finite measurement is
 skipped (counted), and a non-finite correction is never returned.
 
-The gains come from a linear model of PX4's position cascade as fly configures it
-(``tools/sitl/closure_loop_margins.py``). Measured on PX4 SIH (docs/flying-px4.md section 17): the
-horizontal loop makes the closure worse - it integrates the reversal's overshoot, which PX4's own
-loop is removing, and carries it into the closure - so the loop is opt-in.
+The gains' bounds come from a linear model of PX4's position cascade as fly configures it
+(``tools/sitl/closure_loop_margins.py``: horizontally at most 1.5 1/s, vertically 2.5 1/s keeps 71
+deg of phase margin). Measured on PX4 SIH (docs/flying-px4.md section 17): the horizontal loop
+makes the closure worse - it integrates the reversal's overshoot, which PX4's own loop is
+removing, and carries it into the closure - while the vertical loop alone takes out the estimate's
+slow height offset: so the default is ``ki_xy`` 0, ``ki_z`` 2.5, on for PX4's position path.
 """
 from __future__ import annotations
 
@@ -50,7 +52,7 @@ HOLD = 0.1
 class ClosureLoopSettings:
     """The loop's gains (1/s), timing (s) and bounds (m, m/s); :meth:`checked` validates them."""
 
-    ki_xy: float = 1.5
+    ki_xy: float = 0.0  # 1.5 is the largest that does not ring; flown, it made the closure worse (module doc)
     ki_z: float = 2.5
     lead_time: float = 1.5
     fade_in: float = 0.3
