@@ -265,6 +265,11 @@ def test_a_flight_with_reanchoring_reports_its_anchors(tmp_path):
                                          "--settle-time", "0.5", "--hold-time", "1", "--heartbeat-timeout", "10",
                                          "--configure-autopilot", "--settle-tolerance", "0.1", "--settle-speed", "0.1",
                                          "--accel-lead", "0", "--reanchor", "0.7", "--reanchor-every", "0.2",
+                                         # PX4's default closure loop off: at its gains the test vehicle, at its
+                                         # rotor limits in this plan's dive, is pushed off the plan and no anchor
+                                         # stays under the bound (docs/flying-px4.md section 17); this test is
+                                         # about the anchors' report
+                                         "--closure-loop", "off",
                                          "-o", str(tmp_path / "out")], capture_output=True, text=True, timeout=150)
         finally:
             vehicle.terminate()

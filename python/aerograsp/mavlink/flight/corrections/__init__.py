@@ -11,4 +11,6 @@ module here is one correction for one of those differences:
 * ``learned_correction``: the repeatable tracking error of earlier flights, subtracted;
 * ``reanchoring``: before the closure, the setpoint re-anchored to the measured state, the
   offset fading out by the closure (the start correction's construction, mid-flight).
+* ``closure_loop``: an outer loop on the gripper's own measured error through the approach and
+  the closure (opt-in).
 """
