@@ -232,6 +232,13 @@ def test_a_grasp_flown_on_px4_sitl(px4, tmp_path):
     assert summary["external_position"]["fixes_sent"] > 500, summary["external_position"]
     assert not summary["autopilot_parameters"]["boot"]["warnings"], summary["autopilot_parameters"]["boot"]
     check_gripper(summary, EXTERNAL_BOUND)
+    # PX4's default vertical closure loop (docs/flying-px4.md section 17) closed on every position
+    # report of its window and kept to its bounds
+    loop = summary["closure_loop"]
+    assert loop is not None and loop["settings"]["ki_xy_1_s"] == 0.0 and loop["settings"]["ki_z_1_s"] > 0.0, loop
+    assert loop["updates"] > 20 and loop["skipped_non_finite"] == 0, loop
+    assert 0.0 < loop["peak_offset_m"] <= loop["settings"]["max_offset_m"] + 1e-9, loop
+    assert loop["peak_rate_m_s"] <= loop["settings"]["max_rate_m_s"] + 1e-9, loop
     # 3. the same on aerograsp's own attitude loop: the start correction, the drag-aware tilt
     # limit and the loop's velocity window are PX4 defaults on this path
     summary = fly(tmp_path / "plan", port, tmp_path / "att", "--external-position", "sitl-truth",
