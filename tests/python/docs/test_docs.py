@@ -12,6 +12,7 @@ repository, describe the formats the code reads, and quote what the code produce
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import importlib.util
 import re
 import sys
@@ -172,3 +173,22 @@ def test_the_cli_page_names_every_option_of_every_command():
             if names:
                 assert any(re.search(re.escape(o) + r"(?![\w-])", synopsis) for o in names), \
                     f"`aerograsp {name}`: docs/cli.md's synopsis lacks {names[-1]}"
+
+
+def test_the_cli_page_groups_fly_options_as_its_help_does():
+    # fly has some 60 options; the page's table of groups is how a reader finds one, so each of
+    # its rows must be one of the parser's argument groups, naming that group's options.
+    text = (DOCS / "cli.md").read_text(encoding="utf-8")
+    table = text[text.index("The options in groups, as `aerograsp fly --help` shows them"):]
+    rows = re.findall(r"^\| ([^|]+?) \| ([^|]+?) \| [^|]+\|$", table.split("\n\n")[1], re.M)[2:]  # past head, rule
+    parser = _subcommand_parsers()["fly"]
+    groups = {g.title: g for g in parser._action_groups if g.title not in ("positional arguments", "options")}
+    assert [title for title, _ in rows] == list(groups), "docs/cli.md's groups of fly's options"
+    for title, cell in rows:
+        documented = set(re.findall(r"`(-[\w*-]+)`", cell))  # `--settle-*`, `--*-timeout`: globs
+        options = {o for a in groups[title]._group_actions for o in a.option_strings}
+        for action in groups[title]._group_actions:
+            assert any(fnmatch.fnmatchcase(o, d) for o in action.option_strings for d in documented), \
+                f"fly's group {title!r}: the page lacks {action.option_strings[-1]}"
+        for d in documented:
+            assert any(fnmatch.fnmatchcase(o, d) for o in options), f"docs/cli.md puts {d} in fly's group {title!r}"

@@ -326,139 +326,182 @@ def register(subparsers: "argparse._SubParsersAction") -> None:
                     "(the flown track, W frame) and OUTDIR/flight.json (max and RMS tracking error overall "
                     "and in the grasp window).",
         epilog=EPILOG)
+    _add_vehicle_arguments(p)
+    _add_autopilot_parameter_options(p)
+    _add_control_path_options(p)
+    _add_attitude_loop_options(p)
+    _add_external_position_options(p)
+    _add_sequence_options(p)
+    _add_setpoint_encoding_options(p)
+    _add_output_options(p)
+    p.set_defaults(handler=run)
+
+
+def _add_vehicle_arguments(p: argparse.ArgumentParser) -> None:
+    """PLAN_DIR, the link and the flight stack."""
     p.add_argument("plan_dir", metavar="PLAN_DIR", help="directory holding trajectory.csv and plan.json")
     p.add_argument("--connect", metavar="URL",
                    help="pymavlink connection: udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT, or a serial "
                         "device[,baud] (required unless --dry-run)")
     p.add_argument("--autopilot", choices=AUTOPILOTS, required=True, help="the vehicle's flight stack")
-    p.add_argument("--configure-autopilot", action="store_true",
+
+
+def _add_autopilot_parameter_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("autopilot parameters",
+                             "what fly sets on the autopilot (each write confirmed, all restored)")
+    g.add_argument("--configure-autopilot", action="store_true",
                    help="set the autopilot parameters the plan needs (lean angle, speed, acceleration and jerk "
                         "limits, ...), each write confirmed, and restore them afterwards (after an abort too). "
                         f"Without it a plan those limits would reshape is refused (exit {EXIT_REFUSED}, before arming)")
-    p.add_argument("--airframe-rate-gains", action="store_true",
+    g.add_argument("--airframe-rate-gains", action="store_true",
                    help="with --configure-autopilot on PX4's SIH quadrotor (airframe 10040 with SIH's default "
                         "inertia, arms and rotors), position path: also set the roll and pitch rate gains "
                         "measured for it (MC_*RATE_P 0.4, I 0.3, D 0.016; restored afterwards): its rate loop "
                         "follows 35 ms sooner and its body-rate wobble halves, the grasp's closure error did "
                         "not improve (docs/flying-px4.md); any other vehicle is asked for nothing")
-    p.add_argument("--control", choices=CONTROLS, default=None,
+
+
+def _add_control_path_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("control path", "how the plan becomes setpoints, and what fly adds to it")
+    g.add_argument("--control", choices=CONTROLS, default=None,
                    help="attitude (default for ardupilot): attitude + thrust + body-rate targets "
                         "(SET_ATTITUDE_TARGET) from aerograsp's own SE(3) loop on the vehicle's telemetry; "
                         "position (default for px4): position + velocity + acceleration setpoints through the "
                         "autopilot's offboard mode")
-    p.add_argument("--drag", metavar="LINEAR,QUADRATIC",
+    g.add_argument("--drag", metavar="LINEAR,QUADRATIC",
                    help="drag fed forward, N/(m/s) (rotor drag at hover thrust) and N/(m/s)^2 (bluff body), "
                         "e.g. 0,0 for none (default: the plan's vehicle preset's model; arducopter_sitl: 0.728,0.102 "
                         "rotor drag growing with sqrt(thrust); px4_sih_quadx: 1.0,0, SIH's plain linear drag)")
-    p.add_argument("--loop-lead", type=float, metavar="S",
-                   help="--control attitude: how far ahead the feed-forward is taken, s (the autopilot's "
-                        "attitude lag; default 0.04 on ardupilot, 0.12 on px4)")
-    p.add_argument("--loop-gains", metavar="KP,KD,KI[,KPZ,KDZ,KIZ]",
-                   help="--control attitude: position, velocity and integral gains of the loop, 1/s^2, 1/s, "
-                        "1/s^3: every axis, or horizontal then vertical (default 6,6,1,30,11,10 on ardupilot, "
-                        "8,6,3,30,11,10 on px4)")
-    p.add_argument("--loop-velocity-window", type=float, metavar="S",
-                   help="--control attitude: the loop's velocity is the reported one plus the mean over S s of "
-                        "how far the reported position's rate differs from it (0: the reported velocity as is; "
-                        "default 0 on ardupilot, 0.5 on px4, whose EKF2 velocity strayed from its position's rate)")
-    p.add_argument("--external-position", choices=("sitl-truth",), default=None, metavar="SOURCE",
-                   help="feed the estimator an external position source instead of GNSS, as motion capture "
-                        "is in a lab (PX4: ODOMETRY to EKF2 as external vision; needs --configure-autopilot, "
-                        "which sets EKF2_EV_CTRL, EKF2_HGT_REF, EKF2_GPS_CTRL, EKF2_EVP_NOISE "
-                        "and restores them, and warns about EKF2_DELAY_MAX and EKF2_EV_DELAY, read at boot only). "
-                        "sitl-truth: SITL ONLY, a motion-capture stand-in forwarding the simulator's ground truth "
-                        "plus --external-position-noise")
-    p.add_argument("--external-position-noise", type=float, default=0.005, metavar="M",
-                   help="1-sigma position noise of the external source, m: added to sitl-truth's fixes and "
-                        "declared to the estimator (default 0.005, a lab motion-capture system)")
-    p.add_argument("--external-position-delay", type=float, default=0.015, metavar="S",
-                   help="latency of the external source, s: fly checks that EKF2_EV_DELAY (read at boot only) "
-                        "matches it (default 0.015, sitl-truth's measured latency)")
-    p.add_argument("--external-velocity-noise", type=float, default=None, metavar="M_S",
-                   help="also fuse the external source's velocity, with this 1-sigma noise, m/s (added to "
-                        "sitl-truth's velocity and declared to the estimator: EKF2_EV_CTRL bit 2, EKF2_EVV_NOISE); "
-                        "default: velocity not fused")
-    p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2, <= 1000; default 50)")
-    p.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
-    p.add_argument("--speedup", type=float, default=1.0, metavar="K",
-                   help="the vehicle's clock runs K times faster than the wall clock (a simulator's speed-up, "
-                        "e.g. `aerograsp sitl --speedup K`); 1 for a real vehicle (default)")
-    p.add_argument("--telemetry-rate", type=float, default=50.0, metavar="HZ",
-                   help="LOCAL_POSITION_NED rate asked of the vehicle, Hz (<= 1000; default 50)")
-    p.add_argument("--approach-speed", type=float, default=1.0, metavar="M_S",
-                   help="peak speed on the way to the plan's start, m/s (default 1)")
-    p.add_argument("--settle-tolerance", type=float, default=None, metavar="M",
-                   help="settled: within this distance of the start, m (default: ArduPilot 0.1, PX4 0.5, from "
-                        "the hold noise measured on its SITL) ...")
-    p.add_argument("--settle-speed", type=float, default=None, metavar="M_S",
-                   help="... below this speed (default: ArduPilot 0.1, PX4 0.8)")
-    p.add_argument("--settle-time", type=float, default=1.0, metavar="S", help="... for this long, s (default 1)")
-    p.add_argument("--settle-timeout", type=float, default=30.0, metavar="S",
-                   help="give up (exit 5) when not settled within this time, s (default 30)")
-    p.add_argument("--start-correction", choices=("auto", "on", "off"), default="auto",
-                   help="on: stream the plan from the vehicle's measured state, the offset fading out (quintic) "
-                        "by the closure, which stays at the plan's times; auto (default): on for PX4, off for "
-                        "ArduPilot")
-    p.add_argument("--lead", type=float, default=0.0, metavar="S",
-                   help="--control position: send the plan S s ahead of time, to make up for the autopilot's "
-                        "response lag (flight.csv's reference stays the plan at its time); default 0")
-    p.add_argument("--accel-lead", type=float, default=None, metavar="S",
-                   help="--control position: take the acceleration fed forward S s further ahead than the "
-                        "position and velocity setpoints (the autopilot's attitude and thrust lag: tilting "
-                        "takes time); default PX4 0.1, ArduPilot 0")
-    p.add_argument("--drag-tilt", choices=("auto", "on", "off"), default="auto",
+    g.add_argument("--drag-tilt", choices=("auto", "on", "off"), default="auto",
                    help="--control position: shift the setpoints so that the gripper, not the centre, stays on "
                         "the plan's path while the vehicle tilts further to carry the drag fed forward "
                         "(drag_tilt.py); auto (default): on for PX4, off for ArduPilot")
-    p.add_argument("--closure-loop", choices=("auto", "on", "off"), default="auto",
+    g.add_argument("--start-correction", choices=("auto", "on", "off"), default="auto",
+                   help="on: stream the plan from the vehicle's measured state, the offset fading out (quintic) "
+                        "by the closure, which stays at the plan's times; auto (default): on for PX4, off for "
+                        "ArduPilot")
+    g.add_argument("--lead", type=float, default=0.0, metavar="S",
+                   help="--control position: send the plan S s ahead of time, to make up for the autopilot's "
+                        "response lag (flight.csv's reference stays the plan at its time); default 0")
+    g.add_argument("--accel-lead", type=float, default=None, metavar="S",
+                   help="--control position: take the acceleration fed forward S s further ahead than the "
+                        "position and velocity setpoints (the autopilot's attitude and thrust lag: tilting "
+                        "takes time); default PX4 0.1, ArduPilot 0")
+    g.add_argument("--learn-from", nargs="+", metavar="FLIGHT_DIR",
+                   help="--control position: earlier completed flights (-o OUTDIR) of the same plan; their mean "
+                        "tracking error, smoothed (a Gaussian of 0.1 s), is subtracted from the setpoints with its derivatives "
+                        "(iterative learning: the repeatable part of the autopilot's miss taken out). flight.csv's "
+                        "reference stays the plan")
+    g.add_argument("--closure-loop", choices=("auto", "on", "off"), default="auto",
                    help="--control position: from --closure-loop-from s before the closure window to its end, "
                         "close an outer loop on the gripper's error (p + R r_G from LOCAL_POSITION_NED and "
                         "ATTITUDE against the plan's gripper point): an integral shift of the centre's setpoint "
                         "with its rate fed forward, bounded, faded in, frozen and faded out after the closure "
                         "(closure_loop.py); auto (default): on for PX4 (vertical only, see --closure-loop-gains), "
                         "off for ArduPilot and on the attitude path")
-    p.add_argument("--closure-loop-gains", metavar="KI_XY,KI_Z",
+    g.add_argument("--closure-loop-gains", metavar="KI_XY,KI_Z",
                    help="the closure loop's integral gains, horizontal and vertical, 1/s (0..10; default 0,2.5: horizontally it made PX4 SIH's closure worse, docs/flying-px4.md section 17)")
-    p.add_argument("--closure-loop-from", type=float, metavar="S",
+    g.add_argument("--closure-loop-from", type=float, metavar="S",
                    help="the closure loop starts S s before the closure window (default 1.5)")
-    p.add_argument("--closure-loop-limits", metavar="M,M_S",
+    g.add_argument("--closure-loop-limits", metavar="M,M_S",
                    help="the closure loop's bounds: largest shift, m, and largest rate, m/s (default 0.15,0.3)")
-    p.add_argument("--learn-from", nargs="+", metavar="FLIGHT_DIR",
-                   help="--control position: earlier completed flights (-o OUTDIR) of the same plan; their mean "
-                        "tracking error, smoothed (a Gaussian of 0.1 s), is subtracted from the setpoints with its derivatives "
-                        "(iterative learning: the repeatable part of the autopilot's miss taken out). flight.csv's "
-                        "reference stays the plan")
-    p.add_argument("--reanchor", default="auto", metavar="S",
+    g.add_argument("--reanchor", default="auto", metavar="S",
                    help="--control position: S s before the closure, re-anchor the setpoint to the vehicle's "
                         "measured state (LOCAL_POSITION_NED), the offset fading out (quintic) by the closure, so "
                         "the autopilot follows a planned return instead of unwinding its own overshoot "
                         "(reanchoring.py); off; auto (default): off")
-    p.add_argument("--reanchor-every", type=float, default=None, metavar="S",
+    g.add_argument("--reanchor-every", type=float, default=None, metavar="S",
                    help="... and again every S s until the closure (default 0: once)")
-    p.add_argument("--reanchor-until", choices=("closure-start", "closure-middle"), default=None,
+    g.add_argument("--reanchor-until", choices=("closure-start", "closure-middle"), default=None,
                    help="... the offset faded out by the closure window's start (default) or its middle")
-    p.add_argument("--reanchor-state", choices=("position+velocity", "position"), default=None,
+    g.add_argument("--reanchor-state", choices=("position+velocity", "position"), default=None,
                    help="... what is re-anchored (default position+velocity)")
-    p.add_argument("--reanchor-max-acceleration", type=float, default=None, metavar="M_S2",
+    g.add_argument("--reanchor-max-acceleration", type=float, default=None, metavar="M_S2",
                    help="... an anchor that would add more acceleration than this is not taken (reported), m/s^2 "
                         "(default 3)")
-    p.add_argument("--hold-time", type=float, default=2.0, metavar="S",
+
+
+def _add_attitude_loop_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("aerograsp's attitude loop", "with --control attitude only")
+    g.add_argument("--loop-lead", type=float, metavar="S",
+                   help="--control attitude: how far ahead the feed-forward is taken, s (the autopilot's "
+                        "attitude lag; default 0.04 on ardupilot, 0.12 on px4)")
+    g.add_argument("--loop-gains", metavar="KP,KD,KI[,KPZ,KDZ,KIZ]",
+                   help="--control attitude: position, velocity and integral gains of the loop, 1/s^2, 1/s, "
+                        "1/s^3: every axis, or horizontal then vertical (default 6,6,1,30,11,10 on ardupilot, "
+                        "8,6,3,30,11,10 on px4)")
+    g.add_argument("--loop-velocity-window", type=float, metavar="S",
+                   help="--control attitude: the loop's velocity is the reported one plus the mean over S s of "
+                        "how far the reported position's rate differs from it (0: the reported velocity as is; "
+                        "default 0 on ardupilot, 0.5 on px4, whose EKF2 velocity strayed from its position's rate)")
+
+
+def _add_external_position_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("external position",
+                             "a motion-capture-like position source for the estimator instead of GNSS")
+    g.add_argument("--external-position", choices=("sitl-truth",), default=None, metavar="SOURCE",
+                   help="feed the estimator an external position source instead of GNSS, as motion capture "
+                        "is in a lab (PX4: ODOMETRY to EKF2 as external vision; needs --configure-autopilot, "
+                        "which sets EKF2_EV_CTRL, EKF2_HGT_REF, EKF2_GPS_CTRL, EKF2_EVP_NOISE "
+                        "and restores them, and warns about EKF2_DELAY_MAX and EKF2_EV_DELAY, read at boot only). "
+                        "sitl-truth: SITL ONLY, a motion-capture stand-in forwarding the simulator's ground truth "
+                        "plus --external-position-noise")
+    g.add_argument("--external-position-noise", type=float, default=0.005, metavar="M",
+                   help="1-sigma position noise of the external source, m: added to sitl-truth's fixes and "
+                        "declared to the estimator (default 0.005, a lab motion-capture system)")
+    g.add_argument("--external-position-delay", type=float, default=0.015, metavar="S",
+                   help="latency of the external source, s: fly checks that EKF2_EV_DELAY (read at boot only) "
+                        "matches it (default 0.015, sitl-truth's measured latency)")
+    g.add_argument("--external-velocity-noise", type=float, default=None, metavar="M_S",
+                   help="also fuse the external source's velocity, with this 1-sigma noise, m/s (added to "
+                        "sitl-truth's velocity and declared to the estimator: EKF2_EV_CTRL bit 2, EKF2_EVV_NOISE); "
+                        "default: velocity not fused")
+
+
+def _add_sequence_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("sequence",
+                             "the steps around the plan: approach, settle, stream, hold, and when to give up")
+    g.add_argument("--speedup", type=float, default=1.0, metavar="K",
+                   help="the vehicle's clock runs K times faster than the wall clock (a simulator's speed-up, "
+                        "e.g. `aerograsp sitl --speedup K`); 1 for a real vehicle (default)")
+    g.add_argument("--telemetry-rate", type=float, default=50.0, metavar="HZ",
+                   help="LOCAL_POSITION_NED rate asked of the vehicle, Hz (<= 1000; default 50)")
+    g.add_argument("--approach-speed", type=float, default=1.0, metavar="M_S",
+                   help="peak speed on the way to the plan's start, m/s (default 1)")
+    g.add_argument("--settle-tolerance", type=float, default=None, metavar="M",
+                   help="settled: within this distance of the start, m (default: ArduPilot 0.1, PX4 0.5, from "
+                        "the hold noise measured on its SITL) ...")
+    g.add_argument("--settle-speed", type=float, default=None, metavar="M_S",
+                   help="... below this speed (default: ArduPilot 0.1, PX4 0.8)")
+    g.add_argument("--settle-time", type=float, default=1.0, metavar="S", help="... for this long, s (default 1)")
+    g.add_argument("--settle-timeout", type=float, default=30.0, metavar="S",
+                   help="give up (exit 5) when not settled within this time, s (default 30)")
+    g.add_argument("--hold-time", type=float, default=2.0, metavar="S",
                    help="how long the final setpoint is held, s (default 2)")
-    p.add_argument("--hold-mode", metavar="MODE",
+    g.add_argument("--hold-mode", metavar="MODE",
                    help="mode asked for on abort and (PX4) at the end: default LOITER (ArduPilot LOITER, PX4 HOLD); "
                         "e.g. BRAKE on ArduPilot")
-    p.add_argument("--heartbeat-timeout", type=float, default=30.0, metavar="S", dest="heartbeat_wait",
+    g.add_argument("--heartbeat-timeout", type=float, default=30.0, metavar="S", dest="heartbeat_wait",
                    help=f"wait this long for the vehicle's first heartbeat, s (default 30; then exit {EXIT_LINK_LOST})")
-    p.add_argument("--link-timeout", type=float, default=1.0, metavar="S",
+    g.add_argument("--link-timeout", type=float, default=1.0, metavar="S",
                    help=f"link lost (exit {EXIT_LINK_LOST}) after this long without any message once telemetry "
                         "streams, s (default 1; also after 3 s without a HEARTBEAT)")
-    p.add_argument("--arm-timeout", type=float, default=60.0, metavar="S",
+    g.add_argument("--arm-timeout", type=float, default=60.0, metavar="S",
                    help="keep retrying to arm this long, s (default 60: SITL's EKF needs a while)")
-    p.add_argument("-o", "--output", metavar="OUTDIR", help="where flight.csv and flight.json go (default PLAN_DIR)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no milestones and no progress line")
-    p.add_argument("--progress", action="store_true", help="print the progress line even when stderr is not a terminal")
-    add_setpoint_options(p)
-    p.set_defaults(handler=run)
+
+
+def _add_setpoint_encoding_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("setpoint encoding", "as for `aerograsp export`")
+    g.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="setpoint rate, Hz (> 2, <= 1000; default 50)")
+    add_setpoint_options(g)
+
+
+def _add_output_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("output", "what is written and printed")
+    g.add_argument("--dry-run", action="store_true", help="check the plan and print what would be sent; no link")
+    g.add_argument("-o", "--output", metavar="OUTDIR", help="where flight.csv and flight.json go (default PLAN_DIR)")
+    g.add_argument("-q", "--quiet", action="store_true", help="no milestones and no progress line")
+    g.add_argument("--progress", action="store_true", help="print the progress line even when stderr is not a terminal")
 
 
 __all__ = ["register", "run", "config_from", "EPILOG", "AUTOPILOTS"]
