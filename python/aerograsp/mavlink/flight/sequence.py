@@ -235,11 +235,11 @@ class Flight:
             self.velocity_consistency.observe(t, p, v)
         row = self.recorder.add(t, seg.stage, phase, p, v, ref)
         att = self.link.state.attitude
-        if att is not None:
-            self._grasp_errors(row, euler_ned_to_r(att.roll, att.pitch, att.yaw),
-                               rates_frd_to_flu([att.rollspeed, att.pitchspeed, att.yawspeed]))
-        if seg.stage == "plan" and self.closure_loop is not None and att is not None:
-            self.closure_loop.observe(self.plan_time(t), p, euler_ned_to_r(att.roll, att.pitch, att.yaw))
+        if att is not None:  # one rotation per report, for the grasp's errors and the closure loop
+            r_w = euler_ned_to_r(att.roll, att.pitch, att.yaw)
+            self._grasp_errors(row, r_w, rates_frd_to_flu([att.rollspeed, att.pitchspeed, att.yawspeed]))
+            if seg.stage == "plan" and self.closure_loop is not None:
+                self.closure_loop.observe(self.plan_time(t), p, r_w)
         if seg.stage == "plan":
             self._last_error = row.error
             self._max_error = row.error if self._max_error is None else max(self._max_error, row.error)
