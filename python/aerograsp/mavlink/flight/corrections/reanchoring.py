@@ -36,7 +36,7 @@ from typing import Callable, List, Optional, Tuple
 import numpy as np
 
 from .... import _core
-from .start_correction import StartCorrection
+from .start_correction import StartCorrection, peak_acceleration
 
 #: Where the anchors' correction has faded out: the closure window's start or its middle.
 BLEND_ENDS = ("closure-start", "closure-middle")
@@ -121,11 +121,6 @@ class Reanchoring:
             d, dd, ddd = d + c, dd + dc, ddd + ddc
         return d, dd, ddd
 
-    def peak_acceleration(self, parts: List[StartCorrection], t0: float) -> float:
-        """Largest |sum d''| of ``parts`` over [t0, t_end], m/s^2."""
-        ts = np.linspace(t0, self.t_end, PEAK_SAMPLES, endpoint=False)
-        return float(max(np.linalg.norm(sum(p.at(t)[2] for p in parts)) for t in ts))
-
     def observe(self, t: float, offset, velocity_offset, say: Callable[[str], None]) -> Optional[dict]:
         """At plan time ``t`` with the vehicle ``offset`` (m) and ``velocity_offset`` (m/s) off the
         setpoint streamed for ``t``: take the next anchor if it is due; its report, or None."""
@@ -147,7 +142,7 @@ class Reanchoring:
             report.update(taken=False, reason="non-finite measured state")
         else:
             part = StartCorrection.between(t, self.t_end, p, v)
-            peak = self.peak_acceleration(self.parts + [part], t)
+            peak = peak_acceleration(self.parts + [part], t, self.t_end, PEAK_SAMPLES)
             report["peak_acceleration_m_s2"] = peak
             if peak > self.schedule.max_acceleration:
                 report.update(taken=False, reason=f"would add {peak:.2f} m/s^2 > --reanchor-max-acceleration "

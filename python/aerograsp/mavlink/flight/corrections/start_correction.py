@@ -19,7 +19,7 @@ in adds at most 0.9 m/s^2, see :meth:`StartCorrection.peak_acceleration`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Sequence, Tuple
 
 import numpy as np
 
@@ -88,8 +88,14 @@ class StartCorrection:
 
     def peak_acceleration(self, samples: int = 201) -> float:
         """Largest |c''| over [t0, t1], m/s^2 (what the correction adds to the plan's acceleration)."""
-        ts = np.linspace(self.t0, self.t1, samples, endpoint=False)
-        return float(max(np.linalg.norm(self.at(t)[2]) for t in ts))
+        return peak_acceleration([self], self.t0, self.t1, samples)
 
 
-__all__ = ["StartCorrection"]
+def peak_acceleration(corrections: Sequence[StartCorrection], t0: float, t1: float, samples: int = 201) -> float:
+    """Largest |sum of c''| of ``corrections`` (added together, as re-anchoring adds its anchors)
+    over [t0, t1), sampled at ``samples`` evenly spaced times, m/s^2."""
+    ts = np.linspace(t0, t1, samples, endpoint=False)
+    return float(max(np.linalg.norm(sum(c.at(t)[2] for c in corrections)) for t in ts))
+
+
+__all__ = ["StartCorrection", "peak_acceleration"]
