@@ -193,14 +193,7 @@ def drag_from(args: argparse.Namespace, preset: "str | None") -> "DragModel":
     preset_model = PRESET_DRAG.get(preset or "", DragModel())
     if args.drag is None:
         return preset_model
-    parts = args.drag.split(",")
-    try:
-        values = [float(x) for x in parts]
-    except ValueError:
-        values = []
-    if len(values) != 2:
-        raise _core.InvalidParameterError(f"--drag: expected LINEAR,QUADRATIC (two numbers), got {args.drag!r}",
-                                          "--drag")
+    values = _numbers(args.drag, 2, "--drag", "LINEAR,QUADRATIC (two numbers)")
     return DragModel(*values, thrust_scaled=preset_model.thrust_scaled)  # the preset's drag law, new coefficients
 
 
